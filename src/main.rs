@@ -1,1 +1,24 @@
-fn main() {}
+//! `mammoth`: the command line of the MAMMOTH digital twin.
+
+mod cli;
+mod kin_cmd;
+mod list_arg;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    // clap itself exits with status 2 on a bad flag or value, naming it.
+    let cli = cli::Cli::parse();
+    let result = match cli.command {
+        cli::Command::Kin(args) => kin_cmd::run(&args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}
