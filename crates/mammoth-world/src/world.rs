@@ -1,0 +1,444 @@
+//! A validated world: loading, checking, and the collision shapes that make it.
+
+use std::path::{Path, PathBuf};
+
+use parry3d_f64::math::{Pose, Rotation, Vector};
+use parry3d_f64::shape::SharedShape;
+use parry3d_f64::utils::Array2;
+
+use crate::file::{ObstacleFile, WorldFile};
+use crate::{
+    Crater, HeightGrid, Mound, Obstacle, ObstacleShape, Rect, Terrain, TerrainPatch, WorldError,
+};
+
+/// A named area of the ground (the highway, the mounds, ...).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Region {
+    /// Its name.
+    pub name: String,
+    /// Its extent.
+    pub area: Rect,
+}
+
+/// Walls around the world's extent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Walls {
+    /// Height above the floor (m).
+    pub height: f64,
+    /// Thickness (m), outside the extent.
+    pub thickness: f64,
+}
+
+/// What a collision shape of the world is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShapeRole {
+    /// A flat piece of floor (its top at the floor height).
+    Floor,
+    /// A height-field terrain patch.
+    Terrain,
+    /// A wall.
+    Wall,
+    /// An obstacle.
+    Obstacle,
+}
+
+/// A collision shape placed in the world.
+#[derive(Clone)]
+pub struct PlacedShape {
+    /// Name of the part of the world it comes from.
+    pub name: String,
+    /// What it is.
+    pub role: ShapeRole,
+    /// Its pose in the world frame (z up).
+    pub pose: Pose,
+    /// Its shape.
+    pub shape: SharedShape,
+}
+
+/// A world: terrain, walls, regions and obstacles. Load it with [`World::load`] or
+/// [`World::from_toml`]; every value is checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct World {
+    /// Its name.
+    pub name: String,
+    /// What it is.
+    pub description: String,
+    /// Its extent from the origin: x in [0, size[0]], y in [0, size[1]] (m).
+    pub size: [f64; 2],
+    /// The terrain.
+    pub terrain: Terrain,
+    /// Walls around the extent, if any.
+    pub walls: Option<Walls>,
+    /// Named regions.
+    pub regions: Vec<Region>,
+    /// Obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// The file it came from.
+    pub source: PathBuf,
+}
+
+fn positive(value: f64) -> bool {
+    value.is_finite() && value > 0.0
+}
+
+fn non_negative(value: f64) -> bool {
+    value.is_finite() && value >= 0.0
+}
+
+fn finite<const N: usize>(values: &[f64; N]) -> bool {
+    values.iter().all(|v| v.is_finite())
+}
+
+impl World {
+    /// Load and check a world file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, WorldError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| WorldError::new(path, format!("cannot read the world file: {e}")))?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Parse and check world text; `path` names it in errors.
+    pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Self, WorldError> {
+        let path = path.as_ref();
+        let file: WorldFile = toml::from_str(text).map_err(|e| {
+            WorldError::new(path, e.message().to_string()).at(text, e.span().map(|s| s.start))
+        })?;
+        Self::check(file, text, path)
+    }
+
+    fn check(file: WorldFile, text: &str, path: &Path) -> Result<Self, WorldError> {
+        let err = |field: String, offset: Option<usize>, msg: String| {
+            WorldError::new(path, msg).field(field).at(text, offset)
+        };
+        if !positive(file.size[0]) || !positive(file.size[1]) {
+            return Err(err(
+                "size".into(),
+                None,
+                "both extents must be positive".into(),
+            ));
+        }
+        let extent = Rect {
+            min: [0.0, 0.0],
+            max: file.size,
+        };
+        let t = &file.terrain;
+        if !positive(t.resolution) || t.resolution > 1.0 {
+            return Err(err(
+                "terrain.resolution".into(),
+                None,
+                format!("{} m is not a cell size in (0, 1] m", t.resolution),
+            ));
+        }
+        if !non_negative(t.friction) {
+            return Err(err("terrain.friction".into(), None, "must be >= 0".into()));
+        }
+        if !t.floor_height.is_finite() {
+            return Err(err(
+                "terrain.floor_height".into(),
+                None,
+                "must be finite".into(),
+            ));
+        }
+        let mut patches: Vec<TerrainPatch> = Vec::new();
+        for (i, spanned) in t.patches.iter().enumerate() {
+            let at = Some(spanned.span().start);
+            let p = spanned.get_ref();
+            let field = format!("terrain.patches[{i}]");
+            let area = Rect {
+                min: p.min,
+                max: p.max,
+            };
+            if !finite(&p.min) || !finite(&p.max) || p.max[0] <= p.min[0] || p.max[1] <= p.min[1] {
+                return Err(err(
+                    field,
+                    at,
+                    format!("patch \"{}\": min must be below max", p.name),
+                ));
+            }
+            if !non_negative(p.taper) {
+                return Err(err(field + ".taper", at, "must be >= 0".into()));
+            }
+            if let Some(other) = patches
+                .iter()
+                .find(|o| o.area.intersection(&area).is_some())
+            {
+                return Err(err(
+                    field,
+                    at,
+                    format!("patch \"{}\" overlaps patch \"{}\"", p.name, other.name),
+                ));
+            }
+            let mut mounds = Vec::new();
+            for (k, m) in p.mounds.iter().enumerate() {
+                if !finite(&m.center) || !positive(m.radius) || !m.height.is_finite() {
+                    return Err(err(
+                        format!("{field}.mounds[{k}]"),
+                        at,
+                        "needs a finite centre and height and a positive radius".into(),
+                    ));
+                }
+                mounds.push(Mound {
+                    center: m.center,
+                    radius: m.radius,
+                    height: m.height,
+                });
+            }
+            let mut craters = Vec::new();
+            for (k, c) in p.craters.iter().enumerate() {
+                if !finite(&c.center)
+                    || !positive(c.radius)
+                    || !non_negative(c.depth)
+                    || !c.rim_height.is_finite()
+                {
+                    return Err(err(
+                        format!("{field}.craters[{k}]"),
+                        at,
+                        "needs a finite centre, a positive radius and a depth >= 0".into(),
+                    ));
+                }
+                craters.push(Crater {
+                    center: c.center,
+                    radius: c.radius,
+                    depth: c.depth,
+                    rim_height: c.rim_height,
+                });
+            }
+            patches.push(TerrainPatch {
+                name: p.name.clone(),
+                area,
+                taper: p.taper,
+                mounds,
+                craters,
+            });
+        }
+        let walls = match &file.walls {
+            Some(w) if !positive(w.height) || !positive(w.thickness) => {
+                return Err(err(
+                    "walls".into(),
+                    None,
+                    "height and thickness must be positive".into(),
+                ));
+            }
+            Some(w) => Some(Walls {
+                height: w.height,
+                thickness: w.thickness,
+            }),
+            None => None,
+        };
+        let mut regions = Vec::new();
+        for (i, spanned) in file.regions.iter().enumerate() {
+            let r = spanned.get_ref();
+            if !finite(&r.min) || !finite(&r.max) || r.max[0] <= r.min[0] || r.max[1] <= r.min[1] {
+                return Err(err(
+                    format!("regions[{i}]"),
+                    Some(spanned.span().start),
+                    format!("region \"{}\": min must be below max", r.name),
+                ));
+            }
+            regions.push(Region {
+                name: r.name.clone(),
+                area: Rect {
+                    min: r.min,
+                    max: r.max,
+                },
+            });
+        }
+        let mut obstacles = Vec::new();
+        for (i, spanned) in file.obstacles.iter().enumerate() {
+            let at = Some(spanned.span().start);
+            let field = format!("obstacles[{i}]");
+            let (name, center, shape) = match spanned.get_ref() {
+                ObstacleFile::Box {
+                    name,
+                    center,
+                    size,
+                    yaw_deg,
+                } => {
+                    if !size.iter().all(|s| positive(*s)) || !yaw_deg.is_finite() {
+                        return Err(err(
+                            field + ".size",
+                            at,
+                            format!("box \"{name}\": every extent must be positive"),
+                        ));
+                    }
+                    let yaw = yaw_deg.to_radians();
+                    (name, center, ObstacleShape::Box { size: *size, yaw })
+                }
+                ObstacleFile::Cylinder {
+                    name,
+                    center,
+                    radius,
+                    height,
+                } => {
+                    if !positive(*radius) || !positive(*height) {
+                        return Err(err(
+                            field,
+                            at,
+                            format!("cylinder \"{name}\": radius and height must be positive"),
+                        ));
+                    }
+                    let shape = ObstacleShape::Cylinder {
+                        radius: *radius,
+                        height: *height,
+                    };
+                    (name, center, shape)
+                }
+                ObstacleFile::Sphere {
+                    name,
+                    center,
+                    radius,
+                } => {
+                    if !positive(*radius) {
+                        return Err(err(
+                            field + ".radius",
+                            at,
+                            format!("sphere \"{name}\": radius must be positive"),
+                        ));
+                    }
+                    (name, center, ObstacleShape::Sphere { radius: *radius })
+                }
+            };
+            if !finite(center) {
+                return Err(err(
+                    format!("obstacles[{i}].center"),
+                    at,
+                    "must be finite".into(),
+                ));
+            }
+            if !extent.contains(center[0], center[1]) {
+                return Err(err(
+                    format!("obstacles[{i}].center"),
+                    at,
+                    format!("\"{name}\" lies outside the world's extent {:?}", file.size),
+                ));
+            }
+            obstacles.push(Obstacle {
+                name: name.clone(),
+                center: *center,
+                shape,
+            });
+        }
+        Ok(World {
+            name: file.name,
+            description: file.description,
+            size: file.size,
+            terrain: Terrain {
+                floor_height: t.floor_height,
+                resolution: t.resolution,
+                friction: t.friction,
+                patches,
+            },
+            walls,
+            regions,
+            obstacles,
+            source: path.to_path_buf(),
+        })
+    }
+
+    /// The world's extent.
+    pub fn extent(&self) -> Rect {
+        Rect {
+            min: [0.0, 0.0],
+            max: self.size,
+        }
+    }
+
+    /// The terrain height at (x, y), obstacles aside (m).
+    pub fn height_at(&self, x: f64, y: f64) -> f64 {
+        self.terrain.height_at(x, y)
+    }
+
+    /// The region of the given name.
+    pub fn region(&self, name: &str) -> Option<&Region> {
+        self.regions.iter().find(|r| r.name == name)
+    }
+
+    /// The walls as boxes (centre, size), outside the extent.
+    pub fn wall_boxes(&self) -> Vec<([f64; 3], [f64; 3])> {
+        let Some(w) = self.walls else {
+            return Vec::new();
+        };
+        let (sx, sy, t) = (self.size[0], self.size[1], w.thickness);
+        let z = self.terrain.floor_height + 0.5 * w.height;
+        vec![
+            ([0.5 * sx, -0.5 * t, z], [sx + 2.0 * t, t, w.height]),
+            ([0.5 * sx, sy + 0.5 * t, z], [sx + 2.0 * t, t, w.height]),
+            ([-0.5 * t, 0.5 * sy, z], [t, sy, w.height]),
+            ([sx + 0.5 * t, 0.5 * sy, z], [t, sy, w.height]),
+        ]
+    }
+
+    /// Every collision shape of the world: the flat floor (boxes 0.5 m deep), the height-field
+    /// patches, the walls and the obstacles inflated by `obstacle_margin` (m).
+    pub fn collision_shapes(&self, obstacle_margin: f64) -> Vec<PlacedShape> {
+        let mut out = Vec::new();
+        let depth = 0.5;
+        for (i, r) in self.terrain.flat_floor(&self.extent()).iter().enumerate() {
+            let c = r.center();
+            let half = [0.5 * (r.max[0] - r.min[0]), 0.5 * (r.max[1] - r.min[1])];
+            out.push(PlacedShape {
+                name: format!("floor {i}"),
+                role: ShapeRole::Floor,
+                pose: Pose::from_translation(Vector::new(
+                    c[0],
+                    c[1],
+                    self.terrain.floor_height - 0.5 * depth,
+                )),
+                shape: SharedShape::cuboid(half[0], half[1], 0.5 * depth),
+            });
+        }
+        for patch in &self.terrain.patches {
+            let (pose, shape) = patch_heightfield(&self.terrain, patch);
+            out.push(PlacedShape {
+                name: patch.name.clone(),
+                role: ShapeRole::Terrain,
+                pose,
+                shape,
+            });
+        }
+        for (i, (c, s)) in self.wall_boxes().into_iter().enumerate() {
+            out.push(PlacedShape {
+                name: format!("wall {i}"),
+                role: ShapeRole::Wall,
+                pose: Pose::from_translation(Vector::new(c[0], c[1], c[2])),
+                shape: SharedShape::cuboid(0.5 * s[0], 0.5 * s[1], 0.5 * s[2]),
+            });
+        }
+        for o in &self.obstacles {
+            out.push(PlacedShape {
+                name: o.name.clone(),
+                role: ShapeRole::Obstacle,
+                pose: o.pose(),
+                shape: o.shape(obstacle_margin),
+            });
+        }
+        out
+    }
+}
+
+/// A patch as a parry height field (which is y-up, rows along z and columns along x), turned
+/// +90 deg about x so that its heights point along world z; rows are reversed because the turn
+/// sends local +z to world -y.
+fn patch_heightfield(terrain: &Terrain, patch: &TerrainPatch) -> (Pose, SharedShape) {
+    let grid = HeightGrid::sample(terrain, patch);
+    let (rows, cols) = (grid.rows, grid.columns);
+    let mut data = Vec::with_capacity(rows * cols);
+    // Column-major: for each column (x), every row (local z, i.e. world y from max to min).
+    for c in 0..cols {
+        for r in (0..rows).rev() {
+            data.push(grid.at(r, c));
+        }
+    }
+    let a = &patch.area;
+    let scale = Vector::new(a.max[0] - a.min[0], 1.0, a.max[1] - a.min[1]);
+    let center = a.center();
+    let pose = Pose::from_parts(
+        Vector::new(center[0], center[1], 0.0),
+        Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2),
+    );
+    (
+        pose,
+        SharedShape::heightfield(Array2::new(rows, cols, data), scale),
+    )
+}

@@ -1,0 +1,154 @@
+//! The shipped world files load, their collision shapes agree with the height function, and bad
+//! files are refused with the file, line and field named.
+
+use mammoth_world::parry::math::Vector;
+use mammoth_world::parry::query::Ray;
+use mammoth_world::{ShapeRole, World};
+
+fn worlds_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds")
+}
+
+fn mars_lab() -> World {
+    World::load(worlds_dir().join("mars_lab.toml")).unwrap()
+}
+
+/// The height of the world's collision shapes at (x, y), by a ray cast down from 5 m.
+fn cast_height(world: &World, x: f64, y: f64) -> f64 {
+    let ray = Ray::new(Vector::new(x, y, 5.0), Vector::new(0.0, 0.0, -1.0));
+    world
+        .collision_shapes(0.0)
+        .iter()
+        .filter_map(|s| s.shape.cast_ray(&s.pose, &ray, 10.0, true))
+        .fold(f64::INFINITY, f64::min)
+        .mul_add(-1.0, 5.0)
+}
+
+#[test]
+fn every_shipped_world_loads() {
+    for entry in std::fs::read_dir(worlds_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            World::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+}
+
+#[test]
+fn mars_lab_is_17_by_7_with_highway_mounds_and_crater() {
+    let w = mars_lab();
+    assert_eq!(w.size, [17.0, 7.0]);
+    for region in ["highway", "mounds", "crater"] {
+        assert!(w.region(region).is_some(), "{region}");
+    }
+    let highway = w.region("highway").unwrap().area;
+    for x in [0.5, 4.5, 8.0, 16.5] {
+        assert_eq!(
+            w.height_at(x, highway.center()[1]),
+            0.0,
+            "the highway is flat"
+        );
+    }
+    assert!(w.height_at(5.8, 1.5) > 0.2, "the tallest mound");
+    assert!(w.height_at(13.0, 1.5) < -0.2, "the crater floor");
+    assert!(w.walls.is_some());
+    assert!(!w.obstacles.is_empty());
+}
+
+#[test]
+fn collision_shapes_follow_the_height_function() {
+    let w = mars_lab();
+    let roles: Vec<ShapeRole> = w.collision_shapes(0.0).iter().map(|s| s.role).collect();
+    assert!(roles.contains(&ShapeRole::Floor) && roles.contains(&ShapeRole::Terrain));
+    assert_eq!(roles.iter().filter(|r| **r == ShapeRole::Wall).count(), 4);
+    // On the mounds, in the crater, on the highway and at a patch border (away from obstacles),
+    // off the 5 cm grid: parry's height-field ray cast misses a ray exactly through a vertex.
+    let points = [
+        (5.8037, 1.5029),
+        (2.7011, 0.9023),
+        (13.0042, 1.5013),
+        (12.3031, 2.1007),
+    ];
+    for (x, y) in points
+        .into_iter()
+        .chain([(4.5013, 4.0021), (9.4986, 1.0033)])
+    {
+        let want = w.height_at(x, y);
+        let got = cast_height(&w, x, y);
+        // The height field interpolates 5 cm cells linearly.
+        assert!(
+            (got - want).abs() < 5e-3,
+            "({x}, {y}): cast {got:.4}, model {want:.4}"
+        );
+    }
+}
+
+#[test]
+fn obstacles_are_inflated_on_request() {
+    let w = mars_lab();
+    let (x, y) = (6.0, 6.0); // the 0.15 m block
+    assert!((cast_height(&w, x, y) - 0.15).abs() < 1e-9);
+    let ray = Ray::new(Vector::new(x, y, 5.0), Vector::new(0.0, 0.0, -1.0));
+    let inflated = w.collision_shapes(0.1);
+    let block = inflated.iter().find(|s| s.name == "block 0.15 m").unwrap();
+    let toi = block.shape.cast_ray(&block.pose, &ray, 10.0, true).unwrap();
+    assert!((5.0 - toi - 0.25).abs() < 1e-9);
+}
+
+fn refused(text: &str) -> String {
+    World::from_toml(text, "worlds/bad.toml")
+        .unwrap_err()
+        .to_string()
+}
+
+const GOOD_HEAD: &str =
+    "name = \"t\"\nsize = [4.0, 3.0]\n[terrain]\nresolution = 0.05\nfriction = 0.8\n";
+
+#[test]
+fn unknown_fields_wrong_types_and_bad_values_name_file_line_and_field() {
+    let unknown = refused(&format!("{GOOD_HEAD}colour = \"red\"\n"));
+    assert!(unknown.starts_with("worlds/bad.toml:6:"), "{unknown}");
+    assert!(unknown.contains("colour"), "{unknown}");
+
+    let wrong_type =
+        refused("name = \"t\"\nsize = \"big\"\n[terrain]\nresolution = 0.05\nfriction = 0.8\n");
+    assert!(wrong_type.starts_with("worlds/bad.toml:2:"), "{wrong_type}");
+
+    let missing = refused("name = \"t\"\nsize = [4.0, 3.0]\n");
+    assert!(missing.contains("terrain"), "{missing}");
+
+    let bad_box = refused(&format!(
+        "{GOOD_HEAD}\n[[obstacles]]\nshape = \"box\"\nname = \"b\"\ncenter = [1.0, 1.0, 0.0]\nsize = [1.0, -1.0, 1.0]\n"
+    ));
+    assert!(bad_box.starts_with("worlds/bad.toml:7:"), "{bad_box}");
+    assert!(bad_box.contains("field `obstacles[0].size`"), "{bad_box}");
+
+    let bad_shape = refused(&format!(
+        "{GOOD_HEAD}\n[[obstacles]]\nshape = \"cone\"\nname = \"b\"\ncenter = [1.0, 1.0, 0.0]\n"
+    ));
+    assert!(bad_shape.contains("cone"), "{bad_shape}");
+
+    let outside = refused(&format!(
+        "{GOOD_HEAD}\n[[obstacles]]\nshape = \"sphere\"\nname = \"far\"\ncenter = [9.0, 1.0, 0.0]\nradius = 0.1\n"
+    ));
+    assert!(
+        outside.contains("obstacles[0].center") && outside.contains("outside"),
+        "{outside}"
+    );
+
+    let overlap = refused(&format!(
+        "{GOOD_HEAD}\n[[terrain.patches]]\nname = \"a\"\nmin = [0.0, 0.0]\nmax = [2.0, 2.0]\n[[terrain.patches]]\nname = \"b\"\nmin = [1.0, 1.0]\nmax = [3.0, 3.0]\n"
+    ));
+    assert!(
+        overlap.contains("terrain.patches[1]") && overlap.contains("overlaps"),
+        "{overlap}"
+    );
+
+    let missing_file = World::load("worlds/does_not_exist.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        missing_file.starts_with("worlds/does_not_exist.toml: cannot read"),
+        "{missing_file}"
+    );
+}
