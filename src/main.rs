@@ -1,8 +1,6 @@
 //! `mammoth`: the command line of the MAMMOTH digital twin.
 
 mod cli;
-mod kin_cmd;
-mod list_arg;
 
 use std::process::ExitCode;
 
@@ -12,7 +10,8 @@ fn main() -> ExitCode {
     // clap itself exits with status 2 on a bad flag or value, naming it.
     let cli = cli::Cli::parse();
     let result = match cli.command {
-        cli::Command::Kin(args) => kin_cmd::run(&args),
+        cli::Command::Kin(args) => cli::kin::run(&args),
+        cli::Command::Urdf(args) => cli::urdf(&args),
     };
     match result {
         Ok(code) => code,

@@ -11,7 +11,7 @@ use mammoth_kinematics::{
 };
 use serde::Serialize;
 
-use crate::list_arg;
+use super::list_arg;
 
 /// Arguments of `mammoth kin`.
 #[derive(Debug, Args)]

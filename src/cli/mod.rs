@@ -1,0 +1,54 @@
+//! The command-line interface: subcommands and their flags (clap derive).
+
+use clap::{Parser, Subcommand};
+
+pub mod kin;
+pub mod list_arg;
+
+use kin::KinArgs;
+
+/// Digital twin of the MAMMOTH wheel-on-leg rover (Reid 2018): its kinematic model, and the
+/// tools built on it.
+#[derive(Debug, Parser)]
+#[command(name = "mammoth", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Evaluate the kinematic model: frames, Jacobians, thigh stroke, mobility.
+    Kin(KinArgs),
+    /// Write the rover's URDF (the committed urdf/mammoth.urdf is this output).
+    Urdf(UrdfArgs),
+}
+
+/// Arguments of `mammoth urdf`.
+#[derive(Debug, clap::Args)]
+pub struct UrdfArgs {
+    /// Write to this file instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<std::path::PathBuf>,
+}
+
+/// Run `mammoth urdf`.
+pub fn urdf(args: &UrdfArgs) -> anyhow::Result<std::process::ExitCode> {
+    let text = mammoth::urdf_writer::urdf(&mammoth::rover_build::RoverBuild::default());
+    match &args.out {
+        Some(path) => write_file(path, &text)?,
+        None => print!("{text}"),
+    }
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
+/// Write `text` to `path` through a temporary file and a rename, so that a failure never leaves a
+/// half-written file.
+pub fn write_file(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let tmp = path.with_extension("tmp~");
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+}
