@@ -5,6 +5,7 @@
 //!   kinematic model; [`urdf_writer::urdf`] writes the URDF from it.
 //! - [`robot_description::RobotDescription`]: a URDF read with urdf-rs and checked.
 
+pub mod actuators;
 pub mod robot_description;
 pub mod rover_build;
 pub mod urdf_writer;
