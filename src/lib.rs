@@ -6,6 +6,27 @@
 //! - [`robot_description::RobotDescription`]: a URDF read with urdf-rs and checked.
 
 pub mod actuators;
+pub mod physics_world;
+pub mod rapier_rover;
 pub mod robot_description;
 pub mod rover_build;
+pub mod twin;
 pub mod urdf_writer;
+
+/// The Mars Lab world file, embedded so that the binary runs from anywhere.
+pub const DEFAULT_WORLD_TOML: &str = include_str!("../worlds/mars_lab.toml");
+
+/// The rover's URDF, embedded likewise.
+pub const DEFAULT_URDF: &str = include_str!("../urdf/mammoth.urdf");
+
+/// The embedded Mars Lab.
+pub fn default_world() -> mammoth_world::World {
+    mammoth_world::World::from_toml(DEFAULT_WORLD_TOML, "worlds/mars_lab.toml")
+        .expect("the embedded Mars Lab is checked by the tests")
+}
+
+/// The embedded URDF.
+pub fn default_robot() -> robot_description::RobotDescription {
+    robot_description::RobotDescription::from_str(DEFAULT_URDF, "urdf/mammoth.urdf")
+        .expect("the embedded URDF is checked by the tests")
+}

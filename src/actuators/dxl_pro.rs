@@ -288,8 +288,8 @@ impl DxlPro {
             self.torque = 0.0;
         } else {
             let vmax = self.spec.no_load_speed;
-            let v_cmd = match self.mode {
-                DxlMode::Velocity => self.command.velocity.clamp(-vmax, vmax),
+            let (v_cmd, slewing) = match self.mode {
+                DxlMode::Velocity => (self.command.velocity.clamp(-vmax, vmax), false),
                 DxlMode::ExtendedPosition => {
                     let cap = match self.command.velocity.abs() {
                         v if v > 0.0 => v.min(vmax),
@@ -299,7 +299,8 @@ impl DxlPro {
                     if let Some((lo, hi)) = self.position_limits {
                         target = target.clamp(lo, hi);
                     }
-                    (self.gains.position_p * (target - q)).clamp(-cap, cap)
+                    let v = self.gains.position_p * (target - q);
+                    (v.clamp(-cap, cap), v.abs() > cap)
                 }
             };
             let error = v_cmd - qd;
@@ -307,8 +308,11 @@ impl DxlPro {
             let sign = if unclamped >= 0.0 { 1.0 } else { -1.0 };
             let limit = self.spec.torque_limit(sign, qd);
             let torque = unclamped.clamp(-limit, limit);
-            // Integrate only while the output is not pushing into its limit (anti-windup).
-            if torque == unclamped || error.signum() != sign {
+            // Anti-windup: integrate only while the output is not pushing into its torque limit,
+            // and not during a speed-capped slew, so that an arrival does not overshoot.
+            if slewing {
+                self.integral = 0.0;
+            } else if torque == unclamped || error.signum() != sign {
                 self.integral += error * dt;
             }
             self.torque = torque;

@@ -185,7 +185,7 @@ impl LinearActuator {
         Self {
             spec,
             gains: (600.0, 1500.0),
-            tolerance: 2.0e-4,
+            tolerance: 3.0e-4,
             command: LinearCommand { stroke, speed: 0.0 },
             nut: stroke,
             speed: 0.0,

@@ -1,0 +1,127 @@
+//! The rapier world: the sets, the pipeline and the fixed colliders of a [`World`].
+
+use mammoth_world::{ShapeRole, World};
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::prelude::*;
+
+/// Standard gravity (m/s^2).
+pub const GRAVITY: f64 = 9.81;
+
+/// The physics step: 500 Hz. It is the slowest rate that keeps the explicit servo loops (about
+/// 15 Hz velocity bandwidth on the reflected rotor inertia) and the wheel-soil contacts well
+/// resolved, and it divides into the bus periods (20 Hz rotary = 25 steps, 10 Hz linear = 50).
+pub const PHYSICS_DT: f64 = 0.002;
+
+/// Everything rapier needs, owned together.
+pub struct PhysicsWorld {
+    /// Rigid bodies.
+    pub bodies: RigidBodySet,
+    /// Colliders.
+    pub colliders: ColliderSet,
+    /// Impulse joints (unused by the rover, kept for the pipeline).
+    pub impulse_joints: ImpulseJointSet,
+    /// Multibody joints: the rover.
+    pub multibodies: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad_phase: DefaultBroadPhase,
+    narrow_phase: NarrowPhase,
+    ccd: CCDSolver,
+    /// Solver parameters.
+    pub parameters: IntegrationParameters,
+}
+
+impl PhysicsWorld {
+    /// An empty world stepping at `dt` (s).
+    pub fn new(dt: f64) -> Self {
+        let parameters = IntegrationParameters {
+            dt,
+            // One substep at 500 Hz: the multibody's mass matrix is rebuilt per substep and
+            // dominates the cost; more substeps did not change the standing or driving results.
+            num_solver_iterations: 1,
+            // Let the tyres sink at most 1 mm into the ground before the solver pushes back.
+            normalized_allowed_linear_error: 0.001,
+            ..IntegrationParameters::default()
+        };
+        Self {
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            impulse_joints: ImpulseJointSet::new(),
+            multibodies: MultibodyJointSet::new(),
+            soft_bodies: SoftBodySet::new(),
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: DefaultBroadPhase::new(),
+            narrow_phase: NarrowPhase::new(),
+            ccd: CCDSolver::new(),
+            parameters,
+        }
+    }
+
+    /// Add the world's floor, terrain patches, walls and obstacles as fixed colliders; the
+    /// terrain's friction is the world's wheel-soil coefficient.
+    pub fn add_world(&mut self, world: &World) {
+        for shape in world.collision_shapes(0.0) {
+            let friction = match shape.role {
+                ShapeRole::Floor | ShapeRole::Terrain => world.terrain.friction,
+                ShapeRole::Wall | ShapeRole::Obstacle => 0.6,
+            };
+            self.colliders.insert(
+                ColliderBuilder::new(shape.shape)
+                    .position(shape.pose)
+                    .friction(friction),
+            );
+        }
+    }
+
+    /// Advance by one step.
+    pub fn step(&mut self) {
+        self.pipeline.step(
+            Vector::new(0.0, 0.0, -GRAVITY),
+            &self.parameters,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibodies,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+    }
+
+    /// The touching contact points of the colliders of `body` (world frame, m), each with the
+    /// normal impulse it took in the last step (N s).
+    pub fn contacts_of(&self, body: RigidBodyHandle) -> Vec<(Vector, f64)> {
+        let mut out = Vec::new();
+        let Some(rb) = self.bodies.get(body) else {
+            return out;
+        };
+        for &collider in rb.colliders() {
+            for pair in self.narrow_phase.contact_pairs_with(collider) {
+                let Some(rigid) = pair.rigid() else {
+                    continue;
+                };
+                let ours_first = pair.collider1 == collider;
+                let Some(ours) = self.colliders.get(collider) else {
+                    continue;
+                };
+                for manifold in &rigid.manifolds {
+                    for point in manifold.points.iter().filter(|p| p.dist <= 1e-3) {
+                        let local = if ours_first {
+                            point.local_p1
+                        } else {
+                            point.local_p2
+                        };
+                        out.push((ours.position().transform_point(local), point.data.impulse));
+                    }
+                }
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,576 @@
+//! The digital twin: the URDF rover in the rapier world of a [`World`], each of its 16 actuators
+//! driven by its model, powered by the 24 V bus behind the E-STOP.
+//!
+//! Every physics step (500 Hz) the twin reads the joints, runs the actuator models (the DXL-Pro
+//! servos give torques, applied as couples on their joints; each ballscrew moves its nut, which
+//! is the rest angle of a stiff implicit spring on the thigh joint), then steps rapier. The
+//! parallelogram's lower thigh joint is coupled to the thigh (q_Lo = -q_U) inside the multibody.
+
+use mammoth_kinematics::{BodyPose, Frame, LEG_COUNT, LegJoints, RoverState};
+use mammoth_world::World;
+use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+
+use crate::actuators::PowerBus;
+use crate::actuators::dxl_pro::{DxlCommand, DxlGains, DxlMode, DxlPro, DxlProSpec, DxlReading};
+use crate::actuators::linear_actuator::{
+    LinearActuator, LinearActuatorSpec, LinearCommand, LinearReading,
+};
+use crate::physics_world::{PHYSICS_DT, PhysicsWorld};
+use crate::rapier_rover::{RapierRover, RoverContact, from_vector};
+use crate::robot_description::RobotDescription;
+use crate::rover_build::RoverBuild;
+
+/// Torsional stiffness of the thigh's actuator, screw and structure at the joint (N m/rad): a
+/// 6e7 N/m axial stiffness through the triangle's ~58 mm/rad lever. Under the standing load
+/// (about 60 N m) the thigh yields 0.3 mrad.
+pub const THIGH_STIFFNESS: f64 = 2.0e5;
+/// Structural damping of the thigh joint (N m s/rad), near critical for the leg's inertia.
+pub const THIGH_DAMPING: f64 = 1.5e3;
+
+/// The four actuators of a leg.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum JointRole {
+    /// The hip, a DXL-Pro H54.
+    Hip,
+    /// The thigh's ballscrew actuator.
+    Thigh,
+    /// The ankle (steering), a DXL-Pro L54.
+    Steer,
+    /// The wheel drive, a DXL-Pro L54.
+    Wheel,
+}
+
+impl JointRole {
+    /// The four, in the order of [`ActuatorId::all`].
+    pub const ALL: [JointRole; 4] = [Self::Hip, Self::Thigh, Self::Steer, Self::Wheel];
+
+    /// The URDF joint name's suffix.
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Self::Hip => "hip",
+            Self::Thigh => "thigh",
+            Self::Steer => "steer",
+            Self::Wheel => "wheel",
+        }
+    }
+}
+
+/// One of the 16 actuators.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ActuatorId {
+    /// The leg, 0-based.
+    pub leg: usize,
+    /// Which actuator of the leg.
+    pub role: JointRole,
+}
+
+impl ActuatorId {
+    /// All 16, leg by leg: hip, thigh, steer, wheel.
+    pub fn all() -> impl Iterator<Item = ActuatorId> {
+        (0..LEG_COUNT).flat_map(|leg| JointRole::ALL.map(|role| ActuatorId { leg, role }))
+    }
+
+    /// Its name as people see it: `leg1_hip` ... `leg4_wheel`.
+    pub fn name(&self) -> String {
+        format!("leg{}_{}", self.leg + 1, self.role.suffix())
+    }
+}
+
+/// Where the rover starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StartState {
+    /// Body pose (m, rad).
+    pub pose: BodyPose,
+    /// Hip angles (rad).
+    pub hips: [f64; LEG_COUNT],
+    /// Thigh angles (rad); `None` solves each so that its wheel touches the terrain.
+    pub thighs: Option<[f64; LEG_COUNT]>,
+    /// Steering angles (rad).
+    pub steer: [f64; LEG_COUNT],
+}
+
+impl StartState {
+    /// Table 7.1's start: (4.5, 4.0, 0.7) m, yaw 0, hips 0, thighs solved for the ground.
+    pub fn table_7_1() -> Self {
+        Self {
+            pose: BodyPose::new(4.5, 4.0, 0.7, 0.0, 0.0, 0.0),
+            hips: [0.0; LEG_COUNT],
+            thighs: None,
+            steer: [0.0; LEG_COUNT],
+        }
+    }
+}
+
+/// Why a twin cannot be built.
+#[derive(Debug, thiserror::Error)]
+pub enum TwinError {
+    /// The URDF lacks a joint the twin drives.
+    #[error(
+        "{path}: the URDF has no joint `{joint}` (the twin drives leg1..leg4 _hip, _thigh, _lower_thigh, _steer, _wheel)"
+    )]
+    MissingJoint {
+        /// The URDF.
+        path: String,
+        /// The joint's name.
+        joint: String,
+    },
+    /// The start state cannot stand on the terrain.
+    #[error("start state: {0}")]
+    Start(#[from] mammoth_kinematics::KinematicsError),
+    /// A joint of the start state is out of its limits.
+    #[error("start state: {0}")]
+    StartLimits(String),
+}
+
+/// The URDF joint indices of one leg.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LegSlots {
+    hip: usize,
+    thigh: usize,
+    lower_thigh: usize,
+    steer: usize,
+    wheel: usize,
+}
+
+/// The twin.
+pub struct Twin {
+    physics: PhysicsWorld,
+    rover: RapierRover,
+    build: RoverBuild,
+    world: World,
+    slots: [LegSlots; LEG_COUNT],
+    hips: [DxlPro; LEG_COUNT],
+    steers: [DxlPro; LEG_COUNT],
+    wheels: [DxlPro; LEG_COUNT],
+    thighs: [LinearActuator; LEG_COUNT],
+    thigh_load: [f64; LEG_COUNT],
+    bus: PowerBus,
+    rng: ChaCha8Rng,
+    steps: u64,
+}
+
+/// The gains the operator tuned (sec. 3.2.3: "manually tuned"), chosen here for stiff tracking
+/// that stays stable with the servo loop closed once per physics step.
+pub fn default_gains(role: JointRole) -> DxlGains {
+    match role {
+        JointRole::Hip => DxlGains {
+            position_p: 6.0,
+            velocity_p: 40.0,
+            velocity_i: 200.0,
+        },
+        JointRole::Steer => DxlGains {
+            position_p: 10.0,
+            velocity_p: 8.0,
+            velocity_i: 60.0,
+        },
+        JointRole::Wheel | JointRole::Thigh => DxlGains {
+            position_p: 0.0,
+            velocity_p: 10.0,
+            velocity_i: 60.0,
+        },
+    }
+}
+
+impl Twin {
+    /// Build the twin: the world's colliders, the rover at `start`, every actuator holding its
+    /// start position. `seed` drives the sensor noise.
+    pub fn new(
+        world: World,
+        description: &RobotDescription,
+        build: RoverBuild,
+        start: &StartState,
+        seed: u64,
+    ) -> Result<Self, TwinError> {
+        let g = &build.geometry;
+        let find = |leg: usize, suffix: &str| {
+            let name = format!("leg{}_{suffix}", leg + 1);
+            description
+                .joint(&name)
+                .ok_or_else(|| TwinError::MissingJoint {
+                    path: description.source.display().to_string(),
+                    joint: name,
+                })
+        };
+        let mut slots = Vec::with_capacity(LEG_COUNT);
+        for leg in 0..LEG_COUNT {
+            slots.push(LegSlots {
+                hip: find(leg, "hip")?,
+                thigh: find(leg, "thigh")?,
+                lower_thigh: find(leg, "lower_thigh")?,
+                steer: find(leg, "steer")?,
+                wheel: find(leg, "wheel")?,
+            });
+        }
+        let slots: [LegSlots; LEG_COUNT] = slots.try_into().expect("four legs");
+        for (leg, hip) in start.hips.iter().enumerate() {
+            if !g.limits.hip_within(*hip) {
+                return Err(TwinError::StartLimits(format!(
+                    "hip {} at {:.1} deg is outside +-135 deg",
+                    leg + 1,
+                    hip.to_degrees()
+                )));
+            }
+        }
+        let thighs = match start.thighs {
+            Some(t) => t,
+            None => g
+                .solve_thighs_on_terrain(&start.pose, start.hips, start.steer, |x, y| {
+                    world.height_at(x, y)
+                })?
+                .map(|s| s.thigh),
+        };
+        if let Some(leg) = thighs.iter().position(|t| !g.limits.thigh_within(*t)) {
+            return Err(TwinError::StartLimits(format!(
+                "thigh {} at {:.1} deg is outside -24..65 deg",
+                leg + 1,
+                thighs[leg].to_degrees()
+            )));
+        }
+        let mut physics = PhysicsWorld::new(PHYSICS_DT);
+        physics.add_world(&world);
+        let start_angle = |k: usize| {
+            let slot = slots.iter().enumerate().find_map(|(leg, s)| {
+                [
+                    (s.hip, start.hips[leg]),
+                    (s.thigh, thighs[leg]),
+                    (s.steer, start.steer[leg]),
+                    (s.wheel, 0.0),
+                ]
+                .into_iter()
+                .find(|(j, _)| *j == k)
+            });
+            slot.map_or(0.0, |(_, q)| q)
+        };
+        let body = Frame {
+            position: start.pose.position,
+            rotation: start.pose.rotation(),
+        };
+        let contact = RoverContact {
+            tyre_suffix: "_wheel",
+            tyre_friction: world.terrain.friction,
+            structure_friction: 0.5,
+        };
+        let rover = RapierRover::insert(
+            description,
+            &body,
+            start_angle,
+            contact,
+            &mut physics.bodies,
+            &mut physics.colliders,
+            &mut physics.multibodies,
+        );
+        let make =
+            |spec: DxlProSpec, mode, role, q: f64| DxlPro::new(spec, mode, default_gains(role), q);
+        let hips = std::array::from_fn(|leg| {
+            make(
+                DxlProSpec::h54(),
+                DxlMode::ExtendedPosition,
+                JointRole::Hip,
+                start.hips[leg],
+            )
+            .with_position_limits(g.limits.hip_min, g.limits.hip_max)
+        });
+        let steers = std::array::from_fn(|leg| {
+            make(
+                DxlProSpec::l54(),
+                DxlMode::ExtendedPosition,
+                JointRole::Steer,
+                start.steer[leg],
+            )
+        });
+        let wheels = std::array::from_fn(|_| {
+            make(DxlProSpec::l54(), DxlMode::Velocity, JointRole::Wheel, 0.0)
+        });
+        let t = &g.thigh_triangle;
+        let spec = LinearActuatorSpec::thigh(
+            t.stroke_from_angle(g.limits.thigh_min),
+            t.stroke_from_angle(g.limits.thigh_max),
+        );
+        let thigh_actuators =
+            std::array::from_fn(|leg| LinearActuator::new(spec, t.stroke_from_angle(thighs[leg])));
+        let mut twin = Self {
+            physics,
+            rover,
+            build,
+            world,
+            slots,
+            hips,
+            steers,
+            wheels,
+            thighs: thigh_actuators,
+            thigh_load: [0.0; LEG_COUNT],
+            bus: PowerBus::default(),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            steps: 0,
+        };
+        for (leg, thigh) in thighs.iter().enumerate() {
+            let s = twin.slots[leg];
+            let mb = &mut twin.physics.multibodies;
+            for (joint, spec) in [
+                (s.hip, twin.hips[leg].spec),
+                (s.steer, twin.steers[leg].spec),
+                (s.wheel, twin.wheels[leg].spec),
+            ] {
+                twin.rover.set_joint_mechanics(
+                    mb,
+                    joint,
+                    spec.armature,
+                    spec.gear_damping,
+                    spec.gear_friction,
+                );
+            }
+            twin.rover
+                .set_joint_mechanics(mb, s.thigh, 0.0, THIGH_DAMPING, 0.0);
+            twin.rover
+                .set_joint_spring(mb, s.thigh, THIGH_STIFFNESS, *thigh);
+        }
+        Ok(twin)
+    }
+
+    /// The world it runs in.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The rover's build.
+    pub fn build(&self) -> &RoverBuild {
+        &self.build
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * PHYSICS_DT
+    }
+
+    /// Physics steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn joint(&self, leg: usize, role: JointRole) -> usize {
+        let s = &self.slots[leg];
+        match role {
+            JointRole::Hip => s.hip,
+            JointRole::Thigh => s.thigh,
+            JointRole::Steer => s.steer,
+            JointRole::Wheel => s.wheel,
+        }
+    }
+
+    /// True position of an actuated joint (rad): q_H, q_U, q_S or the wheel angle.
+    pub fn joint_position(&self, id: ActuatorId) -> f64 {
+        self.rover
+            .position(&self.physics.multibodies, self.joint(id.leg, id.role))
+    }
+
+    /// True speed of an actuated joint (rad/s).
+    pub fn joint_velocity(&self, id: ActuatorId) -> f64 {
+        self.rover
+            .velocity(&self.physics.multibodies, self.joint(id.leg, id.role))
+    }
+
+    /// True position of leg `leg`'s lower thigh joint, q_Lo (rad).
+    pub fn lower_thigh_position(&self, leg: usize) -> f64 {
+        self.rover
+            .position(&self.physics.multibodies, self.slots[leg].lower_thigh)
+    }
+
+    /// Advance one physics step.
+    pub fn step(&mut self) {
+        let dt = PHYSICS_DT;
+        let volts = self.bus.voltage();
+        self.rover.clear_forces(&mut self.physics.bodies);
+        let t = self.build.geometry.thigh_triangle;
+        for leg in 0..LEG_COUNT {
+            for role in [JointRole::Hip, JointRole::Steer, JointRole::Wheel] {
+                let id = ActuatorId { leg, role };
+                let (q, qd) = (self.joint_position(id), self.joint_velocity(id));
+                let servo = match role {
+                    JointRole::Hip => &mut self.hips[leg],
+                    JointRole::Steer => &mut self.steers[leg],
+                    _ => &mut self.wheels[leg],
+                };
+                let torque = servo.update(q, qd, dt, volts);
+                let joint = self.joint(leg, role);
+                self.rover
+                    .add_joint_torque(&mut self.physics.bodies, joint, torque);
+            }
+            // The thigh: the load through the triangle, the loop on the noisy potentiometer.
+            let id = ActuatorId {
+                leg,
+                role: JointRole::Thigh,
+            };
+            let (q, qd) = (self.joint_position(id), self.joint_velocity(id));
+            let actuator = &mut self.thighs[leg];
+            let nut_angle = t
+                .angle_from_stroke(actuator.stroke())
+                .expect("the nut stays inside the triangle's range");
+            let torque = THIGH_STIFFNESS * (nut_angle - q) - THIGH_DAMPING * qd;
+            let push = torque / t.stroke_per_radian(q);
+            self.thigh_load[leg] = push;
+            let noise: f64 = self.rng.sample(StandardNormal);
+            let measured = actuator.measured_stroke(actuator.stroke(), noise);
+            let nut = actuator.update(measured, push, dt, volts);
+            let rest = t
+                .angle_from_stroke(nut)
+                .expect("the nut stays inside the range");
+            let joint = self.slots[leg].thigh;
+            self.rover.set_joint_spring(
+                &mut self.physics.multibodies,
+                joint,
+                THIGH_STIFFNESS,
+                rest,
+            );
+        }
+        self.physics.step();
+        self.steps += 1;
+    }
+
+    /// Advance by `seconds` of simulated time.
+    pub fn advance(&mut self, seconds: f64) {
+        let n = (seconds / PHYSICS_DT).round() as u64;
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// Write a goal to a rotary actuator (hip, steer or wheel); a thigh id is ignored.
+    pub fn command_rotary(&mut self, id: ActuatorId, command: DxlCommand) {
+        match id.role {
+            JointRole::Hip => self.hips[id.leg].command(command),
+            JointRole::Steer => self.steers[id.leg].command(command),
+            JointRole::Wheel => self.wheels[id.leg].command(command),
+            JointRole::Thigh => {}
+        }
+    }
+
+    /// Write a goal to leg `leg`'s thigh actuator.
+    pub fn command_thigh(&mut self, leg: usize, command: LinearCommand) {
+        self.thighs[leg].command(command);
+    }
+
+    /// Press or release the E-STOP.
+    pub fn set_estop(&mut self, pressed: bool) {
+        self.bus.set_estop(pressed);
+    }
+
+    /// Whether the E-STOP is pressed.
+    pub fn estopped(&self) -> bool {
+        self.bus.estopped()
+    }
+
+    /// The servo behind a rotary actuator.
+    pub fn servo(&self, id: ActuatorId) -> Option<&DxlPro> {
+        match id.role {
+            JointRole::Hip => Some(&self.hips[id.leg]),
+            JointRole::Steer => Some(&self.steers[id.leg]),
+            JointRole::Wheel => Some(&self.wheels[id.leg]),
+            JointRole::Thigh => None,
+        }
+    }
+
+    /// Leg `leg`'s thigh actuator.
+    pub fn thigh_actuator(&self, leg: usize) -> &LinearActuator {
+        &self.thighs[leg]
+    }
+
+    /// The axial load on leg `leg`'s thigh actuator (N, positive compressing).
+    pub fn thigh_load(&self, leg: usize) -> f64 {
+        self.thigh_load[leg]
+    }
+
+    /// What a rotary actuator reports now (quantised); `None` for a thigh.
+    pub fn rotary_reading(&self, id: ActuatorId) -> Option<DxlReading> {
+        let (q, qd) = (self.joint_position(id), self.joint_velocity(id));
+        self.servo(id).map(|s| s.reading(q, qd))
+    }
+
+    /// What leg `leg`'s thigh actuator reports now (potentiometer and load-cell noise drawn).
+    pub fn thigh_reading(&mut self, leg: usize) -> LinearReading {
+        let pot: f64 = self.rng.sample(StandardNormal);
+        let cell: f64 = self.rng.sample(StandardNormal);
+        self.thighs[leg].reading(pot, self.thigh_load[leg], cell)
+    }
+
+    /// Electrical energy of each actuator so far (J), named `leg1_hip` ... `leg4_wheel`.
+    pub fn energy_by_actuator(&self) -> Vec<(String, f64)> {
+        ActuatorId::all()
+            .map(|id| {
+                let e = match id.role {
+                    JointRole::Thigh => self.thighs[id.leg].energy(),
+                    _ => self.servo(id).map_or(0.0, DxlPro::energy),
+                };
+                (id.name(), e)
+            })
+            .collect()
+    }
+
+    /// Q of eq. (5.1): the rover's total electrical energy, the sum over all 16 actuators of
+    /// the integral of current times voltage (J).
+    pub fn total_energy(&self) -> f64 {
+        self.energy_by_actuator().iter().map(|(_, e)| e).sum()
+    }
+
+    /// The body frame B in the world.
+    pub fn body_frame(&self) -> Frame {
+        self.rover.link_frame(&self.physics.bodies, 0)
+    }
+
+    /// The body pose p (XYZ Euler angles of eq. A.16).
+    pub fn body_pose(&self) -> BodyPose {
+        let f = self.body_frame();
+        let (roll, pitch, yaw) = BodyPose::angles_from_rotation(&f.rotation);
+        BodyPose {
+            position: f.position,
+            roll,
+            pitch,
+            yaw,
+        }
+    }
+
+    /// Linear and angular velocity of the body (m/s, rad/s, world frame).
+    pub fn body_velocity(&self) -> (Vector3<f64>, Vector3<f64>) {
+        let rb = &self.physics.bodies[self.rover.links[0]];
+        (from_vector(rb.linvel()), from_vector(rb.angvel()))
+    }
+
+    /// The true configuration in the kinematic model's terms (contact angles 0).
+    pub fn rover_state(&self) -> RoverState {
+        let legs = std::array::from_fn(|leg| {
+            let q = |role| self.joint_position(ActuatorId { leg, role });
+            LegJoints {
+                hip: q(JointRole::Hip),
+                thigh: q(JointRole::Thigh),
+                steer: q(JointRole::Steer),
+                contact_angle: 0.0,
+            }
+        });
+        RoverState {
+            pose: self.body_pose(),
+            legs,
+        }
+    }
+
+    /// The contact points of each wheel with the world (m) and the normal impulse of the last
+    /// step at each (N s).
+    pub fn wheel_contacts(&self) -> [Vec<(Vector3<f64>, f64)>; LEG_COUNT] {
+        std::array::from_fn(|leg| {
+            let child = self.rover.joints[self.slots[leg].wheel].child;
+            self.physics
+                .contacts_of(child)
+                .into_iter()
+                .map(|(p, impulse)| (from_vector(p), impulse))
+                .collect()
+        })
+    }
+
+    /// The pose of every URDF link, in the description's order.
+    pub fn link_frames(&self) -> Vec<Frame> {
+        (0..self.rover.links.len())
+            .map(|i| self.rover.link_frame(&self.physics.bodies, i))
+            .collect()
+    }
+}

@@ -1,0 +1,317 @@
+//! Acceptance of the twin (issue 3, sec. 5): standing at Table 7.1's start, driving at 22.1 RPM,
+//! joint limits and the parallelogram, E-STOP, and bit-identical reruns.
+
+use std::f64::consts::TAU;
+
+use mammoth::actuators::dxl_pro::DxlCommand;
+use mammoth::actuators::linear_actuator::LinearCommand;
+use mammoth::rover_build::RoverBuild;
+use mammoth::twin::{ActuatorId, JointRole, StartState, Twin};
+use mammoth::{default_robot, default_world};
+use mammoth_kinematics::{LEG_COUNT, RoverGeometry};
+use nalgebra::{Vector4, Vector6};
+
+fn twin(start: &StartState) -> Twin {
+    Twin::new(
+        default_world(),
+        &default_robot(),
+        RoverBuild::default(),
+        start,
+        7,
+    )
+    .unwrap()
+}
+
+fn id(leg: usize, role: JointRole) -> ActuatorId {
+    ActuatorId { leg, role }
+}
+
+/// The largest |q_Lo + q_U| over the legs (rad).
+fn parallelogram_error(t: &Twin) -> f64 {
+    (0..LEG_COUNT)
+        .map(|leg| {
+            (t.joint_position(id(leg, JointRole::Thigh)) + t.lower_thigh_position(leg)).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Straight-ahead steering at Table 7.1's start: each wheel's heading 0 (along body x), by
+/// eq. (4.21). With the thesis's convention, q_S = 0 rolls a wheel tangentially (a spot turn).
+fn straight_ahead(start: &StartState) -> [f64; LEG_COUNT] {
+    let g = RoverGeometry::mammoth();
+    let thighs = g
+        .solve_thighs_on_terrain(&start.pose, start.hips, start.steer, |_, _| 0.0)
+        .unwrap();
+    let mut state = mammoth_kinematics::RoverState::uniform(start.pose, 0.0, 0.0);
+    for (leg, s) in state.legs.iter_mut().zip(thighs) {
+        leg.thigh = s.thigh;
+    }
+    let rates = Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    g.steer_and_drive(&state, &rates, &[Vector4::zeros(); LEG_COUNT])
+        .map(|d| d.steer.unwrap())
+}
+
+#[test]
+fn stands_60_s_at_the_table_7_1_start() {
+    let mut t = twin(&StartState::table_7_1());
+    t.advance(1.0); // settle onto the tyres
+    let start = t.body_pose();
+    let thigh_energy: Vec<f64> = (0..LEG_COUNT)
+        .map(|leg| t.thigh_actuator(leg).energy())
+        .collect();
+    let mut worst_attitude: f64 = 0.0;
+    let mut worst_parallelogram: f64 = 0.0;
+    for _ in 0..60 {
+        t.advance(1.0);
+        let p = t.body_pose();
+        worst_attitude = worst_attitude.max(p.roll.abs()).max(p.pitch.abs());
+        worst_parallelogram = worst_parallelogram.max(parallelogram_error(&t));
+    }
+    let end = t.body_pose();
+    let drift = (end.position - start.position).norm();
+    println!(
+        "stand 60 s: drift {:.2} mm, attitude {:.4} deg, yaw change {:.4} deg, parallelogram {:.5} deg",
+        drift * 1e3,
+        worst_attitude.to_degrees(),
+        (end.yaw - start.yaw).to_degrees(),
+        worst_parallelogram.to_degrees()
+    );
+    assert!(drift < 5e-3, "drift {drift} m");
+    assert!(worst_attitude.to_degrees() < 0.5);
+    assert!(
+        (end.position.z - 0.70).abs() < 5e-3,
+        "stands at {}",
+        end.position.z
+    );
+    assert!(worst_parallelogram.to_degrees() < 0.1);
+    // The ballscrews hold the rover without driving their motors: only the electronics draw.
+    for (leg, before) in thigh_energy.iter().enumerate() {
+        let a = t.thigh_actuator(leg);
+        let watts = (a.energy() - before) / 60.0;
+        assert!(watts < 2.0, "thigh {} draws {watts} W", leg + 1);
+        assert!(
+            t.thigh_load(leg) > 100.0,
+            "thigh {} carries the rover",
+            leg + 1
+        );
+    }
+}
+
+#[test]
+fn drives_the_highway_at_0_23_m_per_s_with_wheels_at_22_1_rpm() {
+    let mut start = StartState::table_7_1();
+    start.pose.position.x = 2.0;
+    start.steer = straight_ahead(&start);
+    let mut t = twin(&start);
+    t.advance(0.5);
+    let rate = 22.1 * TAU / 60.0;
+    for leg in 0..LEG_COUNT {
+        t.command_rotary(
+            id(leg, JointRole::Wheel),
+            DxlCommand {
+                position: 0.0,
+                velocity: rate,
+            },
+        );
+    }
+    t.advance(2.0); // spin up
+    let (x0, t0) = (t.body_pose().position, t.time());
+    let mut currents = [0.0; LEG_COUNT];
+    let mut worst_parallelogram: f64 = 0.0;
+    let samples = 40;
+    for _ in 0..samples {
+        t.advance(0.25);
+        worst_parallelogram = worst_parallelogram.max(parallelogram_error(&t));
+        for (leg, c) in currents.iter_mut().enumerate() {
+            *c += t.servo(id(leg, JointRole::Wheel)).unwrap().current() / samples as f64;
+        }
+    }
+    let p = t.body_pose();
+    let speed = (p.position - x0).norm() / (t.time() - t0);
+    println!(
+        "drive: {speed:.4} m/s over {:.2} m, heading {:.2} deg, wheel currents {currents:.2?} A, parallelogram {:.5} deg",
+        (p.position - x0).norm(),
+        p.yaw.to_degrees(),
+        worst_parallelogram.to_degrees()
+    );
+    assert!((speed - 0.23).abs() < 0.01, "{speed} m/s");
+    assert!(
+        (p.position.y - x0.y).abs() < 0.05,
+        "straight: y {}",
+        p.position.y
+    );
+    for (leg, c) in currents.iter().enumerate() {
+        let w = t.joint_velocity(id(leg, JointRole::Wheel));
+        assert!((w - rate).abs() < 0.05, "wheel {} at {w} rad/s", leg + 1);
+        assert!(*c > 0.1 && *c < 5.6, "wheel {} draws {c} A", leg + 1);
+    }
+    assert!(worst_parallelogram.to_degrees() < 0.1);
+}
+
+#[test]
+fn hip_limits_hold_when_commands_exceed_them() {
+    let mut t = twin(&StartState::table_7_1());
+    let g = RoverGeometry::mammoth();
+    // Goals far past the programmed +-135 deg, at 0.3 rad/s. Each wheel rolls with its leg's
+    // sweep (contact 0.427 m from the hip axis; at q_S = 0 a positive hip rate rolls it
+    // backwards), as a controller coordinates them, so the tyres do not scrub.
+    for leg in 0..LEG_COUNT {
+        let goal = if leg % 2 == 0 { 4.0 } else { -4.0 };
+        t.command_rotary(
+            id(leg, JointRole::Hip),
+            DxlCommand {
+                position: goal,
+                velocity: 0.3,
+            },
+        );
+    }
+    let lever = g.hip_to_thigh
+        + g.thigh_length * t.joint_position(id(0, JointRole::Thigh)).cos()
+        + g.thigh_to_steering;
+    let mut hip_peak: f64 = 0.0;
+    for _ in 0..(12.0 / 0.02) as usize {
+        for leg in 0..LEG_COUNT {
+            // The rate the hip servo is asked for: its P loop towards the clamped goal, capped.
+            let hip = id(leg, JointRole::Hip);
+            let goal = t.servo(hip).unwrap().goal().position;
+            let gain = mammoth::twin::default_gains(JointRole::Hip).position_p;
+            let rate = (gain * (goal - t.joint_position(hip))).clamp(-0.3, 0.3);
+            let w = -rate * lever / g.wheel_radius;
+            t.command_rotary(
+                id(leg, JointRole::Wheel),
+                DxlCommand {
+                    position: 0.0,
+                    velocity: w,
+                },
+            );
+        }
+        t.advance(0.02);
+        for leg in 0..LEG_COUNT {
+            hip_peak = hip_peak.max(t.joint_position(id(leg, JointRole::Hip)).abs());
+        }
+    }
+    println!("hip limits: peak {:.3} deg", hip_peak.to_degrees());
+    let small = 0.25f64.to_radians(); // servo overshoot and gear compliance
+    assert!(hip_peak <= g.limits.hip_max + small);
+    assert!(
+        hip_peak > g.limits.hip_max - small,
+        "the hips reach their limit"
+    );
+}
+
+#[test]
+fn thigh_hard_stops_hold_and_the_parallelogram_tracks_at_full_load() {
+    let mut t = twin(&StartState::table_7_1());
+    let g = RoverGeometry::mammoth();
+    let mut range = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut worst_parallelogram: f64 = 0.0;
+    // Up past q_U max (body to its highest, the actuators at their largest force), then down
+    // past q_U min.
+    for stroke in [0.5, -0.5] {
+        for leg in 0..LEG_COUNT {
+            t.command_thigh(leg, LinearCommand { stroke, speed: 0.0 });
+        }
+        for _ in 0..(16.0 / 0.1) as usize {
+            t.advance(0.1);
+            worst_parallelogram = worst_parallelogram.max(parallelogram_error(&t));
+            for leg in 0..LEG_COUNT {
+                let q = t.joint_position(id(leg, JointRole::Thigh));
+                range = (range.0.min(q), range.1.max(q));
+            }
+        }
+        let z = t.body_pose().position.z;
+        let want = g.standing_height(if stroke > 0.0 {
+            g.limits.thigh_max
+        } else {
+            g.limits.thigh_min
+        });
+        println!("thigh stops: body at {z:.4} m (flat-ground model {want:.4} m)");
+        assert!((z - want).abs() < 5e-3);
+    }
+    println!(
+        "thigh stops: q_U {:.3}..{:.3} deg, parallelogram {:.5} deg",
+        range.0.to_degrees(),
+        range.1.to_degrees(),
+        worst_parallelogram.to_degrees()
+    );
+    let small = 0.1f64.to_radians();
+    assert!(range.0 >= g.limits.thigh_min - small && range.1 <= g.limits.thigh_max + small);
+    assert!(worst_parallelogram.to_degrees() < 0.1);
+}
+
+#[test]
+fn after_an_estop_mid_drive_the_rover_stops_and_stays_standing() {
+    let mut start = StartState::table_7_1();
+    start.pose.position.x = 2.0;
+    start.steer = straight_ahead(&start);
+    let mut t = twin(&start);
+    t.advance(0.5);
+    for leg in 0..LEG_COUNT {
+        t.command_rotary(
+            id(leg, JointRole::Wheel),
+            DxlCommand {
+                position: 0.0,
+                velocity: 22.1 * TAU / 60.0,
+            },
+        );
+    }
+    t.advance(3.0);
+    let before = t.body_pose();
+    let strokes: Vec<f64> = (0..LEG_COUNT)
+        .map(|l| t.thigh_actuator(l).stroke())
+        .collect();
+    let energy = t.total_energy();
+    t.set_estop(true);
+    t.advance(10.0);
+    let after = t.body_pose();
+    let (v, w) = t.body_velocity();
+    println!(
+        "E-STOP: height {:.4} -> {:.4} m, rolled on {:.3} m, attitude {:.3}/{:.3} deg, speed {:.5} m/s",
+        before.position.z,
+        after.position.z,
+        (after.position - before.position).xy().norm(),
+        after.roll.to_degrees(),
+        after.pitch.to_degrees(),
+        v.norm()
+    );
+    assert!(v.norm() < 1e-3 && w.norm() < 1e-2, "stopped");
+    assert!(
+        (after.position.z - before.position.z).abs() < 0.01,
+        "still standing"
+    );
+    assert!(after.roll.abs().to_degrees() < 1.0 && after.pitch.abs().to_degrees() < 1.0);
+    for (leg, stroke) in strokes.iter().enumerate() {
+        assert_eq!(
+            t.thigh_actuator(leg).stroke(),
+            *stroke,
+            "the ballscrews hold"
+        );
+    }
+    for a in ActuatorId::all() {
+        if let Some(servo) = t.servo(a) {
+            assert_eq!(servo.torque(), 0.0, "{} limp", a.name());
+            assert_eq!(servo.current(), 0.0);
+        }
+    }
+    assert_eq!(t.total_energy(), energy, "no power, no energy");
+}
+
+#[test]
+fn the_same_seed_gives_bit_identical_runs() {
+    let run = || {
+        let mut t = twin(&StartState::table_7_1());
+        t.command_thigh(
+            0,
+            LinearCommand {
+                stroke: 0.06,
+                speed: 0.0,
+            },
+        );
+        t.advance(1.0);
+        let mut bits: Vec<u64> = t.body_pose().position.iter().map(|v| v.to_bits()).collect();
+        bits.push(t.thigh_reading(0).stroke.to_bits());
+        bits.push(t.total_energy().to_bits());
+        bits
+    };
+    assert_eq!(run(), run());
+}
