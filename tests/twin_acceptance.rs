@@ -149,6 +149,46 @@ fn drives_the_highway_at_0_23_m_per_s_with_wheels_at_22_1_rpm() {
 }
 
 #[test]
+fn spot_turns_on_the_spot_at_the_kinematic_yaw_rate() {
+    // At q_S = 0 every wheel rolls tangentially; rolling them backwards turns the rover
+    // anticlockwise at w L7 / r, r being the contacts' distance from the body centre.
+    let mut t = twin(&StartState::table_7_1());
+    t.advance(0.5);
+    let g = RoverGeometry::mammoth();
+    let frames = g.forward_kinematics(&t.rover_state());
+    let r = (frames.legs[0].contact.position - frames.body.position)
+        .xy()
+        .norm();
+    let w = 1.0;
+    for leg in 0..LEG_COUNT {
+        t.command_rotary(
+            id(leg, JointRole::Wheel),
+            DxlCommand {
+                position: 0.0,
+                velocity: -w,
+            },
+        );
+    }
+    t.advance(1.0);
+    let (p0, t0) = (t.body_pose(), t.time());
+    t.advance(4.0);
+    let p1 = t.body_pose();
+    let yaw_rate = (p1.yaw - p0.yaw) / (t.time() - t0);
+    let want = w * g.wheel_radius / r;
+    let wander = (p1.position - p0.position).xy().norm();
+    println!("spot turn: {yaw_rate:.4} rad/s (kinematics {want:.4}), centre moved {wander:.4} m");
+    // The 80 mm tread touches from r - 40 mm to r + 40 mm; the kinematics' point contact is in
+    // between, so the turn rate lies within that spread.
+    let half_tread = 0.5 * RoverBuild::default().wheel_width;
+    let (slow, fast) = (
+        w * g.wheel_radius / (r + half_tread),
+        w * g.wheel_radius / (r - half_tread),
+    );
+    assert!(yaw_rate > slow && yaw_rate < fast, "{slow}..{fast}");
+    assert!(wander < 0.02);
+}
+
+#[test]
 fn hip_limits_hold_when_commands_exceed_them() {
     let mut t = twin(&StartState::table_7_1());
     let g = RoverGeometry::mammoth();
