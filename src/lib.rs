@@ -6,10 +6,14 @@
 //! - [`robot_description::RobotDescription`]: a URDF read with urdf-rs and checked.
 
 pub mod actuators;
+pub mod closed_loop;
+pub mod hardware_bus;
+pub mod inprocess_link;
 pub mod physics_world;
 pub mod rapier_rover;
 pub mod robot_description;
 pub mod rover_build;
+pub mod sensors;
 pub mod twin;
 pub mod urdf_writer;
 

@@ -1,16 +1,9 @@
 //! The twin's physical rover: what the URDF needs beyond the kinematic model (masses split over
 //! links, solid shapes for inertia and collision, actuator limits).
 
-use std::f64::consts::TAU;
-
 use mammoth_kinematics::RoverGeometry;
 
-/// DXL-Pro no-load output speed, 33.1 rev/min (datasheet of the H54-100/L54-50-S500-R; the thesis
-/// gives only the wheels' 22.1 RPM operating point).
-pub const DXL_NO_LOAD_SPEED: f64 = 33.1 * TAU / 60.0;
-
-/// Maximum speed of the thigh ballscrew (sec. 3.2.3), m/s.
-pub const BALLSCREW_MAX_SPEED: f64 = 0.0112;
+pub use mammoth_control::{BALLSCREW_MAX_SPEED, DXL_NO_LOAD_SPEED};
 
 /// Maximum load of the thigh ballscrew (sec. 3.1.1), N.
 pub const BALLSCREW_MAX_FORCE: f64 = 1500.0;

@@ -1,0 +1,323 @@
+//! The on-board controller: estimation, the task (hold, teleoperation or path following, with
+//! joint programs over it), the embedded kinematics and the safety layer. Time comes in as an
+//! argument; the controller never reads a clock.
+//!
+//! Safety, every cycle, in this order: with no sensor data for longer than the link timeout every
+//! joint is commanded to stop where it is; with the stability beta of the estimate below its
+//! floor motion stops (the rover holds); and no command ever leaves past a joint limit.
+
+use mammoth_kinematics::{ContactSet, LEG_COUNT, RoverGeometry};
+
+use crate::estimator::{Estimate, Estimator, EstimatorConfig};
+use crate::messages::{ActuatorCommands, RotaryRole, SensorFrame, rotary_index};
+use crate::path_follower::PathFollower;
+use crate::teleop::{HeightMode, HipGoal, TeleopConfig, TeleopInput, hold_commands, teleop};
+use crate::transport::{Transport, TransportError};
+
+/// A triangle wave between `low` and `high` at `rate`, starting at `start` (s) from `from`, first
+/// heading to `high`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wave {
+    /// Lower turning value.
+    pub low: f64,
+    /// Upper turning value.
+    pub high: f64,
+    /// Speed (units per second).
+    pub rate: f64,
+    /// Value at the start.
+    pub from: f64,
+    /// Start time (s).
+    pub start: f64,
+}
+
+impl Wave {
+    /// The value at time `t`.
+    pub fn at(&self, t: f64) -> f64 {
+        let span = self.high - self.low;
+        if span <= 0.0 || self.rate <= 0.0 {
+            return self.from;
+        }
+        // Position along an unfolded saw: 0 at `low`, span at `high`, 2 span back at `low`.
+        let phase0 = (self.from - self.low).clamp(0.0, span);
+        let s = (phase0 + self.rate * (t - self.start).max(0.0)).rem_euclid(2.0 * span);
+        self.low + if s <= span { s } else { 2.0 * span - s }
+    }
+}
+
+/// Joint programs laid over a task, as the operator ran them in the trials of sec. 5.1.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Overlay {
+    /// Hip angles of each leg (rad), or `None` to leave the hips to the task.
+    pub hips: Option<[Wave; LEG_COUNT]>,
+    /// Body clearance (m), or `None` to leave it to the task.
+    pub height: Option<Wave>,
+}
+
+/// What the controller is doing.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Task {
+    /// Stand still.
+    Hold,
+    /// Follow a teleoperation request until told otherwise.
+    Teleop(TeleopInput),
+    /// Follow a path, with joint programs over it.
+    Follow(Box<PathFollower>, Overlay),
+}
+
+/// Why the controller is holding the rover against its task.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StopReason {
+    /// No sensor data for longer than the link timeout (s since the last).
+    LinkTimeout(f64),
+    /// Stability beta (rad) below the floor.
+    Stability(f64),
+}
+
+/// Tuning.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerConfig {
+    /// Control period (s).
+    pub cycle: f64,
+    /// Silence after which every joint is stopped (s).
+    pub link_timeout: f64,
+    /// Stability floor (rad).
+    pub beta_min: f64,
+    /// The estimator's noise figures.
+    pub estimator: EstimatorConfig,
+    /// The embedded kinematics' tuning.
+    pub teleop: TeleopConfig,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self {
+            cycle: 0.05,
+            link_timeout: 0.5,
+            beta_min: 3f64.to_radians(),
+            estimator: EstimatorConfig::default(),
+            teleop: TeleopConfig::default(),
+        }
+    }
+}
+
+/// What the controller did in its last cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerStatus {
+    /// Time of the cycle (s).
+    pub time: f64,
+    /// Why it holds, if it does.
+    pub stop: Option<StopReason>,
+    /// Stability beta of the estimate (rad).
+    pub beta: Option<f64>,
+    /// The estimate.
+    pub estimate: Option<Estimate>,
+    /// Path progress: (next waypoint, waypoints).
+    pub waypoint: Option<(usize, usize)>,
+    /// Whether the task is finished.
+    pub done: bool,
+}
+
+/// The controller.
+#[derive(Clone, Debug)]
+pub struct Controller {
+    geometry: RoverGeometry,
+    config: ControllerConfig,
+    estimator: Estimator,
+    task: Task,
+    task_started: f64,
+    last_cycle: f64,
+    status: ControllerStatus,
+}
+
+impl Controller {
+    /// A controller that holds the rover until given a task.
+    pub fn new(geometry: RoverGeometry, config: ControllerConfig) -> Self {
+        Self {
+            estimator: Estimator::new(geometry.clone(), config.estimator),
+            geometry,
+            config,
+            task: Task::Hold,
+            task_started: 0.0,
+            last_cycle: f64::NEG_INFINITY,
+            status: ControllerStatus {
+                time: f64::NEG_INFINITY,
+                stop: None,
+                beta: None,
+                estimate: None,
+                waypoint: None,
+                done: false,
+            },
+        }
+    }
+
+    /// Its tuning.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// Give it a task at time `now` (s); wave programs run from their own start times.
+    pub fn set_task(&mut self, task: Task, now: f64) {
+        self.task = task;
+        self.task_started = now;
+    }
+
+    /// The task.
+    pub fn task(&self) -> &Task {
+        &self.task
+    }
+
+    /// What happened in the last cycle.
+    pub fn status(&self) -> &ControllerStatus {
+        &self.status
+    }
+
+    /// The legs the task keeps on the ground.
+    fn contacts(&self) -> ContactSet {
+        match &self.task {
+            Task::Teleop(i) => i.contacts(),
+            Task::Follow(f, _) => f
+                .waypoints
+                .get(f.next_index().min(f.waypoints.len().saturating_sub(1)))
+                .and_then(|w| w.raised)
+                .map_or(ContactSet::ALL, |(leg, _)| ContactSet::all_but(leg)),
+            Task::Hold => ContactSet::ALL,
+        }
+    }
+
+    /// One control cycle at time `now` on the latest `frame`. Before the first complete frame it
+    /// returns `None`: there is nothing safe to command yet.
+    pub fn step(&mut self, now: f64, frame: &SensorFrame) -> Option<ActuatorCommands> {
+        let dt = if self.last_cycle.is_finite() {
+            (now - self.last_cycle).max(0.0)
+        } else {
+            self.config.cycle
+        };
+        self.last_cycle = now;
+        let contacts = self.contacts();
+        let fresh = self.estimator.update(now, frame, contacts).copied();
+        let estimate = fresh.or_else(|| self.estimator.estimate().copied())?;
+        let g = &self.geometry;
+        let evaluation = g.evaluate(&estimate.state, contacts);
+        let beta = evaluation.stability.map(|s| s.beta);
+        let silence = now - frame.newest();
+        self.status = ControllerStatus {
+            time: now,
+            stop: None,
+            beta,
+            estimate: Some(estimate),
+            waypoint: None,
+            done: false,
+        };
+        if silence > self.config.link_timeout {
+            self.status.stop = Some(StopReason::LinkTimeout(silence));
+            return Some(self.clamp(hold_commands(g, &estimate)));
+        }
+        let mut input = match &mut self.task {
+            Task::Hold => None,
+            Task::Teleop(i) => Some(*i),
+            Task::Follow(follower, overlay) => {
+                let next = follower.step(&estimate, dt);
+                self.status.waypoint = Some((follower.next_index(), follower.waypoints.len()));
+                next.map(|mut i| {
+                    apply_overlay(&mut i, overlay, now, &self.config.teleop);
+                    i
+                })
+            }
+        };
+        if matches!(self.task, Task::Follow(..)) && input.is_none() {
+            self.status.done = true;
+        }
+        if let Some(b) = beta
+            && b < self.config.beta_min
+            && input.is_some()
+        {
+            self.status.stop = Some(StopReason::Stability(b));
+            // Hold still; let the hips return to where they are and the thighs keep contact.
+            input = Some(TeleopInput {
+                raised: input.and_then(|i| i.raised),
+                ..TeleopInput::hold(&estimate)
+            });
+        }
+        let commands = match input {
+            Some(i) => teleop(g, &estimate, &i, &self.config.teleop).0,
+            None => hold_commands(g, &estimate),
+        };
+        Some(self.clamp(commands))
+    }
+
+    /// Receive, decide and send one cycle over `link` at time `now`.
+    pub fn cycle<T: Transport + ?Sized>(
+        &mut self,
+        now: f64,
+        link: &mut T,
+    ) -> Result<Option<ActuatorCommands>, TransportError> {
+        let frame = link.receive(now)?;
+        let commands = self.step(now, &frame);
+        if let Some(c) = &commands {
+            link.send(now, c)?;
+        }
+        Ok(commands)
+    }
+
+    /// No command past a joint limit: hips within their programmed range, strokes within the
+    /// thigh's, speeds within the actuators'.
+    fn clamp(&self, mut c: ActuatorCommands) -> ActuatorCommands {
+        let g = &self.geometry;
+        let t = &g.thigh_triangle;
+        let (s_lo, s_hi) = (
+            t.stroke_from_angle(g.limits.thigh_min),
+            t.stroke_from_angle(g.limits.thigh_max),
+        );
+        for leg in 0..LEG_COUNT {
+            let hip = &mut c.rotary[rotary_index(leg, RotaryRole::Hip)];
+            hip.position = hip.position.clamp(g.limits.hip_min, g.limits.hip_max);
+            for role in RotaryRole::ALL {
+                let r = &mut c.rotary[rotary_index(leg, role)];
+                r.velocity = r
+                    .velocity
+                    .clamp(-crate::DXL_NO_LOAD_SPEED, crate::DXL_NO_LOAD_SPEED);
+            }
+            let l = &mut c.linear[leg];
+            l.stroke = l.stroke.clamp(s_lo, s_hi);
+            l.speed = l.speed.clamp(0.0, crate::BALLSCREW_MAX_SPEED);
+        }
+        c
+    }
+}
+
+/// Lay the programs over a request.
+fn apply_overlay(input: &mut TeleopInput, overlay: &Overlay, now: f64, config: &TeleopConfig) {
+    if let Some(waves) = &overlay.hips {
+        for (goal, wave) in input.hips.iter_mut().zip(waves) {
+            // Aim a lead ahead on the program, at its rate.
+            *goal = HipGoal {
+                position: wave.at(now + config.lead),
+                max_rate: wave.rate,
+            };
+        }
+    }
+    if let Some(wave) = &overlay.height {
+        input.height = HeightMode::Hold(wave.at(now));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn waves_turn_at_their_ends() {
+        let w = Wave {
+            low: -1.0,
+            high: 1.0,
+            rate: 0.5,
+            from: 0.0,
+            start: 10.0,
+        };
+        assert_eq!(w.at(0.0), 0.0);
+        assert!((w.at(12.0) - 1.0).abs() < 1e-12);
+        assert!((w.at(14.0) - 0.0).abs() < 1e-12);
+        assert!((w.at(16.0) + 1.0).abs() < 1e-12);
+        assert!((w.at(20.0) - 1.0).abs() < 1e-12);
+    }
+}

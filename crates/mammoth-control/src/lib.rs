@@ -1,0 +1,51 @@
+//! The MAMMOTH rover's on-board controller (thesis sec. 3.3), and the boundary that lets the very
+//! same code drive the twin or the real hardware.
+//!
+//! - [`messages`]: the [`SensorFrame`] read from the hardware and the [`ActuatorCommands`]
+//!   written to it.
+//! - [`Transport`]: how the controller reaches hardware; [`UdpLink`] speaks the wire protocol of
+//!   docs/protocol.md ([`protocol`]), the twin's in-process link lives in the root package.
+//! - [`Controller`]: the state [`estimator`] (odometry, eq. 4.20, fused with localisation), the
+//!   embedded kinematics for teleoperation ([`teleop`], eqs 4.21-4.23), the [`path_follower`] of
+//!   sec. 3.3.2, and the safety layer (joint limits, stability floor, link timeout).
+//! - [`validation_trials`]: the five trials of sec. 5.1 as manoeuvres.
+//!
+//! Time is always passed in; nothing here reads a clock, so the same code runs in lockstep with
+//! the twin, faster than real time, or on the rover. It depends on the kinematic model only: no
+//! physics engine, no viewer (a test checks the dependency tree).
+//!
+//! ```
+//! use mammoth_control::{Controller, ControllerConfig, SensorFrame};
+//! use mammoth_kinematics::RoverGeometry;
+//!
+//! let mut controller = Controller::new(RoverGeometry::default(), ControllerConfig::default());
+//! // Nothing has been received yet: nothing is commanded.
+//! assert!(controller.step(0.0, &SensorFrame::default()).is_none());
+//! ```
+
+pub mod assembler;
+pub mod controller;
+pub mod estimator;
+pub mod link_stats;
+pub mod messages;
+pub mod path_follower;
+pub mod protocol;
+pub mod teleop;
+pub mod transport;
+pub mod udp_link;
+pub mod validation_trials;
+
+pub use controller::{
+    Controller, ControllerConfig, ControllerStatus, Overlay, StopReason, Task, Wave,
+};
+pub use link_stats::LinkStats;
+pub use messages::{ActuatorCommands, SensorFrame};
+pub use transport::{Transport, TransportError};
+pub use udp_link::UdpLink;
+
+/// The DXL-Pro's no-load output speed, 33.1 rev/min (datasheet; the thesis gives only the wheels'
+/// 22.1 RPM operating point), rad/s.
+pub const DXL_NO_LOAD_SPEED: f64 = 33.1 * std::f64::consts::TAU / 60.0;
+
+/// The thigh ballscrew's maximum speed (sec. 3.2.3), m/s.
+pub const BALLSCREW_MAX_SPEED: f64 = 0.0112;

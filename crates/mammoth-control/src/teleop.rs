@@ -1,0 +1,275 @@
+//! The embedded forward kinematics of sec. 3.3.1: desired body rates plus hip and thigh goals in,
+//! all 16 actuator commands out.
+//!
+//! - Hips move towards their goals at their rate limits.
+//! - Thigh rates keep each wheel in contact on the ground, v_{C,z} = 0 (the z-row of eq. 4.19,
+//!   solved for q_U-dot as in eq. 4.45), while the body height follows its mode and the body is
+//!   kept level; a raised leg's thigh goes to its own goal.
+//! - Steering angles by eq. (4.21) from the resulting body and joint rates, taking of q_S and
+//!   q_S + 180 deg (with the wheel reversed) the one nearer the ankle's angle; the ankles turn at
+//!   most 60 deg/s (sec. 5.1.2).
+//! - Wheel rates by eq. (4.23) (signed, divided by L7); a wheel is not driven while its ankle still
+//!   has 45 deg or more to turn (sec. 5.1.2).
+
+use std::f64::consts::PI;
+
+use mammoth_kinematics::{ContactSet, LEG_COUNT, LegPoint, RoverGeometry, point_velocity};
+use nalgebra::{Vector4, Vector6};
+
+use crate::estimator::{Estimate, wrap};
+use crate::messages::{
+    ActuatorCommands, LinearActuatorCommand, RotaryCommand, RotaryRole, rotary_index,
+};
+
+/// A hip's goal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HipGoal {
+    /// Target angle (rad).
+    pub position: f64,
+    /// Largest rate to get there at (rad/s).
+    pub max_rate: f64,
+}
+
+/// How the thighs set the body's height.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HeightMode {
+    /// Keep the height the body has (z-dot = 0).
+    Keep,
+    /// Drive the body's clearance above its contacts to this height (m).
+    Hold(f64),
+}
+
+/// One cycle's request.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TeleopInput {
+    /// Body velocity in the inertial frame (m/s, x and y).
+    pub velocity: [f64; 2],
+    /// Yaw rate (rad/s).
+    pub yaw_rate: f64,
+    /// Hip goals.
+    pub hips: [HipGoal; LEG_COUNT],
+    /// Body height.
+    pub height: HeightMode,
+    /// A lifted leg and its thigh goal (rad).
+    pub raised: Option<(usize, f64)>,
+}
+
+impl TeleopInput {
+    /// Stand still, hips where they are.
+    pub fn hold(estimate: &Estimate) -> Self {
+        Self {
+            velocity: [0.0; 2],
+            yaw_rate: 0.0,
+            hips: estimate.state.legs.map(|l| HipGoal {
+                position: l.hip,
+                max_rate: 0.0,
+            }),
+            height: HeightMode::Keep,
+            raised: None,
+        }
+    }
+
+    /// The legs that touch the ground.
+    pub fn contacts(&self) -> ContactSet {
+        match self.raised {
+            Some((leg, _)) => ContactSet::all_but(leg),
+            None => ContactSet::ALL,
+        }
+    }
+}
+
+/// Tuning of the embedded kinematics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TeleopConfig {
+    /// Ankle rate limit (rad/s): 60 deg/s.
+    pub ankle_rate_limit: f64,
+    /// A wheel is not driven while its ankle has this much or more left to turn (rad): 45 deg.
+    pub drive_hold_angle: f64,
+    /// How far ahead of the present the position goals are set (s).
+    pub lead: f64,
+    /// Body-height gain (1/s).
+    pub height_gain: f64,
+    /// Levelling gain on roll and pitch (1/s).
+    pub level_gain: f64,
+    /// Gain of a raised thigh towards its goal (1/s).
+    pub raised_gain: f64,
+    /// Largest body height rate (m/s).
+    pub max_height_rate: f64,
+}
+
+impl Default for TeleopConfig {
+    fn default() -> Self {
+        Self {
+            ankle_rate_limit: 60f64.to_radians(),
+            drive_hold_angle: 45f64.to_radians(),
+            lead: 0.5,
+            height_gain: 0.5,
+            level_gain: 0.5,
+            raised_gain: 1.0,
+            max_height_rate: 0.02,
+        }
+    }
+}
+
+/// What the kinematics decided besides the commands.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TeleopReport {
+    /// Each ankle's target (rad).
+    pub steer_targets: [f64; LEG_COUNT],
+    /// Whether each wheel is held while its ankle turns.
+    pub drive_held: [bool; LEG_COUNT],
+    /// The body rates asked for.
+    pub body_rates: Vector6<f64>,
+    /// Each leg's joint rates.
+    pub leg_rates: [Vector4<f64>; LEG_COUNT],
+}
+
+/// Commands that hold every actuator where the estimate says it is: hips and ankles at their
+/// angles, wheels stopped, thighs at their strokes.
+pub fn hold_commands(geometry: &RoverGeometry, estimate: &Estimate) -> ActuatorCommands {
+    let mut c = ActuatorCommands::default();
+    let t = &geometry.thigh_triangle;
+    for (leg, j) in estimate.state.legs.iter().enumerate() {
+        c.rotary[rotary_index(leg, RotaryRole::Hip)] = RotaryCommand {
+            position: j.hip,
+            velocity: 0.0,
+        };
+        c.rotary[rotary_index(leg, RotaryRole::Steer)] = RotaryCommand {
+            position: j.steer,
+            velocity: 0.0,
+        };
+        c.rotary[rotary_index(leg, RotaryRole::Wheel)] = RotaryCommand::default();
+        c.linear[leg] = LinearActuatorCommand {
+            stroke: t.stroke_from_angle(j.thigh),
+            speed: 0.0,
+        };
+    }
+    c
+}
+
+/// One cycle of the embedded kinematics.
+pub fn teleop(
+    geometry: &RoverGeometry,
+    estimate: &Estimate,
+    input: &TeleopInput,
+    config: &TeleopConfig,
+) -> (ActuatorCommands, TeleopReport) {
+    let g = geometry;
+    let state = &estimate.state;
+    let contacts = input.contacts();
+    let frames = g.forward_kinematics(state);
+    // Hip rates towards the goals.
+    let mut leg_rates = [Vector4::zeros(); LEG_COUNT];
+    for (leg, goal) in input.hips.iter().enumerate() {
+        let target = goal.position.clamp(g.limits.hip_min, g.limits.hip_max);
+        let error = target - state.legs[leg].hip;
+        leg_rates[leg][0] = (error / config.lead).clamp(-goal.max_rate, goal.max_rate);
+    }
+    // Body rates: the request, the height mode and levelling.
+    let z_rate = match input.height {
+        HeightMode::Keep => 0.0,
+        HeightMode::Hold(z) => (config.height_gain * (z - estimate.clearance))
+            .clamp(-config.max_height_rate, config.max_height_rate),
+    };
+    let p = &state.pose;
+    let body_rates = Vector6::new(
+        input.velocity[0],
+        input.velocity[1],
+        z_rate,
+        -config.level_gain * p.roll,
+        -config.level_gain * p.pitch,
+        input.yaw_rate,
+    );
+    // Thigh rates: wheels in contact stay on the ground (z-row of eq. 4.19).
+    let max_thigh_rate =
+        |q: f64| crate::BALLSCREW_MAX_SPEED / g.thigh_triangle.stroke_per_radian(q);
+    for (leg, rates) in leg_rates.iter_mut().enumerate() {
+        let q = state.legs[leg].thigh;
+        let rate = if contacts.contains(leg) {
+            let j = g.leg_jacobian(state, &frames, leg, LegPoint::Contact);
+            let mut others = *rates;
+            others[1] = 0.0;
+            let z_without_thigh = point_velocity(&j, &body_rates, &others)[2];
+            let per_thigh = j[(2, 7)];
+            if per_thigh.abs() > 1e-6 {
+                -z_without_thigh / per_thigh
+            } else {
+                0.0
+            }
+        } else {
+            let goal = input.raised.map_or(q, |(_, goal)| goal);
+            config.raised_gain * (goal - q)
+        };
+        let limit = max_thigh_rate(q);
+        rates[1] = rate.clamp(-limit, limit);
+    }
+    let mut commands = ActuatorCommands::default();
+    let mut report = TeleopReport {
+        body_rates,
+        leg_rates,
+        ..TeleopReport::default()
+    };
+    let t = &g.thigh_triangle;
+    let (stroke_min, stroke_max) = (
+        t.stroke_from_angle(g.limits.thigh_min),
+        t.stroke_from_angle(g.limits.thigh_max),
+    );
+    for (leg, &rates) in leg_rates.iter().enumerate() {
+        let joints = state.legs[leg];
+        // Hip: a goal ahead on its path, at its rate.
+        let hip_goal =
+            (joints.hip + rates[0] * config.lead).clamp(g.limits.hip_min, g.limits.hip_max);
+        commands.rotary[rotary_index(leg, RotaryRole::Hip)] = RotaryCommand {
+            position: hip_goal,
+            velocity: rates[0].abs(),
+        };
+        // Thigh: a stroke ahead on its path, at the stroke rate (with headroom for the dead band).
+        let q_goal =
+            (joints.thigh + rates[1] * config.lead).clamp(g.limits.thigh_min, g.limits.thigh_max);
+        let stroke_rate = t.stroke_rate(joints.thigh, rates[1]).abs();
+        commands.linear[leg] = LinearActuatorCommand {
+            stroke: t.stroke_from_angle(q_goal).clamp(stroke_min, stroke_max),
+            speed: (2.0 * stroke_rate).clamp(0.003, crate::BALLSCREW_MAX_SPEED),
+        };
+        // Steering (4.21) and drive (4.23) for a wheel on the ground.
+        let mut steer_target = joints.steer;
+        let mut wheel_rate = 0.0;
+        if contacts.contains(leg) {
+            let v_s = g.steering_frame_velocity(state, &frames, leg, &body_rates, &rates);
+            if v_s.x.hypot(v_s.y) > 1e-4 {
+                let wanted = -v_s.x.atan2(v_s.y);
+                // q_S or q_S + pi, whichever the ankle is nearer; the latter drives backwards
+                // (the projection below turns negative by itself).
+                let forward = wrap(wanted - joints.steer);
+                let backward = wrap(wanted + PI - joints.steer);
+                let turn = if forward.abs() <= backward.abs() {
+                    forward
+                } else {
+                    backward
+                };
+                steer_target = joints.steer + turn;
+                let j = g.leg_jacobian(state, &frames, leg, LegPoint::Contact);
+                let v_c = point_velocity(&j, &body_rates, &rates);
+                // The rolling direction y_C at the target angle: R_S (-sin q_S, cos q_S, 0).
+                let r_s = frames.legs[leg].steering.rotation;
+                let rolling =
+                    r_s * nalgebra::Vector3::new(-steer_target.sin(), steer_target.cos(), 0.0);
+                wheel_rate = rolling.dot(&v_c.fixed_rows::<3>(0)) / g.wheel_radius;
+                if turn.abs() >= config.drive_hold_angle {
+                    wheel_rate = 0.0;
+                    report.drive_held[leg] = true;
+                }
+            }
+        }
+        report.steer_targets[leg] = steer_target;
+        commands.rotary[rotary_index(leg, RotaryRole::Steer)] = RotaryCommand {
+            position: steer_target,
+            velocity: config.ankle_rate_limit,
+        };
+        commands.rotary[rotary_index(leg, RotaryRole::Wheel)] = RotaryCommand {
+            position: 0.0,
+            velocity: wheel_rate,
+        };
+    }
+    (commands, report)
+}

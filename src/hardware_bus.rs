@@ -1,0 +1,279 @@
+//! The rover's embedded managers around the twin, on the real bus schedule (sec. 3.3.1):
+//!
+//! - the DXL-Pro manager runs the RS-485 bus at 20 transactions a second in a 250 ms cycle of
+//!   write, mobility read, write, mobility read, status read: goals reach the 12 servos every
+//!   125 ms, positions and velocities come back every 125 ms, temperature, current and voltage
+//!   every 250 ms;
+//! - the linear actuator manager takes the thighs' goals and broadcasts their state at 10 Hz;
+//! - the IMU streams at 50 Hz and the localisation at 10 Hz.
+//!
+//! A watchdog in the managers stops the rover (wheels to zero, every joint held where it is)
+//! when no command has arrived for [`COMMAND_TIMEOUT`]. The same bus serves the in-process link
+//! and `mammoth serve`.
+
+use mammoth_control::messages::{
+    LINEAR_COUNT, ROTARY_COUNT, RotaryCommand, RotaryRole, rotary_slot,
+};
+use mammoth_control::messages::{LinearActuatorCommand, LinearSensor};
+use mammoth_control::protocol::{Body, Kind, Mobility, Packet, Status};
+use mammoth_kinematics::LEG_COUNT;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::actuators::dxl_pro::DxlCommand;
+use crate::actuators::linear_actuator::LinearCommand;
+use crate::physics_world::PHYSICS_DT;
+use crate::sensors::{BodySensors, IMU_PERIOD, LOCALISATION_PERIOD, SensorNoise};
+use crate::twin::{ActuatorId, JointRole, Twin};
+
+/// Period of one RS-485 transaction (s): 20 Hz.
+pub const ROTARY_SLOT: f64 = 0.05;
+/// Period of the linear actuator manager (s): 10 Hz.
+pub const LINEAR_PERIOD: f64 = 0.1;
+/// Silence on the command side after which the managers stop the rover (s).
+pub const COMMAND_TIMEOUT: f64 = 0.5;
+
+/// One transaction of the 250 ms DXL-Pro cycle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Slot {
+    Write,
+    Mobility,
+    Status,
+}
+
+const CYCLE: [Slot; 5] = [
+    Slot::Write,
+    Slot::Mobility,
+    Slot::Write,
+    Slot::Mobility,
+    Slot::Status,
+];
+
+fn role(r: RotaryRole) -> JointRole {
+    match r {
+        RotaryRole::Hip => JointRole::Hip,
+        RotaryRole::Steer => JointRole::Steer,
+        RotaryRole::Wheel => JointRole::Wheel,
+    }
+}
+
+/// The twin behind its embedded managers.
+pub struct HardwareBus {
+    twin: Twin,
+    sensors: BodySensors,
+    rng: ChaCha8Rng,
+    rotary_goal: Option<[RotaryCommand; ROTARY_COUNT]>,
+    linear_goal: Option<[LinearActuatorCommand; LINEAR_COUNT]>,
+    last_command: Option<f64>,
+    watchdog_tripped: bool,
+    sequence: [u32; 5],
+    step: u64,
+}
+
+/// Steps of the physics per period.
+fn steps(period: f64) -> u64 {
+    (period / PHYSICS_DT).round() as u64
+}
+
+impl HardwareBus {
+    /// The managers around `twin`; `seed` drives the body sensors' noise.
+    pub fn new(twin: Twin, noise: SensorNoise, seed: u64) -> Self {
+        let step = twin.steps();
+        Self {
+            twin,
+            sensors: BodySensors::new(noise),
+            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x05EE_DB05),
+            rotary_goal: None,
+            linear_goal: None,
+            last_command: None,
+            watchdog_tripped: false,
+            sequence: [0; 5],
+            step,
+        }
+    }
+
+    /// The twin.
+    pub fn twin(&self) -> &Twin {
+        &self.twin
+    }
+
+    /// The twin, to inject faults.
+    pub fn twin_mut(&mut self) -> &mut Twin {
+        &mut self.twin
+    }
+
+    /// The body sensors, to inject faults.
+    pub fn sensors_mut(&mut self) -> &mut BodySensors {
+        &mut self.sensors
+    }
+
+    /// The current time (s).
+    pub fn time(&self) -> f64 {
+        self.twin.time()
+    }
+
+    /// Whether the watchdog has stopped the rover (until the next command).
+    pub fn watchdog_tripped(&self) -> bool {
+        self.watchdog_tripped
+    }
+
+    /// A command arriving now from the controller: applied at the next write slot (rotary) or
+    /// manager period (linear). Sensor messages are not commands and are ignored.
+    pub fn deliver(&mut self, packet: &Packet) {
+        match packet.body {
+            Body::RotaryWrite(goal) => self.rotary_goal = Some(goal),
+            Body::LinearCommand(goal) => self.linear_goal = Some(goal),
+            _ => return,
+        }
+        self.last_command = Some(self.twin.time());
+        self.watchdog_tripped = false;
+    }
+
+    /// Run until `t` (s), appending what the managers send out.
+    pub fn advance_to(&mut self, t: f64, out: &mut Vec<Packet>) {
+        let rotary = steps(ROTARY_SLOT);
+        let linear = steps(LINEAR_PERIOD);
+        let imu = steps(IMU_PERIOD);
+        let localisation = steps(LOCALISATION_PERIOD);
+        while self.twin.time() + 0.5 * PHYSICS_DT < t {
+            let k = self.step;
+            self.watchdog();
+            if k.is_multiple_of(rotary) {
+                match CYCLE[((k / rotary) % CYCLE.len() as u64) as usize] {
+                    Slot::Write => self.write_rotary(),
+                    Slot::Mobility => out.push(self.mobility()),
+                    Slot::Status => out.push(self.status()),
+                }
+            }
+            if k.is_multiple_of(linear) {
+                self.write_linear();
+                out.push(self.linear_state());
+            }
+            if k.is_multiple_of(imu) {
+                let s = self.sensors.imu(&self.twin, &mut self.rng);
+                out.push(self.packet(Kind::Imu, Body::Imu(s)));
+            }
+            if k.is_multiple_of(localisation) {
+                let s = self.sensors.localisation(&self.twin, &mut self.rng);
+                out.push(self.packet(Kind::Localisation, Body::Localisation(s)));
+            }
+            self.twin.step();
+            self.step += 1;
+        }
+    }
+
+    fn packet(&mut self, kind: Kind, body: Body) -> Packet {
+        let index = match kind {
+            Kind::RotaryMobility => 0,
+            Kind::RotaryStatus => 1,
+            Kind::LinearState => 2,
+            Kind::Imu => 3,
+            _ => 4,
+        };
+        self.sequence[index] = self.sequence[index].wrapping_add(1);
+        Packet {
+            sequence: self.sequence[index],
+            stamp: self.twin.time(),
+            body,
+        }
+    }
+
+    /// Stop the rover when the controller has gone quiet.
+    fn watchdog(&mut self) {
+        let Some(last) = self.last_command else {
+            return;
+        };
+        if self.watchdog_tripped || self.twin.time() - last <= COMMAND_TIMEOUT {
+            return;
+        }
+        self.watchdog_tripped = true;
+        let mut hold = [RotaryCommand::default(); ROTARY_COUNT];
+        for (i, h) in hold.iter_mut().enumerate() {
+            let (leg, r) = rotary_slot(i);
+            let id = ActuatorId { leg, role: role(r) };
+            h.position = self.twin.joint_position(id);
+        }
+        self.rotary_goal = Some(hold);
+        self.linear_goal = Some(std::array::from_fn(|leg| LinearActuatorCommand {
+            stroke: self.twin.thigh_actuator(leg).stroke(),
+            speed: 0.0,
+        }));
+        self.write_rotary();
+        self.write_linear();
+    }
+
+    fn write_rotary(&mut self) {
+        let Some(goal) = self.rotary_goal else {
+            return;
+        };
+        for (i, g) in goal.iter().enumerate() {
+            let (leg, r) = rotary_slot(i);
+            let command = DxlCommand {
+                position: g.position,
+                velocity: g.velocity,
+            };
+            self.twin
+                .command_rotary(ActuatorId { leg, role: role(r) }, command);
+        }
+    }
+
+    fn write_linear(&mut self) {
+        let Some(goal) = self.linear_goal else {
+            return;
+        };
+        for (leg, g) in goal.iter().enumerate() {
+            self.twin.command_thigh(
+                leg,
+                LinearCommand {
+                    stroke: g.stroke,
+                    speed: g.speed,
+                },
+            );
+        }
+    }
+
+    fn mobility(&mut self) -> Packet {
+        let m = std::array::from_fn(|i| {
+            let (leg, r) = rotary_slot(i);
+            let reading = self
+                .twin
+                .rotary_reading(ActuatorId { leg, role: role(r) })
+                .expect("a rotary slot");
+            Mobility {
+                position: reading.position,
+                velocity: reading.velocity,
+            }
+        });
+        self.packet(Kind::RotaryMobility, Body::RotaryMobility(m))
+    }
+
+    fn status(&mut self) -> Packet {
+        let s = std::array::from_fn(|i| {
+            let (leg, r) = rotary_slot(i);
+            let reading = self
+                .twin
+                .rotary_reading(ActuatorId { leg, role: role(r) })
+                .expect("a rotary slot");
+            Status {
+                temperature: reading.temperature,
+                current: reading.current,
+                voltage: reading.voltage,
+            }
+        });
+        self.packet(Kind::RotaryStatus, Body::RotaryStatus(s))
+    }
+
+    fn linear_state(&mut self) -> Packet {
+        let l: [LinearSensor; LEG_COUNT] = std::array::from_fn(|leg| {
+            let r = self.twin.thigh_reading(leg);
+            LinearSensor {
+                stroke: r.stroke,
+                current: r.current,
+                voltage: r.voltage,
+                force: r.force,
+                stamp: self.twin.time(),
+            }
+        });
+        self.packet(Kind::LinearState, Body::LinearState(l))
+    }
+}
