@@ -68,6 +68,7 @@ pub struct HardwareBus {
     watchdog_tripped: bool,
     sequence: [u32; 5],
     step: u64,
+    dropouts: Vec<(Kind, f64)>,
 }
 
 /// Steps of the physics per period.
@@ -89,6 +90,7 @@ impl HardwareBus {
             watchdog_tripped: false,
             sequence: [0; 5],
             step,
+            dropouts: Vec::new(),
         }
     }
 
@@ -117,6 +119,11 @@ impl HardwareBus {
         self.watchdog_tripped
     }
 
+    /// Stop sending messages of `kind` until `until` (s): a sensor dropout.
+    pub fn drop_out(&mut self, kind: Kind, until: f64) {
+        self.dropouts.push((kind, until));
+    }
+
     /// A command arriving now from the controller: applied at the next write slot (rotary) or
     /// manager period (linear). Sensor messages are not commands and are ignored.
     pub fn deliver(&mut self, packet: &Packet) {
@@ -141,24 +148,46 @@ impl HardwareBus {
             if k.is_multiple_of(rotary) {
                 match CYCLE[((k / rotary) % CYCLE.len() as u64) as usize] {
                     Slot::Write => self.write_rotary(),
-                    Slot::Mobility => out.push(self.mobility()),
-                    Slot::Status => out.push(self.status()),
+                    Slot::Mobility => {
+                        let p = self.mobility();
+                        self.emit(out, p);
+                    }
+                    Slot::Status => {
+                        let p = self.status();
+                        self.emit(out, p);
+                    }
                 }
             }
             if k.is_multiple_of(linear) {
                 self.write_linear();
-                out.push(self.linear_state());
+                let p = self.linear_state();
+                self.emit(out, p);
             }
             if k.is_multiple_of(imu) {
                 let s = self.sensors.imu(&self.twin, &mut self.rng);
-                out.push(self.packet(Kind::Imu, Body::Imu(s)));
+                let p = self.packet(Kind::Imu, Body::Imu(s));
+                self.emit(out, p);
             }
             if k.is_multiple_of(localisation) {
                 let s = self.sensors.localisation(&self.twin, &mut self.rng);
-                out.push(self.packet(Kind::Localisation, Body::Localisation(s)));
+                let p = self.packet(Kind::Localisation, Body::Localisation(s));
+                self.emit(out, p);
             }
             self.twin.step();
             self.step += 1;
+        }
+    }
+
+    /// Send `packet` unless its stream is dropped out.
+    fn emit(&self, out: &mut Vec<Packet>, packet: Packet) {
+        let t = self.twin.time();
+        let kind = packet.body.kind();
+        if !self
+            .dropouts
+            .iter()
+            .any(|(k, until)| *k == kind && t < *until)
+        {
+            out.push(packet);
         }
     }
 

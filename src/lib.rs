@@ -7,13 +7,20 @@
 
 pub mod actuators;
 pub mod closed_loop;
+pub mod faults;
 pub mod hardware_bus;
+pub mod hardware_server;
 pub mod inprocess_link;
+pub mod lossy_channel;
 pub mod physics_world;
 pub mod rapier_rover;
+pub mod recording;
 pub mod robot_description;
 pub mod rover_build;
+pub mod runner;
+pub mod scenario;
 pub mod sensors;
+pub mod setup;
 pub mod twin;
 pub mod urdf_writer;
 

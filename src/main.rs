@@ -12,6 +12,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         cli::Command::Kin(args) => cli::kin::run(&args),
         cli::Command::Urdf(args) => cli::urdf(&args),
+        cli::Command::Serve(args) => cli::serve::run(&args),
+        cli::Command::Run(args) => cli::run::run_command(&args),
     };
     match result {
         Ok(code) => code,

@@ -147,6 +147,7 @@ pub struct Twin {
     wheels: [DxlPro; LEG_COUNT],
     thighs: [LinearActuator; LEG_COUNT],
     thigh_load: [f64; LEG_COUNT],
+    unpowered: Vec<ActuatorId>,
     bus: PowerBus,
     rng: ChaCha8Rng,
     steps: u64,
@@ -302,6 +303,7 @@ impl Twin {
             wheels,
             thighs: thigh_actuators,
             thigh_load: [0.0; LEG_COUNT],
+            unpowered: Vec::new(),
             bus: PowerBus::default(),
             rng: ChaCha8Rng::seed_from_u64(seed),
             steps: 0,
@@ -381,13 +383,17 @@ impl Twin {
     /// Advance one physics step.
     pub fn step(&mut self) {
         let dt = PHYSICS_DT;
-        let volts = self.bus.voltage();
+        let bus = self.bus.voltage();
+        let volts_of = |id: ActuatorId, unpowered: &[ActuatorId]| {
+            if unpowered.contains(&id) { 0.0 } else { bus }
+        };
         self.rover.clear_forces(&mut self.physics.bodies);
         let t = self.build.geometry.thigh_triangle;
         for leg in 0..LEG_COUNT {
             for role in [JointRole::Hip, JointRole::Steer, JointRole::Wheel] {
                 let id = ActuatorId { leg, role };
                 let (q, qd) = (self.joint_position(id), self.joint_velocity(id));
+                let volts = volts_of(id, &self.unpowered);
                 let servo = match role {
                     JointRole::Hip => &mut self.hips[leg],
                     JointRole::Steer => &mut self.steers[leg],
@@ -413,7 +419,7 @@ impl Twin {
             self.thigh_load[leg] = push;
             let noise: f64 = self.rng.sample(StandardNormal);
             let measured = actuator.measured_stroke(actuator.stroke(), noise);
-            let nut = actuator.update(measured, push, dt, volts);
+            let nut = actuator.update(measured, push, dt, volts_of(id, &self.unpowered));
             let rest = t
                 .angle_from_stroke(nut)
                 .expect("the nut stays inside the range");
@@ -455,6 +461,34 @@ impl Twin {
     /// Press or release the E-STOP.
     pub fn set_estop(&mut self, pressed: bool) {
         self.bus.set_estop(pressed);
+    }
+
+    /// Cut (false) or restore (true) the power of one actuator: a servo goes limp, a ballscrew
+    /// holds where it is.
+    pub fn set_powered(&mut self, id: ActuatorId, powered: bool) {
+        self.unpowered.retain(|a| *a != id);
+        if !powered {
+            self.unpowered.push(id);
+        }
+    }
+
+    /// Seize an actuator where it is: a servo's gear train jams (a dry friction no torque of the
+    /// rover overcomes), a ballscrew's motor stops (the screw holds).
+    pub fn seize(&mut self, id: ActuatorId) {
+        match id.role {
+            JointRole::Thigh => self.set_powered(id, false),
+            _ => {
+                let joint = self.joint(id.leg, id.role);
+                let spec = self.servo(id).map(|s| s.spec).expect("a rotary actuator");
+                self.rover.set_joint_mechanics(
+                    &mut self.physics.multibodies,
+                    joint,
+                    spec.armature,
+                    spec.gear_damping,
+                    1.0e5,
+                );
+            }
+        }
     }
 
     /// Whether the E-STOP is pressed.

@@ -4,6 +4,8 @@ use clap::{Parser, Subcommand};
 
 pub mod kin;
 pub mod list_arg;
+pub mod run;
+pub mod serve;
 
 use kin::KinArgs;
 
@@ -24,6 +26,11 @@ pub enum Command {
     Kin(KinArgs),
     /// Write the rover's URDF (the committed urdf/mammoth.urdf is this output).
     Urdf(UrdfArgs),
+    /// Run a scenario: the controller and the twin in closed loop, headless, as fast as the
+    /// machine goes; a summary, JSON metrics, a rerun recording; exit 0 pass, 1 fail, 2 error.
+    Run(run::RunArgs),
+    /// Run the twin as stand-in hardware answering the UDP protocol of docs/protocol.md.
+    Serve(serve::ServeArgs),
 }
 
 /// Arguments of `mammoth urdf`.

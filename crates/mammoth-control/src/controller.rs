@@ -172,7 +172,7 @@ impl Controller {
     }
 
     /// The legs the task keeps on the ground.
-    fn contacts(&self) -> ContactSet {
+    pub fn contacts(&self) -> ContactSet {
         match &self.task {
             Task::Teleop(i) => i.contacts(),
             Task::Follow(f, _) => f

@@ -1,0 +1,172 @@
+//! `mammoth run SCENARIO`: a headless closed-loop run, as fast as the machine goes, with a
+//! summary, JSON metrics, a rerun recording and an exit status of 0 (every criterion holds),
+//! 1 (one fails) or 2 (bad input or a crash of the run).
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use mammoth::runner::{CycleView, Observer, RunOptions, RunResult, run};
+use mammoth::scenario::{LinkSpec, Scenario};
+
+/// Arguments of `mammoth run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scenario file (see `mammoth scenarios`).
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: PathBuf,
+    /// Write the result as JSON to this file.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write a rerun recording to this file (open it with `rerun FILE`).
+    #[arg(long, value_name = "FILE")]
+    pub rrd: Option<PathBuf>,
+    /// Stream the recording to a running rerun viewer at this address
+    /// (default rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
+    pub connect: Option<String>,
+    /// Replace the scenario's seed.
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// Replace the scenario's link: `in-process` or `udp://HOST:PORT` (a `mammoth serve`).
+    #[arg(long, value_name = "URL", value_parser = parse_link)]
+    pub link: Option<LinkSpec>,
+    /// Over UDP: the server's speed factor (its `--speed`).
+    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    pub speed: f64,
+    /// No progress bar and no summary table.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn parse_link(text: &str) -> Result<LinkSpec, String> {
+    text.parse()
+}
+
+/// A progress bar over simulated time.
+struct Progress(ProgressBar);
+
+impl Observer for Progress {
+    fn cycle(&mut self, view: &CycleView) {
+        self.0.set_position((view.time * 10.0) as u64);
+    }
+}
+
+/// Run `mammoth run`.
+pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
+    let scenario = Scenario::load(&args.scenario)?;
+    let options = RunOptions {
+        seed: args.seed,
+        link: args.link.clone(),
+        speed: Some(args.speed),
+    };
+    let show_progress = !args.quiet && std::io::stderr().is_terminal();
+    let bar = if show_progress {
+        let bar = ProgressBar::new((scenario.duration * 10.0) as u64);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{msg} [{bar:40}] {pos}/{len} ds simulated, {elapsed} ({eta} left)",
+            )
+            .expect("a valid template")
+            .progress_chars("=> "),
+        );
+        bar.set_message(scenario.name.clone());
+        Some(Progress(bar))
+    } else {
+        None
+    };
+    let mut recorder = match (&args.rrd, &args.connect) {
+        (None, None) => None,
+        (file, url) => Some(
+            mammoth::recording::Recorder::new(&scenario, file.as_deref(), url.as_deref())
+                .context("cannot start the recording")?,
+        ),
+    };
+    let mut observers: Vec<&mut dyn Observer> = Vec::new();
+    let mut bar = bar;
+    if let Some(b) = bar.as_mut() {
+        observers.push(b);
+    }
+    if let Some(r) = recorder.as_mut() {
+        observers.push(r);
+    }
+    let result = run(&scenario, &options, &mut observers)?;
+    if let Some(b) = bar {
+        b.0.finish_and_clear();
+    }
+    if let Some(r) = recorder {
+        r.finish(&result).context("cannot finish the recording")?;
+    }
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&result)? + "\n";
+        super::write_file(path, &text)?;
+    }
+    if !args.quiet {
+        print!("{}", summary(&result));
+    }
+    Ok(if result.pass {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// The summary table.
+pub fn summary(r: &RunResult) -> String {
+    use std::fmt::Write as _;
+    let m = &r.metrics;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "{}: {} ({:.1} s simulated in {:.1} s, {:.1}x real time, seed {})",
+        r.scenario,
+        if r.pass { "PASS" } else { "FAIL" },
+        r.sim_time_s,
+        r.wall_time_s,
+        r.real_time_factor,
+        r.seed
+    );
+    let p = &m.final_pose;
+    let _ = writeln!(
+        t,
+        "  final pose     x {:.3} m  y {:.3} m  z {:.3} m  roll {:.2}  pitch {:.2}  yaw {:.2} deg ({})",
+        p.x, p.y, p.z, p.roll, p.pitch, p.yaw, m.source
+    );
+    let _ = writeln!(
+        t,
+        "  distance       {:.3} m at {:.4} m/s mean; drift {:.4} m; beta min {:.1} deg",
+        m.distance_m, m.body_speed_mean_mps, m.body_drift_m, m.beta_min_deg
+    );
+    if let Some(e) = m.final_position_error_m {
+        let _ = writeln!(
+            t,
+            "  goal error     {e:.3} m, yaw {:.2} deg",
+            m.final_yaw_error_deg.unwrap_or(0.0)
+        );
+    }
+    let _ = writeln!(t, "  energy         {:.0} J (eq. 5.1)", m.energy_j_total);
+    let _ = writeln!(
+        t,
+        "  link           sent {}, accepted {}, corrupt {}, duplicate {}, out of order {}, lost {}; {} timeout cycles",
+        m.link.sent,
+        m.link.accepted,
+        m.link.corrupt,
+        m.link.duplicate,
+        m.link.out_of_order,
+        m.link.lost,
+        m.link_timeouts
+    );
+    for c in &r.criteria {
+        let value = c.value.map_or("none".to_string(), |v| format!("{v:.4}"));
+        let _ = writeln!(
+            t,
+            "  [{}] {} (value {value})",
+            if c.ok { "ok" } else { "FAIL" },
+            c.name
+        );
+    }
+    t
+}

@@ -1,0 +1,105 @@
+//! `mammoth serve`: the twin as stand-in hardware answering docs/protocol.md over UDP.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use mammoth::faults::FaultSchedule;
+use mammoth::hardware_bus::HardwareBus;
+use mammoth::hardware_server::HardwareServer;
+use mammoth::rover_build::RoverBuild;
+use mammoth::scenario::Scenario;
+use mammoth::sensors::SensorNoise;
+use mammoth::twin::{StartState, Twin};
+use mammoth_world::World;
+
+/// Arguments of `mammoth serve`.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// World file; without it, the scenario's world or the embedded Mars Lab.
+    #[arg(long, value_name = "FILE")]
+    pub world: Option<PathBuf>,
+    /// Address of the rotary-actuator manager; the linear-actuator manager and the sensor stream
+    /// listen on the next two ports. Port 0 picks three free ports.
+    #[arg(long, value_name = "HOST:PORT", default_value = "127.0.0.1:7400")]
+    pub bind: SocketAddr,
+    /// Scenario whose world, start state, seed, duration and faults to serve.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Run at this many times real time.
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = positive)]
+    pub speed: f64,
+    /// Stop after this much simulated time (s); default: the scenario's duration, or never.
+    #[arg(long, value_name = "S", value_parser = positive)]
+    pub duration: Option<f64>,
+    /// Seed of the sensor noise (default: the scenario's, or 1).
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+}
+
+fn positive(text: &str) -> Result<f64, String> {
+    let v: f64 = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{v} must be positive"))
+    }
+}
+
+/// Run `mammoth serve`.
+pub fn run(args: &ServeArgs) -> Result<ExitCode> {
+    let scenario = args.scenario.as_ref().map(Scenario::load).transpose()?;
+    let world = match (&args.world, &scenario) {
+        (Some(path), _) => World::load(path)?,
+        (None, Some(s)) => s.world.clone(),
+        (None, None) => mammoth::default_world(),
+    };
+    let seed = args.seed.or(scenario.as_ref().map(|s| s.seed)).unwrap_or(1);
+    let start = scenario
+        .as_ref()
+        .map_or_else(StartState::table_7_1, |s| s.start);
+    let twin = Twin::new(
+        world,
+        &mammoth::default_robot(),
+        RoverBuild::default(),
+        &start,
+        seed,
+    )
+    .context("cannot place the rover")?;
+    let bus = HardwareBus::new(twin, SensorNoise::default(), seed);
+    let faults = FaultSchedule::new(
+        scenario
+            .as_ref()
+            .map(|s| s.faults.clone())
+            .unwrap_or_default(),
+    );
+    let mut server = HardwareServer::bind(bus, args.bind, faults, seed)
+        .with_context(|| format!("cannot bind {}", args.bind))?;
+    let at = server.local_addr()?;
+    eprintln!(
+        "mammoth serve: rotary manager on {at}, linear manager on port {}, sensor stream on port {} ({}x real time)",
+        at.port() + 1,
+        at.port() + 2,
+        args.speed
+    );
+    let duration = args.duration.or(scenario.as_ref().map(|s| s.duration));
+    let report = server.run(args.speed, duration, &AtomicBool::new(false))?;
+    let s = report.stats;
+    eprintln!(
+        "mammoth serve: {:.1} s simulated in {:.1} s; packets sent {}, commands accepted {}, refused {} corrupt, {} duplicate, {} out of order, {} lost",
+        report.sim_time,
+        report.wall_time,
+        s.sent,
+        s.accepted,
+        s.corrupt,
+        s.duplicate,
+        s.out_of_order,
+        s.lost
+    );
+    Ok(ExitCode::SUCCESS)
+}
