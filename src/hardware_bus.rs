@@ -114,6 +114,11 @@ impl HardwareBus {
         self.twin.time()
     }
 
+    /// When the last command arrived (s), if one has.
+    pub fn last_command(&self) -> Option<f64> {
+        self.last_command
+    }
+
     /// Whether the watchdog has stopped the rover (until the next command).
     pub fn watchdog_tripped(&self) -> bool {
         self.watchdog_tripped

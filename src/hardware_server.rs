@@ -21,6 +21,8 @@ use crate::lossy_channel::{Channel, LinkFaults};
 /// What a run of the server did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ServeReport {
+    /// The twin's true body pose at the end.
+    pub final_pose: mammoth_kinematics::BodyPose,
     /// Simulated time reached (s).
     pub sim_time: f64,
     /// Wall time taken (s).
@@ -168,19 +170,24 @@ impl HardwareServer {
         Ok(())
     }
 
-    /// Run at `speed` times real time until the simulated time reaches `until` (s) or `stop`
-    /// is set.
+    /// Run at `speed` times real time until the simulated time reaches `until` (s), `stop` is
+    /// set, or (with `idle_exit`) no command has come for that long (s) after the first.
     pub fn run(
         &mut self,
         speed: f64,
         until: Option<f64>,
+        idle_exit: Option<f64>,
         stop: &AtomicBool,
     ) -> std::io::Result<ServeReport> {
         let wall = Instant::now();
         let sim0 = self.bus.time();
         let chunk = 0.01; // at most 10 ms of simulated time between looks at the sockets
         loop {
-            if stop.load(Ordering::Relaxed) || until.is_some_and(|u| self.bus.time() >= u) {
+            let idle = match (idle_exit, self.bus.last_command()) {
+                (Some(limit), Some(last)) => self.bus.time() - last > limit,
+                _ => false,
+            };
+            if idle || stop.load(Ordering::Relaxed) || until.is_some_and(|u| self.bus.time() >= u) {
                 break;
             }
             self.poll()?;
@@ -203,6 +210,7 @@ impl HardwareServer {
             }
         }
         Ok(ServeReport {
+            final_pose: self.bus.twin().body_pose(),
             sim_time: self.bus.time(),
             wall_time: wall.elapsed().as_secs_f64(),
             stats: self.stats,

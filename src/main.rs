@@ -14,6 +14,7 @@ fn main() -> ExitCode {
         cli::Command::Urdf(args) => cli::urdf(&args),
         cli::Command::Serve(args) => cli::serve::run(&args),
         cli::Command::Run(args) => cli::run::run_command(&args),
+        cli::Command::Scenarios(args) => cli::scenarios::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 pub mod kin;
 pub mod list_arg;
 pub mod run;
+pub mod scenarios;
 pub mod serve;
 
 use kin::KinArgs;
@@ -29,6 +30,8 @@ pub enum Command {
     /// Run a scenario: the controller and the twin in closed loop, headless, as fast as the
     /// machine goes; a summary, JSON metrics, a rerun recording; exit 0 pass, 1 fail, 2 error.
     Run(run::RunArgs),
+    /// List the scenario files, one line each.
+    Scenarios(scenarios::ScenariosArgs),
     /// Run the twin as stand-in hardware answering the UDP protocol of docs/protocol.md.
     Serve(serve::ServeArgs),
 }

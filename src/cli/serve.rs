@@ -35,6 +35,10 @@ pub struct ServeArgs {
     /// Stop after this much simulated time (s); default: the scenario's duration, or never.
     #[arg(long, value_name = "S", value_parser = positive)]
     pub duration: Option<f64>,
+    /// Exit once no command has arrived for this long (s of simulated time) after the first,
+    /// e.g. when a test's client has finished.
+    #[arg(long, value_name = "S", value_parser = positive)]
+    pub idle_exit: Option<f64>,
     /// Seed of the sensor noise (default: the scenario's, or 1).
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
@@ -88,7 +92,12 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         args.speed
     );
     let duration = args.duration.or(scenario.as_ref().map(|s| s.duration));
-    let report = server.run(args.speed, duration, &AtomicBool::new(false))?;
+    let report = server.run(
+        args.speed,
+        duration,
+        args.idle_exit,
+        &AtomicBool::new(false),
+    )?;
     let s = report.stats;
     eprintln!(
         "mammoth serve: {:.1} s simulated in {:.1} s; packets sent {}, commands accepted {}, refused {} corrupt, {} duplicate, {} out of order, {} lost",
@@ -100,6 +109,16 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         s.duplicate,
         s.out_of_order,
         s.lost
+    );
+    let p = report.final_pose;
+    eprintln!(
+        "mammoth serve: final pose x {:.4} y {:.4} z {:.4} m, roll {:.3} pitch {:.3} yaw {:.3} deg",
+        p.position.x,
+        p.position.y,
+        p.position.z,
+        p.roll.to_degrees(),
+        p.pitch.to_degrees(),
+        p.yaw.to_degrees()
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,291 @@
+//! The controller against hardware it reaches only through the transport: trial 1 over UDP
+//! against `mammoth serve` in a separate process ends where the in-process run ends; trial 1
+//! survives 20 % packet loss with 50 ms of jitter; a silent link stops the rover.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+
+use mammoth::runner::{CycleView, Observer, RunOptions, run};
+use mammoth::scenario::{Fault, FaultKind, LinkSpec, Scenario};
+use mammoth_control::StopReason;
+use mammoth_control::messages::{RotaryRole, rotary_index};
+
+fn scenario(name: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(name);
+    Scenario::load(path).unwrap()
+}
+
+/// `mammoth serve` in its own process, killed when dropped.
+struct Server(Child);
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn serve(
+    scenario: &Path,
+    speed: f64,
+) -> (
+    Server,
+    std::net::SocketAddr,
+    BufReader<std::process::ChildStderr>,
+) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args([
+            "serve",
+            "--bind",
+            "127.0.0.1:0",
+            "--speed",
+            &speed.to_string(),
+            "--idle-exit",
+            "1",
+        ])
+        .arg("--scenario")
+        .arg(scenario)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    stderr.read_line(&mut line).unwrap();
+    // "mammoth serve: rotary manager on 127.0.0.1:PORT, linear manager on ..."
+    let addr = line
+        .split("rotary manager on ")
+        .nth(1)
+        .and_then(|rest| rest.split(',').next())
+        .and_then(|a| a.parse().ok())
+        .unwrap_or_else(|| panic!("no address in {line:?}"));
+    (Server(child), addr, stderr)
+}
+
+/// The true final (x, y) the server prints when it exits.
+fn final_position(stderr: &mut BufReader<std::process::ChildStderr>) -> (f64, f64) {
+    for line in stderr.lines() {
+        let line = line.unwrap();
+        if let Some(rest) = line.strip_prefix("mammoth serve: final pose x ") {
+            let v: Vec<f64> = rest
+                .split_whitespace()
+                .filter_map(|w| w.parse().ok())
+                .collect();
+            return (v[0], v[1]);
+        }
+    }
+    panic!("the server printed no final pose");
+}
+
+#[test]
+fn trial_1_over_udp_against_mammoth_serve_ends_within_2_cm_of_the_in_process_run() {
+    let s = scenario("kinematic_validation_trial1.toml");
+    let local = run(&s, &RunOptions::default(), &mut []).unwrap();
+    assert!(local.pass, "{:?}", local.criteria);
+
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/kinematic_validation_trial1.toml");
+    let speed = 4.0;
+    let (_server, addr, mut stderr) = serve(&path, speed);
+    let options = RunOptions {
+        link: Some(LinkSpec::Udp(addr)),
+        speed: Some(speed),
+        ..RunOptions::default()
+    };
+    let remote = run(&s, &options, &mut []).unwrap();
+    // The client has stopped commanding: the server exits a second later and prints the truth.
+    let (x, y) = final_position(&mut stderr);
+    let a = &local.metrics.final_pose;
+    let gap = (a.x - x).hypot(a.y - y);
+    let e = &remote.metrics.final_pose;
+    println!(
+        "in-process ends at ({:.4}, {:.4}); over UDP at ({x:.4}, {y:.4}) (its estimate ({:.4}, {:.4})): {:.4} m apart; UDP link {:?}",
+        a.x, a.y, e.x, e.y, gap, remote.metrics.link
+    );
+    assert!(remote.metrics.task_done, "the trial finished over UDP");
+    assert!(gap < 0.02, "{gap} m apart");
+    assert!(remote.metrics.link.accepted > 1000);
+    assert_eq!(remote.metrics.link.corrupt, 0);
+}
+
+#[test]
+fn trial_1_completes_with_20_percent_packet_loss_and_50_ms_jitter() {
+    let mut s = scenario("kinematic_validation_trial1.toml");
+    s.faults.push(Fault {
+        at: 0.0,
+        kind: FaultKind::PacketLoss {
+            probability: 0.2,
+            jitter: 0.05,
+            duration: None,
+        },
+    });
+    let r = run(&s, &RunOptions::default(), &mut []).unwrap();
+    let m = &r.metrics;
+    println!(
+        "lossy trial 1: done {} in {:.1} s, goal error {:?} m, link {:?}",
+        m.task_done, r.sim_time_s, m.final_position_error_m, m.link
+    );
+    assert!(m.task_done);
+    assert!(m.final_position_error_m.unwrap() < 0.1);
+    assert!(m.beta_min_deg > 0.0);
+    assert!(m.link.lost > 100, "loss was injected");
+    assert!(m.link.out_of_order > 10, "jitter reordered packets");
+}
+
+/// Records what the controller did around a silence.
+#[derive(Default)]
+struct Watch {
+    cycles: Vec<(f64, bool, f64, f64)>,
+}
+
+impl Observer for Watch {
+    fn cycle(&mut self, view: &CycleView) {
+        let stopped = matches!(
+            view.controller.status().stop,
+            Some(StopReason::LinkTimeout(_))
+        );
+        let wheels = view.commands.map_or(f64::NAN, |c| {
+            (0..4)
+                .map(|leg| {
+                    c.rotary[rotary_index(leg, RotaryRole::Wheel)]
+                        .velocity
+                        .abs()
+                })
+                .fold(0.0, f64::max)
+        });
+        let speed = view.twin.map_or(f64::NAN, |t| t.body_velocity().0.norm());
+        self.cycles.push((view.time, stopped, wheels, speed));
+    }
+}
+
+#[test]
+fn a_link_silent_past_its_timeout_stops_the_rover_within_one_cycle() {
+    let mut s = scenario("link_loss.toml");
+    s.faults = vec![Fault {
+        at: 10.0,
+        kind: FaultKind::LinkSilence(6.0),
+    }];
+    s.duration = 16.0;
+    let mut watch = Watch::default();
+    let r = run(&s, &RunOptions::default(), &mut [&mut watch]).unwrap();
+    let cycle = 0.05;
+    let timeout = s.link_timeout;
+    let before: Vec<_> = watch.cycles.iter().filter(|c| c.0 < 10.0).collect();
+    assert!(before.iter().all(|c| !c.1), "no timeout before the silence");
+    assert!(before.last().unwrap().3 > 0.2, "driving before the silence");
+    let first_stop = watch
+        .cycles
+        .iter()
+        .find(|c| c.1)
+        .expect("the controller stops");
+    // The last packets before the silence are at most one IMU period old; the timeout fires on
+    // the first cycle after it expires, and that cycle already commands the stop.
+    assert!(
+        first_stop.0 > 10.0 + timeout - 0.02 && first_stop.0 <= 10.0 + timeout + cycle + 1e-9,
+        "first stop at {} s",
+        first_stop.0
+    );
+    assert_eq!(
+        first_stop.2, 0.0,
+        "the stop cycle commands the wheels to zero"
+    );
+    let late = watch.cycles.iter().filter(|c| c.0 > 14.0 && c.0 < 16.0);
+    for c in late {
+        assert!(c.1, "still stopped at {}", c.0);
+        assert!(
+            c.3 < 0.005,
+            "the twin shows the rover stopped at {} s: {} m/s",
+            c.0,
+            c.3
+        );
+    }
+    assert!(r.metrics.link_timeouts >= 100);
+}
+
+#[test]
+fn the_server_counts_and_ignores_malformed_duplicated_and_foreign_packets() {
+    use mammoth_control::messages::RotaryCommand;
+    use mammoth_control::protocol::{Body, Packet, encode};
+    use std::net::UdpSocket;
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/stand.toml");
+    let (_server, addr, mut stderr) = serve(&path, 4.0);
+    let client = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let stranger = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let hold = |seq: u32, position: f64| Packet {
+        sequence: seq,
+        stamp: 0.0,
+        body: Body::RotaryWrite(
+            [RotaryCommand {
+                position,
+                velocity: 0.0,
+            }; 12],
+        ),
+    };
+    client
+        .send_to(
+            &encode(&Packet {
+                sequence: 1,
+                stamp: 0.0,
+                body: Body::Subscribe,
+            }),
+            addr,
+        )
+        .unwrap();
+    let good = encode(&hold(1, 0.0));
+    client.send_to(&good, addr).unwrap();
+    client.send_to(&good, addr).unwrap(); // a duplicate
+    // Garbage of every kind: empty, short, truncated, flipped, wrong magic, a NaN goal.
+    let mut flipped = encode(&hold(2, 0.0));
+    flipped[40] ^= 0x55;
+    let mut nan = hold(3, 0.0);
+    if let Body::RotaryWrite(c) = &mut nan.body {
+        c[0].position = f64::NAN;
+    }
+    for bad in [
+        vec![],
+        vec![0x4D],
+        good[..100].to_vec(),
+        flipped,
+        b"XXXXXXXXXXXXXXXXXXXXXXXXXXX".to_vec(),
+        encode(&nan),
+    ] {
+        client.send_to(&bad, addr).unwrap();
+    }
+    // A command from someone else: ignored.
+    stranger.send_to(&encode(&hold(9, 2.0)), addr).unwrap();
+    // The stream still flows to the client.
+    client
+        .set_read_timeout(Some(std::time::Duration::from_secs(5)))
+        .unwrap();
+    let mut buffer = [0u8; 512];
+    let (n, _) = client.recv_from(&mut buffer).unwrap();
+    assert!(mammoth_control::protocol::decode(&buffer[..n]).is_ok());
+    // Go quiet: the server exits a second later and reports its counts.
+    let mut report = String::new();
+    while !report.contains("commands accepted") {
+        report.clear();
+        assert!(
+            stderr.read_line(&mut report).unwrap() > 0,
+            "the server ended without a report"
+        );
+    }
+    println!("{report}");
+    let count = |label: &str| -> u64 {
+        report
+            .split(", ")
+            .find_map(|part| {
+                let part = part.trim_start_matches(|c: char| !c.is_ascii_digit());
+                part.ends_with(label)
+                    .then(|| part.split_whitespace().next().unwrap().parse().unwrap())
+            })
+            .unwrap_or_else(|| panic!("no `{label}` in {report:?}"))
+    };
+    assert_eq!(count("duplicate"), 1);
+    assert!(
+        count("corrupt") >= 7,
+        "six malformed packets and the stranger's"
+    );
+    let _ = final_position(&mut stderr);
+}

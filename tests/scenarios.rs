@@ -1,0 +1,323 @@
+//! Every shipped scenario meets its criteria; a scenario and seed give the same metrics and the
+//! same recording; bad scenarios are refused with file, line and field; `mammoth run` exits 0, 1
+//! or 2 as the criteria hold, fail, or the input is bad.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use mammoth::runner::{RunOptions, run};
+use mammoth::scenario::Scenario;
+
+fn scenarios_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+}
+
+fn mammoth() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mammoth"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mammoth-test-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn every_shipped_scenario_meets_its_criteria() {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(scenarios_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 9, "{files:?}");
+    // Two at a time: CI has two cores.
+    let results: Vec<(PathBuf, mammoth::runner::RunResult)> = std::thread::scope(|s| {
+        let chunks: Vec<Vec<PathBuf>> = vec![
+            files.iter().step_by(2).cloned().collect(),
+            files.iter().skip(1).step_by(2).cloned().collect(),
+        ];
+        let handles: Vec<_> = chunks
+            .into_iter()
+            .map(|chunk| {
+                s.spawn(move || {
+                    chunk
+                        .into_iter()
+                        .map(|path| {
+                            let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                            let r = run(&scenario, &RunOptions::default(), &mut []).unwrap();
+                            (path, r)
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect()
+    });
+    let mut failed = Vec::new();
+    for (path, r) in &results {
+        let m = &r.metrics;
+        println!(
+            "{}: {} in {:.1} s sim ({:.1}x); beta min {:.1} deg; goal error {:?} m; heading error max {:?} deg",
+            path.file_name().unwrap().to_string_lossy(),
+            if r.pass { "PASS" } else { "FAIL" },
+            r.sim_time_s,
+            r.real_time_factor,
+            m.beta_min_deg,
+            m.final_position_error_m,
+            m.heading_error_max_deg
+        );
+        for c in r.criteria.iter().filter(|c| !c.ok) {
+            failed.push(format!("{}: {} (value {:?})", r.scenario, c.name, c.value));
+        }
+    }
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
+#[test]
+fn the_same_scenario_and_seed_give_the_same_metrics_and_recording() {
+    let dir = temp_dir("determinism");
+    let stand = scenarios_dir().join("drive_highway.toml");
+    let run_once = |k: u32| {
+        let (json, rrd) = (dir.join(format!("{k}.json")), dir.join(format!("{k}.rrd")));
+        let out = mammoth()
+            .args([
+                "run",
+                stand.to_str().unwrap(),
+                "--quiet",
+                "--seed",
+                "7",
+                "--json",
+            ])
+            .arg(&json)
+            .arg("--rrd")
+            .arg(&rrd)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.remove("wall_time_s");
+        o.remove("real_time_factor");
+        (
+            v.to_string(),
+            mammoth::recording::read_chunks(&rrd).unwrap(),
+        )
+    };
+    let (json_a, rec_a) = run_once(1);
+    let (json_b, rec_b) = run_once(2);
+    assert_eq!(json_a, json_b, "the metrics differ between runs");
+    assert!(rec_a.len() > 100);
+    assert!(rec_a == rec_b, "the recordings differ between runs");
+    assert!(json_a.contains("\"seed\":7"));
+}
+
+fn refused(name: &str, text: &str) -> String {
+    let dir = temp_dir("bad");
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    Scenario::load(&path).unwrap_err().to_string()
+}
+
+const HEAD: &str = "name = \"t\"\nduration_s = 5.0\n";
+const START: &str = "[start]\nposition = [4.5, 4.0]\n";
+const TASK: &str = "[task]\nkind = \"hold\"\n";
+
+#[test]
+fn bad_scenarios_are_refused_with_file_line_and_field() {
+    let unknown = refused("unknown.toml", &format!("{HEAD}speed = 3\n{START}{TASK}"));
+    assert!(
+        unknown.contains("unknown.toml:3:") && unknown.contains("speed"),
+        "{unknown}"
+    );
+
+    let wrong_type = refused(
+        "type.toml",
+        &format!("name = \"t\"\nduration_s = \"long\"\n{START}{TASK}"),
+    );
+    assert!(wrong_type.contains("type.toml:2:"), "{wrong_type}");
+
+    let no_world = refused(
+        "world.toml",
+        &format!("{HEAD}world = \"nowhere.toml\"\n{START}{TASK}"),
+    );
+    assert!(
+        no_world.contains("world.toml:3:")
+            && no_world.contains("field `world`")
+            && no_world.contains("nowhere.toml"),
+        "{no_world}"
+    );
+
+    let metric = refused(
+        "metric.toml",
+        &format!("{HEAD}criteria = [\"beta_min_deg > 0\", \"happiness > 1\"]\n{START}{TASK}"),
+    );
+    assert!(
+        metric.contains("metric.toml:3:")
+            && metric.contains("criteria[1]")
+            && metric.contains("happiness"),
+        "{metric}"
+    );
+
+    let actuator = refused(
+        "actuator.toml",
+        &format!(
+            "{HEAD}{START}{TASK}[[faults]]\nkind = \"actuator_limp\"\nat_s = 1.0\nactuator = \"leg5_hip\"\n"
+        ),
+    );
+    assert!(
+        actuator.contains("faults[0].actuator") && actuator.contains("leg5_hip"),
+        "{actuator}"
+    );
+
+    let late = refused(
+        "late.toml",
+        &format!("{HEAD}{START}{TASK}[[faults]]\nkind = \"estop\"\nat_s = 9.0\n"),
+    );
+    assert!(late.contains("faults[0].at_s"), "{late}");
+
+    let thigh = refused(
+        "thigh.toml",
+        &format!("{HEAD}[start]\nposition = [4.5, 4.0]\nthighs_deg = [0, 0, 0, 70]\n{TASK}"),
+    );
+    assert!(
+        thigh.contains("start.thighs_deg") && thigh.contains("thigh 4"),
+        "{thigh}"
+    );
+
+    let link = refused(
+        "link.toml",
+        &format!("{HEAD}link = \"tcp://x\"\n{START}{TASK}"),
+    );
+    assert!(link.contains("field `link`"), "{link}");
+
+    let missing = Scenario::load("scenarios/none.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        missing.starts_with("scenarios/none.toml: cannot read"),
+        "{missing}"
+    );
+}
+
+#[test]
+fn run_exits_0_when_the_criteria_hold_1_when_one_fails_and_2_for_bad_input() {
+    let dir = temp_dir("exit");
+    let write = |name: &str, criteria: &str| {
+        let path = dir.join(name);
+        std::fs::write(
+            &path,
+            format!("{HEAD}criteria = [{criteria}]\n{START}{TASK}"),
+        )
+        .unwrap();
+        path
+    };
+    let pass = write("pass.toml", "\"beta_min_deg > 50\"");
+    let fail = write("fail.toml", "\"beta_min_deg > 80\"");
+    let json = dir.join("out.json");
+    let out = mammoth()
+        .arg("run")
+        .arg(&pass)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("PASS") && stdout.contains("[ok] beta_min_deg > 50"),
+        "{stdout}"
+    );
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("simulated,"),
+        "no progress bar off a terminal"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for key in [
+        "scenario",
+        "seed",
+        "sim_time_s",
+        "wall_time_s",
+        "real_time_factor",
+        "pass",
+        "criteria",
+        "metrics",
+    ] {
+        assert!(v.get(key).is_some(), "{key} missing from the JSON");
+    }
+    let m = &v["metrics"];
+    for key in [
+        "body_drift_m",
+        "body_speed_mean_mps",
+        "distance_m",
+        "beta_min_deg",
+        "final_pose",
+        "energy_j_total",
+        "energy_j",
+    ] {
+        assert!(m.get(key).is_some(), "metrics.{key} missing");
+    }
+    assert_eq!(m["energy_j"].as_object().unwrap().len(), 16);
+    assert!(m["energy_j"]["leg1_hip"].as_f64().unwrap() > 0.0);
+    for key in ["x", "y", "z", "roll", "pitch", "yaw"] {
+        assert!(m["final_pose"][key].is_number());
+    }
+
+    let out = mammoth()
+        .arg("run")
+        .arg(&fail)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "name = 3\n").unwrap();
+    let out = mammoth().arg("run").arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("bad.toml:1:"));
+    let out = mammoth()
+        .args(["run", "scenarios/stand.toml", "--link", "carrier-pigeon"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--link"));
+}
+
+#[test]
+fn scenarios_lists_every_file_with_its_description() {
+    let out = mammoth()
+        .args(["scenarios", "--dir"])
+        .arg(scenarios_dir())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for name in [
+        "stand.toml",
+        "drive_highway.toml",
+        "estop.toml",
+        "link_loss.toml",
+        "kinematic_validation_trial5.toml",
+    ] {
+        assert!(
+            text.lines().any(|l| l.contains(name)),
+            "{name} not listed:\n{text}"
+        );
+    }
+    assert!(text.lines().all(|l| !l.contains("error:")), "{text}");
+}
