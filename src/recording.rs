@@ -7,9 +7,8 @@
 //! position and velocity, current and energy, and of the link's packet counters.
 //!
 //! Every chunk and row gets an id from a counter and the recording's id comes from the
-//! scenario's name and seed, so the same run records the same content. (The file is not the same
-//! byte for byte: arrow-rs writes the schema metadata from hash maps with per-process random
-//! order.)
+//! scenario's name and seed, and the RRD footer lists its columns in sorted order (rerun's own
+//! lists them in hash-map order), so the same run gives the same file byte for byte.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -17,7 +16,10 @@ use std::path::{Path, PathBuf};
 use mammoth_control::messages::{LINEAR_COUNT, ROTARY_COUNT, rotary_name};
 use mammoth_kinematics::{Frame, LEG_COUNT, RoverGeometry};
 use mammoth_world::{HeightGrid, ObstacleShape, World};
-use rerun::external::re_log_encoding::Encoder;
+use rerun::external::arrow::datatypes::Schema as ArrowSchema;
+use rerun::external::re_log_encoding::{
+    Encoder, EncodingOptions, RawRrdManifest, RrdFooter, RrdManifestBuilder, ToTransport,
+};
 use rerun::external::re_log_types::{
     LogMsg, SetStoreInfo, StoreId, StoreInfo, StoreKind, StoreSource,
 };
@@ -543,20 +545,57 @@ impl Recorder {
             path: path.clone(),
             message,
         };
-        let info = StoreInfo::new(self.store_id.clone(), StoreSource::Other("mammoth".into()));
-        let mut messages = vec![LogMsg::SetStoreInfo(SetStoreInfo {
-            row_id: RowId::from_u128(1).as_tuid(),
-            info,
-        })];
-        for chunk in &self.sealed {
-            let msg = chunk.to_arrow_msg().map_err(|e| write_err(e.to_string()))?;
-            messages.push(LogMsg::ArrowMsg(self.store_id.clone(), msg));
-        }
-        let bytes =
-            Encoder::encode(messages.iter().map(Ok)).map_err(|e| write_err(e.to_string()))?;
+        let bytes = self.encode_file().map_err(write_err)?;
         let tmp = path.with_extension("rrd.tmp~");
         std::fs::write(&tmp, &bytes).map_err(|e| write_err(e.to_string()))?;
         std::fs::rename(&tmp, &path).map_err(|e| write_err(e.to_string()))
+    }
+}
+
+impl Recorder {
+    /// The recording as an RRD file: the store info, every sealed chunk, and the RRD footer.
+    ///
+    /// rerun's own footer lists the recording's columns in hash-map order, so the same run would
+    /// give different files; this builds the same footer with its columns sorted by name.
+    fn encode_file(&self) -> Result<Vec<u8>, String> {
+        let err = |e: &dyn std::fmt::Display| e.to_string();
+        let compression = EncodingOptions::PROTOBUF_COMPRESSED.compression;
+        let mut encoder = Encoder::local().map_err(|e| err(&e))?;
+        let info = StoreInfo::new(self.store_id.clone(), StoreSource::Other("mammoth".into()));
+        encoder
+            .append(&LogMsg::SetStoreInfo(SetStoreInfo {
+                row_id: RowId::from_u128(1).as_tuid(),
+                info,
+            }))
+            .map_err(|e| err(&e))?;
+        let mut manifest = RrdManifestBuilder::default();
+        for chunk in &self.sealed {
+            let msg = LogMsg::ArrowMsg(
+                self.store_id.clone(),
+                chunk.to_arrow_msg().map_err(|e| err(&e))?,
+            );
+            let transport = msg.to_transport(compression).map_err(|e| err(&e))?;
+            // SAFETY: (an API contract, not memory safety) the message is compressed as the
+            // encoder's own options say.
+            let (span, size) = unsafe { encoder.append_transport_without_footer(&transport) }
+                .map_err(|e| err(&e))?;
+            let batch = chunk.to_chunk_batch().map_err(|e| err(&e))?;
+            manifest.append(&batch, span, size).map_err(|e| err(&e))?;
+        }
+        let mut raw = manifest.build(self.store_id.clone()).map_err(|e| err(&e))?;
+        let mut fields: Vec<_> = raw.sorbet_schema.fields().iter().cloned().collect();
+        fields.sort_by(|a, b| a.name().cmp(b.name()));
+        raw.sorbet_schema =
+            ArrowSchema::new_with_metadata(fields, raw.sorbet_schema.metadata().clone());
+        raw.sorbet_schema_sha256 = RawRrdManifest::compute_sorbet_schema_sha256(&raw.sorbet_schema)
+            .map_err(|e| err(&e))?;
+        let footer = RrdFooter {
+            manifests: std::collections::HashMap::from([(self.store_id.clone(), raw)]),
+        };
+        // SAFETY: (an API contract) the footer catalogues exactly the chunks written above, at
+        // the spans the encoder reported; tests read it back and check it.
+        unsafe { encoder.finish_with_custom_footer(&footer) }.map_err(|e| err(&e))?;
+        encoder.into_inner().map_err(|e| err(&e))
     }
 }
 

@@ -107,16 +107,18 @@ fn the_same_scenario_and_seed_give_the_same_metrics_and_recording() {
         let o = v.as_object_mut().unwrap();
         o.remove("wall_time_s");
         o.remove("real_time_factor");
-        (
-            v.to_string(),
-            mammoth::recording::read_chunks(&rrd).unwrap(),
-        )
+        assert!(mammoth::recording::read_chunks(&rrd).unwrap().len() > 100);
+        (v.to_string(), std::fs::read(&rrd).unwrap())
     };
     let (json_a, rec_a) = run_once(1);
     let (json_b, rec_b) = run_once(2);
     assert_eq!(json_a, json_b, "the metrics differ between runs");
-    assert!(rec_a.len() > 100);
-    assert!(rec_a == rec_b, "the recordings differ between runs");
+    assert!(rec_a == rec_b, "the recording files differ between runs");
+    // The footer written in place of rerun's own is one the reader accepts and finds consistent.
+    use rerun::external::re_log_encoding::RawRrdManifest;
+    let manifests = RawRrdManifest::from_rrd_bytes(&rec_a).unwrap();
+    assert_eq!(manifests.len(), 1);
+    manifests[0].sanity_check_heavy().unwrap();
     assert!(json_a.contains("\"seed\":7"));
 }
 
