@@ -94,6 +94,8 @@ pub struct PathFollower {
     /// Its tuning.
     pub config: FollowerConfig,
     next: usize,
+    /// The waypoint the rates aim at; it only moves forwards (see `step`).
+    aim: usize,
     integral: [f64; 3 + LEG_COUNT],
     previous: Option<[f64; 3 + LEG_COUNT]>,
 }
@@ -105,6 +107,7 @@ impl PathFollower {
             waypoints,
             config,
             next: 0,
+            aim: 0,
             integral: [0.0; 3 + LEG_COUNT],
             previous: None,
         }
@@ -170,9 +173,14 @@ impl PathFollower {
             }
         }
         self.waypoints.get(self.next)?;
-        let aim = (self.next..self.waypoints.len())
+        // The aim never moves back: a waypoint the rover came within the lookahead of but not
+        // within epsilon (its yaw already turning to the next, say) would otherwise pull the aim
+        // back each time the rover left it, and the rover would hover between the two. Such a
+        // waypoint counts as passed once the one after it is nearer (the progress window above).
+        let aim = (self.aim.max(self.next)..self.waypoints.len())
             .find(|&k| self.difference(estimate, &self.waypoints[k]) >= self.config.lookahead)
             .unwrap_or(self.waypoints.len() - 1);
+        self.aim = aim;
         let w = self.waypoints[aim];
         let p = &estimate.state.pose;
         let mut error = [0.0; 3 + LEG_COUNT];
