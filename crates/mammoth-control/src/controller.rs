@@ -232,9 +232,12 @@ impl Controller {
             && input.is_some()
         {
             self.status.stop = Some(StopReason::Stability(b));
-            // Hold still; let the hips return to where they are and the thighs keep contact.
+            // Hold still: the hips where they are, the thighs in contact keeping it, and a raised
+            // leg's thigh where it is (lifting it further is what tips the rover).
             input = Some(TeleopInput {
-                raised: input.and_then(|i| i.raised),
+                raised: input
+                    .and_then(|i| i.raised)
+                    .map(|(leg, _)| (leg, estimate.state.legs[leg].thigh)),
                 ..TeleopInput::hold(&estimate)
             });
         }

@@ -173,6 +173,34 @@ fn below_the_stability_floor_motion_stops() {
 }
 
 #[test]
+fn a_leg_raised_below_the_stability_floor_is_held_where_it_is() {
+    // With the hips at 0 the centre of mass sits on the diagonal between legs 1 and 3: lifting
+    // leg 4 leaves beta at about 0, below the 3 deg floor, so the thigh must not go on rising.
+    let steer = [deg(-45.0), deg(45.0), deg(-45.0), deg(45.0)];
+    let mut c = Controller::new(RoverGeometry::mammoth(), ControllerConfig::default());
+    let mut input = match drive([0.0, 0.0], 0.0) {
+        Task::Teleop(i) => i,
+        _ => unreachable!(),
+    };
+    input.raised = Some((3, deg(-20.0)));
+    c.set_task(Task::Teleop(input), 0.0);
+    let f = frame(steer, 0.05);
+    let cmd = c.step(0.05, &f).unwrap();
+    assert!(
+        matches!(c.status().stop, Some(StopReason::Stability(b)) if b.to_degrees() < 3.0),
+        "{:?}",
+        c.status().stop
+    );
+    let held = f.linear[3].stroke;
+    assert!(
+        (cmd.linear[3].stroke - held).abs() < 1e-3,
+        "leg 4's thigh commanded to {} mm from {} mm",
+        cmd.linear[3].stroke * 1e3,
+        held * 1e3
+    );
+}
+
+#[test]
 fn no_command_goes_past_a_joint_limit() {
     let g = RoverGeometry::mammoth();
     let mut c = Controller::new(g.clone(), ControllerConfig::default());
