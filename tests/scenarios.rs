@@ -323,3 +323,19 @@ fn scenarios_lists_every_file_with_its_description() {
     }
     assert!(text.lines().all(|l| !l.contains("error:")), "{text}");
 }
+
+#[test]
+fn the_readme_scenario_example_is_a_valid_scenario() {
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let start = readme
+        .find("```toml\nname = \"my_run\"")
+        .expect("the example")
+        + 8;
+    let text = &readme[start..start + readme[start..].find("```").unwrap()];
+    // As if saved in scenarios/, where its relative world path points.
+    let scenario = Scenario::from_toml(text, scenarios_dir().join("my_run.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scenario.criteria.len(), 3);
+    assert_eq!(scenario.faults.len(), 1);
+}
