@@ -50,36 +50,6 @@ pub struct FinalPose {
     pub yaw: f64,
 }
 
-/// The link's counters, in the JSON.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct LinkMetrics {
-    /// Packets the controller sent.
-    pub sent: u64,
-    /// Packets the controller accepted.
-    pub accepted: u64,
-    /// Refused as malformed.
-    pub corrupt: u64,
-    /// Refused as duplicates.
-    pub duplicate: u64,
-    /// Refused as late.
-    pub out_of_order: u64,
-    /// Known lost.
-    pub lost: u64,
-}
-
-impl From<LinkStats> for LinkMetrics {
-    fn from(s: LinkStats) -> Self {
-        Self {
-            sent: s.sent,
-            accepted: s.accepted,
-            corrupt: s.corrupt,
-            duplicate: s.duplicate,
-            out_of_order: s.out_of_order,
-            lost: s.lost,
-        }
-    }
-}
-
 /// What a run measured.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Metrics {
@@ -118,7 +88,7 @@ pub struct Metrics {
     /// Control cycles stopped by the stability floor.
     pub stability_stops: u64,
     /// The controller's link counters.
-    pub link: LinkMetrics,
+    pub link: LinkStats,
 }
 
 impl Metrics {
@@ -404,7 +374,7 @@ impl Meter {
             task_done: self.done,
             link_timeouts: self.link_timeouts,
             stability_stops: self.stability_stops,
-            link: link.into(),
+            link,
         }
     }
 }

@@ -56,6 +56,25 @@ fn it_has_the_sixteen_actuated_joints_and_the_mimicking_lower_thighs() {
     assert!((total - 75.0).abs() < 1e-9, "{total}");
 }
 
+/// The position of URDF joint `k` (by its name `leg{i}_{role}`) in state `s`.
+fn joint_positions<'a>(
+    d: &'a RobotDescription,
+    s: &'a RoverState,
+    wheel_angles: [f64; LEG_COUNT],
+) -> impl Fn(usize) -> f64 + 'a {
+    move |k| {
+        let name = &d.joints[k].name;
+        let leg: usize = name[3..4].parse::<usize>().unwrap() - 1;
+        match &name[5..] {
+            "hip" => s.legs[leg].hip,
+            "thigh" => s.legs[leg].thigh,
+            "steer" => s.legs[leg].steer,
+            "wheel" => wheel_angles[leg],
+            other => panic!("unexpected joint {other}"),
+        }
+    }
+}
+
 fn leg_joints() -> impl Strategy<Value = LegJoints> {
     (-135.0f64..135.0, -24.0f64..65.0, -180.0f64..180.0).prop_map(|(h, u, s)| LegJoints {
         hip: h.to_radians(),
@@ -99,18 +118,7 @@ proptest! {
         let d = description();
         let g = RoverGeometry::mammoth();
         let frames = g.forward_kinematics(&s);
-        let position = |k: usize| {
-            let name = &d.joints[k].name;
-            let leg: usize = name[3..4].parse::<usize>().unwrap() - 1;
-            match &name[5..] {
-                "hip" => s.legs[leg].hip,
-                "thigh" => s.legs[leg].thigh,
-                "steer" => s.legs[leg].steer,
-                "wheel" => wheel_angles[leg],
-                other => panic!("unexpected joint {other}"),
-            }
-        };
-        let links = d.link_frames(&frames.body, position);
+        let links = d.link_frames(&frames.body, joint_positions(&d, &s, wheel_angles));
         for leg in 0..LEG_COUNT {
             let f = &frames.legs[leg];
             let j = &s.legs[leg];
@@ -134,17 +142,7 @@ proptest! {
         let d = description();
         let g = RoverGeometry::mammoth();
         let frames = g.forward_kinematics(&s);
-        let position = |k: usize| {
-            let name = &d.joints[k].name;
-            let leg: usize = name[3..4].parse::<usize>().unwrap() - 1;
-            match &name[5..] {
-                "hip" => s.legs[leg].hip,
-                "thigh" => s.legs[leg].thigh,
-                "steer" => s.legs[leg].steer,
-                _ => 0.0,
-            }
-        };
-        let links = d.link_frames(&frames.body, position);
+        let links = d.link_frames(&frames.body, joint_positions(&d, &s, [0.0; LEG_COUNT]));
         let mut sum = Vector3::zeros();
         for (l, f) in d.links.iter().zip(&links) {
             sum += f.then(&l.inertial_frame).position * l.mass;

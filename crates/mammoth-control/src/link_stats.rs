@@ -2,7 +2,7 @@
 
 /// What a link has seen. Every packet received lands in exactly one of `accepted`, `corrupt`,
 /// `duplicate` and `out_of_order`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct LinkStats {
     /// Packets sent.
     pub sent: u64,

@@ -87,6 +87,15 @@ fn deg(d: f64) -> f64 {
 pub fn trial(number: u8, targets: Targets, start: f64, geometry: &RoverGeometry) -> Option<Trial> {
     let g = geometry;
     let height = |q_u: f64| g.standing_height(deg(q_u));
+    // Trials 3 and 4: the body down and up between the thighs at -19 deg (10 mm) and 45 deg
+    // (95 mm), from the top, the body moving at 10 mm/s.
+    let body_wave = Wave {
+        low: height(-19.0),
+        high: height(45.0),
+        rate: 0.01,
+        from: height(45.0),
+        start,
+    };
     let (hips, thighs, raised, overlay): ([f64; 4], [f64; 4], Option<usize>, Overlay) = match number
     {
         1 => ([0.0; 4], [deg(30.0); 4], None, Overlay::default()),
@@ -108,24 +117,15 @@ pub fn trial(number: u8, targets: Targets, start: f64, geometry: &RoverGeometry)
                 },
             )
         }
-        3 => {
-            let wave = Wave {
-                low: height(-19.0),
-                high: height(45.0),
-                rate: 0.01,
-                from: height(45.0),
-                start,
-            };
-            (
-                [0.0; 4],
-                [deg(45.0); 4],
-                None,
-                Overlay {
-                    hips: None,
-                    height: Some(wave),
-                },
-            )
-        }
+        3 => (
+            [0.0; 4],
+            [deg(45.0); 4],
+            None,
+            Overlay {
+                hips: None,
+                height: Some(body_wave),
+            },
+        ),
         4 => {
             let hips = Wave {
                 low: deg(-90.0),
@@ -134,20 +134,13 @@ pub fn trial(number: u8, targets: Targets, start: f64, geometry: &RoverGeometry)
                 from: 0.0,
                 start,
             };
-            let body = Wave {
-                low: height(-19.0),
-                high: height(45.0),
-                rate: 0.01,
-                from: height(45.0),
-                start,
-            };
             (
                 [0.0; 4],
                 [deg(45.0); 4],
                 None,
                 Overlay {
                     hips: Some([hips; 4]),
-                    height: Some(body),
+                    height: Some(body_wave),
                 },
             )
         }
