@@ -12,6 +12,7 @@ pub mod hardware_bus;
 pub mod hardware_server;
 pub mod inprocess_link;
 pub mod lossy_channel;
+pub mod output_file;
 pub mod physics_world;
 pub mod rapier_rover;
 pub mod recording;

@@ -546,9 +546,7 @@ impl Recorder {
             message,
         };
         let bytes = self.encode_file().map_err(write_err)?;
-        let tmp = path.with_extension("rrd.tmp~");
-        std::fs::write(&tmp, &bytes).map_err(|e| write_err(e.to_string()))?;
-        std::fs::rename(&tmp, &path).map_err(|e| write_err(e.to_string()))
+        crate::output_file::write(&path, &bytes).map_err(|e| write_err(e.to_string()))
     }
 }
 

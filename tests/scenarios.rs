@@ -279,13 +279,24 @@ fn run_exits_0_when_the_criteria_hold_1_when_one_fails_and_2_for_bad_input() {
         assert!(m["final_pose"][key].is_number());
     }
 
+    // `--json -`: the JSON alone on standard output, the summary moved to standard error.
     let out = mammoth()
         .arg("run")
         .arg(&fail)
-        .arg("--quiet")
+        .args(["--json", "-"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["pass"], false);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("[FAIL] beta_min_deg > 80"));
+    let out = mammoth()
+        .arg("run")
+        .arg(&fail)
+        .args(["--json", "-", "--rrd", "-"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
 
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "name = 3\n").unwrap();

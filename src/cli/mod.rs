@@ -54,11 +54,9 @@ pub fn urdf(args: &UrdfArgs) -> anyhow::Result<std::process::ExitCode> {
     Ok(std::process::ExitCode::SUCCESS)
 }
 
-/// Write `text` to `path` through a temporary file and a rename, so that a failure never leaves a
-/// half-written file.
+/// Write `text` to `path` (see [`mammoth::output_file::write`]).
 pub fn write_file(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
     use anyhow::Context;
-    let tmp = path.with_extension("tmp~");
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    mammoth::output_file::write(path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
 }

@@ -18,10 +18,10 @@ pub struct RunArgs {
     /// The scenario file (see `mammoth scenarios`).
     #[arg(value_name = "SCENARIO")]
     pub scenario: PathBuf,
-    /// Write the result as JSON to this file.
+    /// Write the result as JSON to this file (`-`: standard output).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Write a rerun recording to this file (open it with `rerun FILE`).
+    /// Write a rerun recording to this file (open it with `rerun FILE`; `-`: standard output).
     #[arg(long, value_name = "FILE")]
     pub rrd: Option<PathBuf>,
     /// Stream the recording to a running rerun viewer at this address
@@ -57,6 +57,10 @@ impl Observer for Progress {
 
 /// Run `mammoth run`.
 pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
+    let dash = |p: &Option<PathBuf>| p.as_ref().is_some_and(|p| p.as_os_str() == "-");
+    if dash(&args.json) && dash(&args.rrd) {
+        anyhow::bail!("--json and --rrd cannot both be `-` (standard output)");
+    }
     let scenario = Scenario::load(&args.scenario)?;
     let options = RunOptions {
         seed: args.seed,
@@ -105,7 +109,12 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
         super::write_file(path, &text)?;
     }
     if !args.quiet {
-        print!("{}", summary(&result));
+        // Standard output may be carrying the JSON or the recording.
+        if dash(&args.json) || dash(&args.rrd) {
+            eprint!("{}", summary(&result));
+        } else {
+            print!("{}", summary(&result));
+        }
     }
     Ok(if result.pass {
         ExitCode::SUCCESS

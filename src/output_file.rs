@@ -1,0 +1,67 @@
+//! Writing an output file (a recording, JSON metrics, the URDF) so that a failure never leaves a
+//! half-written file, and so that `-`, a pipe or a device (`/dev/stdout`) works too.
+
+use std::io::Write as _;
+use std::path::Path;
+
+/// Write `bytes` to `path`: `-` is standard output; a path that is a pipe, a terminal or another
+/// non-regular file (`/dev/stdout`, a named pipe) is written in place; anything else goes through
+/// a temporary file beside it and a rename, so that the old file stays whole until the new one
+/// is.
+pub fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    if path.as_os_str() == "-" {
+        let mut out = std::io::stdout().lock();
+        out.write_all(bytes)?;
+        return out.flush();
+    }
+    // `metadata` follows symlinks, so /dev/stdout is judged by what it points at.
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)?
+            .write_all(bytes);
+    }
+    let mut tmp_name = path.file_name().unwrap_or_default().to_os_string();
+    tmp_name.push(".tmp~");
+    let tmp = path.with_file_name(tmp_name);
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_regular_file_is_replaced_whole_and_no_temporary_is_left() {
+        let dir = std::env::temp_dir().join(format!("mammoth-output-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("out.json");
+        std::fs::write(&path, "old").unwrap();
+        write(&path, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["out.json"]);
+    }
+
+    #[test]
+    fn a_device_is_written_in_place_not_replaced() {
+        // /dev/null stands for /dev/stdout and pipes: renaming over it would replace the device.
+        let null = Path::new("/dev/null");
+        if std::fs::metadata(null).is_ok() {
+            write(null, b"discarded").unwrap();
+            assert!(!std::fs::metadata(null).unwrap().is_file());
+        }
+    }
+
+    #[test]
+    fn a_missing_directory_is_an_error_naming_nothing_written() {
+        let path = Path::new("/nonexistent-mammoth-dir/out.json");
+        assert!(write(path, b"x").is_err());
+    }
+}
