@@ -60,7 +60,7 @@ mod tests {
     }
 
     #[test]
-    fn a_missing_directory_is_an_error_naming_nothing_written() {
+    fn a_missing_directory_is_an_error() {
         let path = Path::new("/nonexistent-mammoth-dir/out.json");
         assert!(write(path, b"x").is_err());
     }

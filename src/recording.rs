@@ -548,9 +548,7 @@ impl Recorder {
         let bytes = self.encode_file().map_err(write_err)?;
         crate::output_file::write(&path, &bytes).map_err(|e| write_err(e.to_string()))
     }
-}
 
-impl Recorder {
     /// The recording as an RRD file: the store info, every sealed chunk, and the RRD footer.
     ///
     /// rerun's own footer lists the recording's columns in hash-map order, so the same run would
