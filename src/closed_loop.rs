@@ -1,50 +1,6 @@
-//! The controller in closed loop with a link, stepping in lockstep: each control cycle the link
-//! brings the hardware up to the cycle's time, the controller decides, the link carries the
-//! commands.
+//! The controller in closed loop with hardware that runs on its own clock.
 
 use mammoth_control::{Controller, Transport, TransportError};
-
-/// A controller and its link.
-pub struct ClosedLoop<T: Transport> {
-    /// The link.
-    pub link: T,
-    /// The controller.
-    pub controller: Controller,
-    time: f64,
-}
-
-impl<T: Transport> ClosedLoop<T> {
-    /// Start at time `start` (s).
-    pub fn new(link: T, controller: Controller, start: f64) -> Self {
-        Self {
-            link,
-            controller,
-            time: start,
-        }
-    }
-
-    /// The time of the last cycle (s).
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-
-    /// Run control cycles until `end` (s) or until `observe` returns false after a cycle.
-    pub fn run_until(
-        &mut self,
-        end: f64,
-        mut observe: impl FnMut(&Controller, &T) -> bool,
-    ) -> Result<(), TransportError> {
-        let cycle = self.controller.config().cycle;
-        while self.time + cycle <= end + 1e-9 {
-            self.time += cycle;
-            self.controller.cycle(self.time, &mut self.link)?;
-            if !observe(&self.controller, &self.link) {
-                break;
-            }
-        }
-        Ok(())
-    }
-}
 
 /// The controller against hardware that runs on its own clock (`mammoth serve`, or the rover),
 /// cycling in real time. The controller's time follows the hardware's: the newest sensor stamp,
@@ -79,10 +35,13 @@ impl<T: Transport> RealTimeLoop<T> {
 
     /// Cycle until the hardware's time passes `end` (s), `wall_limit` of wall time passes, or
     /// `observe` (given the controller, the link and the frame decided on) returns false.
+    /// `prepare` is given the controller and the cycle's time before it decides (to set its
+    /// task, say).
     pub fn run_until(
         &mut self,
         end: f64,
         wall_limit: std::time::Duration,
+        mut prepare: impl FnMut(&mut Controller, f64),
         mut observe: impl FnMut(&Controller, &T, &mammoth_control::SensorFrame) -> bool,
     ) -> Result<(), TransportError> {
         let period =
@@ -104,6 +63,7 @@ impl<T: Transport> RealTimeLoop<T> {
             };
             let now = stamp + at.elapsed().as_secs_f64() * self.speed;
             self.now = now.max(self.now);
+            prepare(&mut self.controller, self.now);
             if let Some(c) = self.controller.step(self.now, &frame) {
                 self.link.send(self.now, &c)?;
             }

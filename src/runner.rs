@@ -379,6 +379,14 @@ impl Meter {
     }
 }
 
+/// Give the controller the teleoperation request of the scenario's timeline at `t`, if it has
+/// one (before the controller decides, in-process and over UDP alike).
+fn follow_timeline(scenario: &Scenario, controller: &mut Controller, t: f64) {
+    if let Some(input) = teleop_input(scenario, t, controller) {
+        controller.set_task(Task::Teleop(input), t);
+    }
+}
+
 /// The teleoperation request of the timeline at `t`.
 fn teleop_input(scenario: &Scenario, t: f64, controller: &Controller) -> Option<TeleopInput> {
     let TaskSpec::Teleop(steps) = &scenario.task else {
@@ -465,9 +473,7 @@ fn run_in_process(
     for k in 1..=steps {
         t = k as f64 * cycle;
         link.apply_faults(&mut schedule, t);
-        if let Some(input) = teleop_input(scenario, t, &controller) {
-            controller.set_task(Task::Teleop(input), t);
-        }
+        follow_timeline(scenario, &mut controller, t);
         let frame = link.receive(t)?;
         let commands = controller.step(t, &frame);
         if let Some(c) = &commands {
@@ -519,36 +525,42 @@ fn run_udp(
     let wall_limit = Duration::from_secs_f64(2.0 * scenario.duration / speed + 60.0);
     let mut previous: Option<BodyPose> = None;
     let mut previous_t = 0.0;
-    lp.run_until(scenario.duration, wall_limit, |controller, link, frame| {
-        let status = controller.status();
-        let Some(estimate) = status.estimate else {
-            return true;
-        };
-        let speed = previous.map_or(0.0, |p: BodyPose| {
-            (estimate.state.pose.position - p.position).norm()
-                / (status.time - previous_t).max(1e-9)
-        });
-        previous = Some(estimate.state.pose);
-        previous_t = status.time;
-        let view = CycleView {
-            time: status.time,
-            twin: None,
-            controller,
-            commands: None,
-            frame,
-            contacts: controller.contacts(),
-            link: link.stats(),
-        };
-        meter.observe(&view, &estimate.state, speed);
-        for o in observers.iter_mut() {
-            o.cycle(&view);
-        }
-        if scenario.stop_when_done && status.done {
-            let at = *done_at.get_or_insert(status.time);
-            return status.time - at < SETTLE_AFTER_DONE;
-        }
-        true
-    })?;
+    let prepare = |controller: &mut Controller, t: f64| follow_timeline(scenario, controller, t);
+    lp.run_until(
+        scenario.duration,
+        wall_limit,
+        prepare,
+        |controller, link, frame| {
+            let status = controller.status();
+            let Some(estimate) = status.estimate else {
+                return true;
+            };
+            let speed = previous.map_or(0.0, |p: BodyPose| {
+                (estimate.state.pose.position - p.position).norm()
+                    / (status.time - previous_t).max(1e-9)
+            });
+            previous = Some(estimate.state.pose);
+            previous_t = status.time;
+            let view = CycleView {
+                time: status.time,
+                twin: None,
+                controller,
+                commands: None,
+                frame,
+                contacts: controller.contacts(),
+                link: link.stats(),
+            };
+            meter.observe(&view, &estimate.state, speed);
+            for o in observers.iter_mut() {
+                o.cycle(&view);
+            }
+            if scenario.stop_when_done && status.done {
+                let at = *done_at.get_or_insert(status.time);
+                return status.time - at < SETTLE_AFTER_DONE;
+            }
+            true
+        },
+    )?;
     let t = lp.time().max(0.0);
     let metrics = meter.finish(t, None, lp.link.stats(), "estimate");
     Ok(result(scenario, t, wall.elapsed(), metrics))

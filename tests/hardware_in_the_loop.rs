@@ -1,6 +1,7 @@
 //! The controller against hardware it reaches only through the transport: trial 1 over UDP
 //! against `mammoth serve` in a separate process ends where the in-process run ends; trial 1
-//! survives 20 % packet loss with 50 ms of jitter; a silent link stops the rover.
+//! survives 20 % packet loss with 50 ms of jitter; a silent link stops the rover; a
+//! teleoperation timeline drives over UDP as it does in-process.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -288,4 +289,37 @@ fn the_server_counts_and_ignores_malformed_duplicated_and_foreign_packets() {
         "six malformed packets and the stranger's"
     );
     let _ = final_position(&mut stderr);
+}
+
+#[test]
+fn a_teleoperation_timeline_drives_the_rover_over_udp_too() {
+    // drive_highway cut to 15 s: the timeline's request must reach the controller before it
+    // decides, over UDP as in-process (it once did only in-process, and the rover stood still).
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/drive_highway.toml"),
+    )
+    .unwrap()
+    .replace("duration_s = 45.0", "duration_s = 15.0");
+    let dir = std::env::temp_dir().join(format!("mammoth-hil-teleop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("drive_15s.toml");
+    std::fs::write(&path, &text).unwrap();
+    let s = Scenario::load(&path).unwrap();
+    assert_eq!(s.duration, 15.0);
+    let speed = 4.0;
+    let (_server, addr, mut stderr) = serve(&path, speed);
+    let options = RunOptions {
+        link: Some(LinkSpec::Udp(addr)),
+        speed: Some(speed),
+        ..RunOptions::default()
+    };
+    let remote = run(&s, &options, &mut []).unwrap();
+    let (x, y) = final_position(&mut stderr);
+    println!(
+        "teleop over UDP: true end ({x:.3}, {y:.3}), estimated speed {:.4} m/s",
+        remote.metrics.speed_final_mps
+    );
+    // From x = 1.5 at 0.23 m/s once the ankles have turned: about 3 m in 15 s.
+    assert!(x - 1.5 > 2.5, "the rover drove only to x = {x}");
+    assert!((remote.metrics.speed_final_mps - 0.23).abs() < 0.02);
 }
