@@ -11,22 +11,13 @@ use crate::scenario::{Fault, FaultKind, SensorStream};
 #[derive(Clone, Debug, Default)]
 pub struct FaultSchedule {
     pending: Vec<Fault>,
-    applied: Vec<Fault>,
 }
 
 impl FaultSchedule {
     /// The faults of a scenario, in time order.
     pub fn new(mut faults: Vec<Fault>) -> Self {
         faults.sort_by(|a, b| b.at.total_cmp(&a.at));
-        Self {
-            pending: faults,
-            applied: Vec::new(),
-        }
-    }
-
-    /// The time of the next fault.
-    pub fn next_time(&self) -> Option<f64> {
-        self.pending.last().map(|f| f.at)
+        Self { pending: faults }
     }
 
     /// Apply every fault due by `t`.
@@ -34,13 +25,7 @@ impl FaultSchedule {
         while self.pending.last().is_some_and(|f| f.at <= t) {
             let fault = self.pending.pop().expect("checked above");
             apply(&fault, bus, link);
-            self.applied.push(fault);
         }
-    }
-
-    /// The faults applied so far.
-    pub fn applied(&self) -> &[Fault] {
-        &self.applied
     }
 }
 

@@ -49,12 +49,15 @@ const CYCLE: [Slot; 5] = [
     Slot::Status,
 ];
 
-fn role(r: RotaryRole) -> JointRole {
-    match r {
+/// The twin's actuator behind slot `i` of the rotary messages.
+fn rotary_actuator(i: usize) -> ActuatorId {
+    let (leg, r) = rotary_slot(i);
+    let role = match r {
         RotaryRole::Hip => JointRole::Hip,
         RotaryRole::Steer => JointRole::Steer,
         RotaryRole::Wheel => JointRole::Wheel,
-    }
+    };
+    ActuatorId { leg, role }
 }
 
 /// The twin behind its embedded managers.
@@ -223,9 +226,7 @@ impl HardwareBus {
         self.watchdog_tripped = true;
         let mut hold = [RotaryCommand::default(); ROTARY_COUNT];
         for (i, h) in hold.iter_mut().enumerate() {
-            let (leg, r) = rotary_slot(i);
-            let id = ActuatorId { leg, role: role(r) };
-            h.position = self.twin.joint_position(id);
+            h.position = self.twin.joint_position(rotary_actuator(i));
         }
         self.rotary_goal = Some(hold);
         self.linear_goal = Some(std::array::from_fn(|leg| LinearActuatorCommand {
@@ -241,13 +242,11 @@ impl HardwareBus {
             return;
         };
         for (i, g) in goal.iter().enumerate() {
-            let (leg, r) = rotary_slot(i);
             let command = DxlCommand {
                 position: g.position,
                 velocity: g.velocity,
             };
-            self.twin
-                .command_rotary(ActuatorId { leg, role: role(r) }, command);
+            self.twin.command_rotary(rotary_actuator(i), command);
         }
     }
 
@@ -268,10 +267,9 @@ impl HardwareBus {
 
     fn mobility(&mut self) -> Packet {
         let m = std::array::from_fn(|i| {
-            let (leg, r) = rotary_slot(i);
             let reading = self
                 .twin
-                .rotary_reading(ActuatorId { leg, role: role(r) })
+                .rotary_reading(rotary_actuator(i))
                 .expect("a rotary slot");
             Mobility {
                 position: reading.position,
@@ -283,10 +281,9 @@ impl HardwareBus {
 
     fn status(&mut self) -> Packet {
         let s = std::array::from_fn(|i| {
-            let (leg, r) = rotary_slot(i);
             let reading = self
                 .twin
-                .rotary_reading(ActuatorId { leg, role: role(r) })
+                .rotary_reading(rotary_actuator(i))
                 .expect("a rotary slot");
             Status {
                 temperature: reading.temperature,

@@ -50,19 +50,9 @@ impl InProcessLink {
         &self.bus
     }
 
-    /// The managers and the twin, to inject faults.
-    pub fn bus_mut(&mut self) -> &mut HardwareBus {
-        &mut self.bus
-    }
-
     /// Apply the scheduled faults due by `t`, to the hardware and to this link.
     pub fn apply_faults(&mut self, schedule: &mut crate::faults::FaultSchedule, t: f64) {
         schedule.apply_due(t, &mut self.bus, &mut self.faults);
-    }
-
-    /// The channel's faults, to change them from now on.
-    pub fn faults_mut(&mut self) -> &mut LinkFaults {
-        &mut self.faults
     }
 
     /// What the hardware side saw of the controller's packets.

@@ -149,7 +149,8 @@ impl RoverBuild {
     /// range: 1500 N times the longest lever dq_Th/dq_U (at q_U min).
     pub fn thigh_max_torque(&self) -> f64 {
         let g = &self.geometry;
-        BALLSCREW_MAX_FORCE * g.thigh_triangle.stroke_per_radian(g.limits.thigh_min)
+        g.thigh_triangle
+            .torque_from_force(g.limits.thigh_min, BALLSCREW_MAX_FORCE)
     }
 
     /// The fastest upper-thigh rate (rad/s) of the ballscrew at full speed (at q_U max, where the
