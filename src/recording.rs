@@ -67,9 +67,12 @@ fn f(v: f64) -> f32 {
     v as f32
 }
 
-fn quat(frame: &Frame) -> rerun::Quaternion {
-    let q = nalgebra::UnitQuaternion::from_matrix(&frame.rotation);
+fn rerun_quat(q: &nalgebra::UnitQuaternion<f64>) -> rerun::Quaternion {
     rerun::Quaternion::from_xyzw([f(q.i), f(q.j), f(q.k), f(q.w)])
+}
+
+fn quat(frame: &Frame) -> rerun::Quaternion {
+    rerun_quat(&nalgebra::UnitQuaternion::from_matrix(&frame.rotation))
 }
 
 fn pose(frame: &Frame) -> rerun::Transform3D {
@@ -280,12 +283,7 @@ impl Recorder {
                             [c],
                             [[f(size[0]), f(size[1]), f(size[2])]],
                         )
-                        .with_quaternions([rerun::Quaternion::from_xyzw([
-                            f(q.i),
-                            f(q.j),
-                            f(q.k),
-                            f(q.w),
-                        ])])
+                        .with_quaternions([rerun_quat(&q)])
                         .with_colors([rock])
                         .with_labels([o.name.as_str()])
                         .with_fill_mode(rerun::FillMode::Solid),
@@ -362,9 +360,8 @@ impl Recorder {
 
     fn record(&mut self, view: &CycleView) -> Result<(), RecordingError> {
         let t = view.time;
-        let g = self.geometry.clone();
         // The rover: links posed, trajectory, contacts, support polygon, centre of mass.
-        let state = match view.twin {
+        match view.twin {
             Some(twin) => {
                 for (i, frame) in twin.link_frames().iter().enumerate() {
                     let name = self.description.links[i].name.clone();
@@ -383,64 +380,57 @@ impl Recorder {
                         .with_radii([0.015])
                         .with_colors([rerun::Color::from_rgb(255, 60, 60)]),
                 )?;
-                Some(twin.rover_state())
             }
-            None => view.controller.status().estimate.map(|e| e.state),
-        };
-        if let Some(state) = state {
-            if view.twin.is_none() {
-                // Over UDP only the estimate is known: pose the body by it.
-                let body = g.body_frame(&state.pose);
-                self.log("rover/body", Some(t), &pose(&body))?;
-            }
-            let p = state.pose.position;
-            if self.logs.is_multiple_of(TRAIL_POINT_EVERY) {
-                self.trail.push([f(p.x), f(p.y), f(p.z)]);
-            }
-            if self.logs.is_multiple_of(TRAIL_EVERY) {
-                let trail = self.trail.clone();
-                self.log(
-                    "world/trajectory",
-                    Some(t),
-                    &rerun::LineStrips3D::new([trail])
-                        .with_colors([rerun::Color::from_rgb(40, 200, 120)]),
-                )?;
-            }
-            let eval = g.evaluate(&state, view.contacts);
-            if let Some(s) = &eval.stability {
-                let points: Vec<[f32; 3]> = s
-                    .edges()
-                    .iter()
-                    .chain(s.edges().first())
-                    .map(|e| {
-                        let c = eval.frames.legs[e.from_leg].contact.position;
-                        [f(c.x), f(c.y), f(c.z)]
-                    })
-                    .collect();
-                let ground = points.iter().map(|q| q[2]).sum::<f32>() / points.len().max(1) as f32;
-                self.log(
-                    "rover/support_polygon",
-                    Some(t),
-                    &rerun::LineStrips3D::new([points])
-                        .with_colors([rerun::Color::from_rgb(250, 200, 40)]),
-                )?;
-                let com = eval.centre_of_mass;
-                self.log(
-                    "rover/com_projection",
-                    Some(t),
-                    &rerun::Points3D::new([[f(com.x), f(com.y), ground]])
-                        .with_radii([0.03])
-                        .with_colors([rerun::Color::from_rgb(250, 120, 20)]),
-                )?;
-                self.scalar("plots/stability/beta_deg", t, s.beta.to_degrees())?;
-                for e in s.edges() {
-                    let entity = format!(
-                        "plots/stability/eta_deg/edge_{}_{}",
-                        e.from_leg + 1,
-                        e.to_leg + 1
-                    );
-                    self.scalar(&entity, t, e.eta.to_degrees())?;
-                }
+            // Over UDP only the estimate is known: pose the body by it.
+            None => self.log("rover/body", Some(t), &pose(&view.evaluation.frames.body))?,
+        }
+        let p = view.state.pose.position;
+        if self.logs.is_multiple_of(TRAIL_POINT_EVERY) {
+            self.trail.push([f(p.x), f(p.y), f(p.z)]);
+        }
+        if self.logs.is_multiple_of(TRAIL_EVERY) {
+            let trail = self.trail.clone();
+            self.log(
+                "world/trajectory",
+                Some(t),
+                &rerun::LineStrips3D::new([trail])
+                    .with_colors([rerun::Color::from_rgb(40, 200, 120)]),
+            )?;
+        }
+        let eval = view.evaluation;
+        if let Some(s) = &eval.stability {
+            let points: Vec<[f32; 3]> = s
+                .edges()
+                .iter()
+                .chain(s.edges().first())
+                .map(|e| {
+                    let c = eval.frames.legs[e.from_leg].contact.position;
+                    [f(c.x), f(c.y), f(c.z)]
+                })
+                .collect();
+            let ground = points.iter().map(|q| q[2]).sum::<f32>() / points.len().max(1) as f32;
+            self.log(
+                "rover/support_polygon",
+                Some(t),
+                &rerun::LineStrips3D::new([points])
+                    .with_colors([rerun::Color::from_rgb(250, 200, 40)]),
+            )?;
+            let com = eval.centre_of_mass;
+            self.log(
+                "rover/com_projection",
+                Some(t),
+                &rerun::Points3D::new([[f(com.x), f(com.y), ground]])
+                    .with_radii([0.03])
+                    .with_colors([rerun::Color::from_rgb(250, 120, 20)]),
+            )?;
+            self.scalar("plots/stability/beta_deg", t, s.beta.to_degrees())?;
+            for e in s.edges() {
+                let entity = format!(
+                    "plots/stability/eta_deg/edge_{}_{}",
+                    e.from_leg + 1,
+                    e.to_leg + 1
+                );
+                self.scalar(&entity, t, e.eta.to_degrees())?;
             }
         }
         // Actuators: commanded and measured, current, energy.
@@ -465,7 +455,7 @@ impl Recorder {
                 )?;
             }
         }
-        let tri = &g.thigh_triangle;
+        let tri = self.geometry.thigh_triangle;
         for leg in 0..LINEAR_COUNT {
             let l = frame.linear[leg];
             let base = format!("plots/actuators/leg{}_thigh", leg + 1);
@@ -485,10 +475,12 @@ impl Recorder {
             }
         }
         if let Some(twin) = view.twin {
-            for (name, e) in twin.energy_by_actuator() {
-                self.scalar(&format!("plots/energy/{name}"), t, e)?;
+            let energy = twin.energy_by_actuator();
+            for (name, e) in &energy {
+                self.scalar(&format!("plots/energy/{name}"), t, *e)?;
             }
-            self.scalar("plots/energy/total", t, twin.total_energy())?;
+            let total = energy.iter().map(|(_, e)| e).sum();
+            self.scalar("plots/energy/total", t, total)?;
             for leg in 0..LEG_COUNT {
                 let id = ActuatorId {
                     leg,

@@ -11,7 +11,9 @@ use mammoth_control::messages::{ActuatorCommands, SensorFrame};
 use mammoth_control::teleop::{HeightMode, HipGoal, TeleopInput};
 use mammoth_control::validation_trials::{Segment, Targets, expected_heading, segment_of};
 use mammoth_control::{Controller, StopReason, Task, Transport, UdpLink};
-use mammoth_kinematics::{BodyPose, ContactSet, LEG_COUNT, RoverGeometry, RoverState};
+use mammoth_kinematics::{
+    BodyPose, ContactSet, LEG_COUNT, RoverEvaluation, RoverGeometry, RoverState,
+};
 use serde::Serialize;
 
 use crate::closed_loop::RealTimeLoop;
@@ -168,6 +170,11 @@ pub struct CycleView<'a> {
     pub frame: &'a SensorFrame,
     /// The legs on the ground.
     pub contacts: ContactSet,
+    /// The rover as the run measures it: the twin's true state in-process, the controller's
+    /// estimate over UDP.
+    pub state: &'a RoverState,
+    /// The kinematic model evaluated at `state` with `contacts` (frames, CoM, stability).
+    pub evaluation: &'a RoverEvaluation,
     /// The link's counters.
     pub link: LinkStats,
 }
@@ -191,7 +198,6 @@ pub struct RunOptions {
 
 /// The accumulating metrics.
 struct Meter {
-    geometry: RoverGeometry,
     targets: Option<Targets>,
     goal: Option<([f64; 2], f64)>,
     start: Option<BodyPose>,
@@ -223,7 +229,6 @@ impl Meter {
             _ => (None, None),
         };
         Self {
-            geometry: RoverGeometry::mammoth(),
             targets,
             goal,
             start: None,
@@ -243,9 +248,9 @@ impl Meter {
         }
     }
 
-    /// Account for one cycle seen through `state` (truth or estimate).
-    fn observe(&mut self, view: &CycleView, state: &RoverState, speed: f64) {
-        let pose = state.pose;
+    /// Account for one cycle, the body moving at `speed` (m/s).
+    fn observe(&mut self, view: &CycleView, speed: f64) {
+        let pose = view.state.pose;
         self.start.get_or_insert(pose);
         if let Some(last) = self.last {
             self.distance += (pose.position - last.position).xy().norm();
@@ -256,8 +261,7 @@ impl Meter {
             .attitude_max
             .max(pose.roll.abs().to_degrees())
             .max(pose.pitch.abs().to_degrees());
-        let eval = self.geometry.evaluate(state, view.contacts);
-        if let Some(s) = eval.stability {
+        if let Some(s) = &view.evaluation.stability {
             self.beta_min = self.beta_min.min(s.beta.to_degrees());
         }
         let status = view.controller.status();
@@ -466,6 +470,7 @@ fn run_in_process(
     }
     let mut schedule = FaultSchedule::new(scenario.faults.clone());
     let mut meter = Meter::new(scenario);
+    let geometry = RoverGeometry::mammoth();
     let cycle = controller.config().cycle;
     let steps = (scenario.duration / cycle).round() as u64;
     let mut done_at: Option<f64> = None;
@@ -481,16 +486,20 @@ fn run_in_process(
         }
         let twin = link.bus().twin();
         let (v, _) = twin.body_velocity();
+        let state = twin.rover_state();
+        let contacts = controller.contacts();
         let view = CycleView {
             time: t,
             twin: Some(twin),
             controller: &controller,
             commands: commands.as_ref(),
             frame: &frame,
-            contacts: controller.contacts(),
+            contacts,
+            state: &state,
+            evaluation: &geometry.evaluate(&state, contacts),
             link: link.stats(),
         };
-        meter.observe(&view, &twin.rover_state(), v.norm());
+        meter.observe(&view, v.norm());
         for o in observers.iter_mut() {
             o.cycle(&view);
         }
@@ -519,6 +528,7 @@ fn run_udp(
         controller.set_task(task, 0.0);
     }
     let mut meter = Meter::new(scenario);
+    let geometry = RoverGeometry::mammoth();
     let mut lp = RealTimeLoop::new(link, controller, speed);
     let mut done_at: Option<f64> = None;
     // Twice the scenario's duration of wall time at most, and a minute to find the server.
@@ -541,16 +551,19 @@ fn run_udp(
             });
             previous = Some(estimate.state.pose);
             previous_t = status.time;
+            let contacts = controller.contacts();
             let view = CycleView {
                 time: status.time,
                 twin: None,
                 controller,
                 commands: None,
                 frame,
-                contacts: controller.contacts(),
+                contacts,
+                state: &estimate.state,
+                evaluation: &geometry.evaluate(&estimate.state, contacts),
                 link: link.stats(),
             };
-            meter.observe(&view, &estimate.state, speed);
+            meter.observe(&view, speed);
             for o in observers.iter_mut() {
                 o.cycle(&view);
             }
