@@ -538,14 +538,9 @@ fn check_start(
             ),
         ));
     }
-    for (leg, h) in s.hips_deg.iter().enumerate() {
-        if !g.limits.hip_within(h.to_radians()) {
-            return Err(e(
-                "hips_deg",
-                format!("hip {} at {h} deg is past +-135 deg", leg + 1),
-            ));
-        }
-    }
+    g.limits
+        .check_hips(&deg4(s.hips_deg))
+        .map_err(|o| e("hips_deg", o.to_string()))?;
     let ground = world.height_at(s.position[0], s.position[1]);
     let (z, thighs) = match (s.thighs_deg, s.height_m) {
         (Some(_), Some(_)) => {
@@ -556,16 +551,9 @@ fn check_start(
         }
         (Some(t), None) => {
             let t = deg4(t);
-            if let Some(leg) = t.iter().position(|q| !g.limits.thigh_within(*q)) {
-                return Err(e(
-                    "thighs_deg",
-                    format!(
-                        "thigh {} at {:.1} deg is outside -24..65 deg",
-                        leg + 1,
-                        t[leg].to_degrees()
-                    ),
-                ));
-            }
+            g.limits
+                .check_thighs(&t)
+                .map_err(|o| e("thighs_deg", o.to_string()))?;
             // The lowest wheel touches the ground.
             let lowest = t.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             (ground + g.standing_height(lowest), Some(t))
@@ -605,14 +593,10 @@ fn check_raised(
         (None, None) => Ok(None),
         (Some(l), t) if (1..=LEG_COUNT).contains(&l) => {
             let q = t.map_or(g.limits.thigh_min, f64::to_radians);
-            if g.limits.thigh_within(q) {
-                Ok(Some((l - 1, q)))
-            } else {
-                Err(format!(
-                    "raised thigh {:.1} deg is outside -24..65 deg",
-                    q.to_degrees()
-                ))
-            }
+            g.limits
+                .check_thigh(l - 1, q)
+                .map(|q| Some((l - 1, q)))
+                .map_err(|o| format!("raised {o}"))
         }
         (Some(l), _) => Err(format!("there is no leg {l}: legs are numbered 1 to 4")),
         (None, Some(_)) => Err("raised_thigh_deg needs raised_leg".into()),

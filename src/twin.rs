@@ -122,7 +122,7 @@ pub enum TwinError {
     Start(#[from] mammoth_kinematics::KinematicsError),
     /// A joint of the start state is out of its limits.
     #[error("start state: {0}")]
-    StartLimits(String),
+    StartLimits(#[from] mammoth_kinematics::OutOfLimits),
 }
 
 /// The URDF joint indices of one leg.
@@ -206,15 +206,7 @@ impl Twin {
             });
         }
         let slots: [LegSlots; LEG_COUNT] = slots.try_into().expect("four legs");
-        for (leg, hip) in start.hips.iter().enumerate() {
-            if !g.limits.hip_within(*hip) {
-                return Err(TwinError::StartLimits(format!(
-                    "hip {} at {:.1} deg is outside +-135 deg",
-                    leg + 1,
-                    hip.to_degrees()
-                )));
-            }
-        }
+        g.limits.check_hips(&start.hips)?;
         let thighs = match start.thighs {
             Some(t) => t,
             None => g
@@ -223,13 +215,7 @@ impl Twin {
                 })?
                 .map(|s| s.thigh),
         };
-        if let Some(leg) = thighs.iter().position(|t| !g.limits.thigh_within(*t)) {
-            return Err(TwinError::StartLimits(format!(
-                "thigh {} at {:.1} deg is outside -24..65 deg",
-                leg + 1,
-                thighs[leg].to_degrees()
-            )));
-        }
+        g.limits.check_thighs(&thighs)?;
         let mut physics = PhysicsWorld::new(PHYSICS_DT);
         physics.add_world(&world);
         let start_angle = |k: usize| {

@@ -49,7 +49,74 @@ impl JointLimits {
     pub fn thigh_within(&self, q_u: f64) -> bool {
         (self.thigh_min..=self.thigh_max).contains(&q_u)
     }
+
+    /// Leg `leg`'s (0-based) hip angle, if within its limits.
+    pub fn check_hip(&self, leg: usize, q_h: f64) -> Result<f64, OutOfLimits> {
+        let (min, max) = (self.hip_min, self.hip_max);
+        check("hip", leg, q_h, min, max)
+    }
+
+    /// Leg `leg`'s (0-based) upper-thigh angle, if within its limits.
+    pub fn check_thigh(&self, leg: usize, q_u: f64) -> Result<f64, OutOfLimits> {
+        let (min, max) = (self.thigh_min, self.thigh_max);
+        check("thigh", leg, q_u, min, max)
+    }
+
+    /// Every hip angle within its limits, or the first that is not.
+    pub fn check_hips(&self, hips: &[f64; LEG_COUNT]) -> Result<(), OutOfLimits> {
+        (0..LEG_COUNT).try_for_each(|leg| self.check_hip(leg, hips[leg]).map(drop))
+    }
+
+    /// Every upper-thigh angle within its limits, or the first that is not.
+    pub fn check_thighs(&self, thighs: &[f64; LEG_COUNT]) -> Result<(), OutOfLimits> {
+        (0..LEG_COUNT).try_for_each(|leg| self.check_thigh(leg, thighs[leg]).map(drop))
+    }
 }
+
+fn check(joint: &'static str, leg: usize, q: f64, min: f64, max: f64) -> Result<f64, OutOfLimits> {
+    if (min..=max).contains(&q) {
+        Ok(q)
+    } else {
+        Err(OutOfLimits {
+            joint,
+            leg,
+            angle: q,
+            min,
+            max,
+        })
+    }
+}
+
+/// A joint angle outside its limits; it reads "hip 2 at 140.0 deg is outside -135..135 deg".
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutOfLimits {
+    /// `hip` or `thigh`.
+    pub joint: &'static str,
+    /// The leg, 0-based.
+    pub leg: usize,
+    /// The angle (rad).
+    pub angle: f64,
+    /// The lower limit (rad).
+    pub min: f64,
+    /// The upper limit (rad).
+    pub max: f64,
+}
+
+impl std::fmt::Display for OutOfLimits {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} {} at {:.1} deg is outside {:.0}..{:.0} deg",
+            self.joint,
+            self.leg + 1,
+            self.angle.to_degrees(),
+            self.min.to_degrees(),
+            self.max.to_degrees()
+        )
+    }
+}
+
+impl std::error::Error for OutOfLimits {}
 
 /// Everything that describes one rover's geometry and mass; [`Default`] is the MAMMOTH rover of
 /// Table 4.1, App. A.3 and sec. 3.1. Lengths in metres, angles in radians.
@@ -139,6 +206,19 @@ impl RoverGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_joint_past_its_limits_is_named_with_the_limits() {
+        let l = RoverGeometry::mammoth().limits;
+        assert!(l.check_hips(&[0.0, 1.0, -2.0, 2.35]).is_ok());
+        let e = l
+            .check_hips(&[0.0, 140f64.to_radians(), 0.0, 0.0])
+            .unwrap_err();
+        assert_eq!(e.to_string(), "hip 2 at 140.0 deg is outside -135..135 deg");
+        let e = l.check_thigh(3, (-25f64).to_radians()).unwrap_err();
+        assert_eq!(e.to_string(), "thigh 4 at -25.0 deg is outside -24..65 deg");
+        assert_eq!(l.check_thigh(0, l.thigh_min), Ok(l.thigh_min));
+    }
 
     #[test]
     fn a3_masses_total_75_kg() {

@@ -61,7 +61,7 @@ pub use error::{KinematicsError, Unreachable};
 pub use evaluate::RoverEvaluation;
 pub use forward::{LegFrames, RoverFrames};
 pub use frame::{DhRow, Frame, skew, unskew};
-pub use geometry::{JointLimits, LEG_COUNT, MassModel, RoverGeometry};
+pub use geometry::{JointLimits, LEG_COUNT, MassModel, OutOfLimits, RoverGeometry};
 pub use jacobian::{
     ArticulationJacobian, JACOBIAN_COLUMNS, LegJacobian, LegPoint, StackedJacobian,
     contact_jacobians, point_velocity, split_jacobian,
