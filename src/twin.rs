@@ -272,10 +272,8 @@ impl Twin {
             make(DxlProSpec::l54(), DxlMode::Velocity, JointRole::Wheel, 0.0)
         });
         let t = &g.thigh_triangle;
-        let spec = LinearActuatorSpec::thigh(
-            t.stroke_from_angle(g.limits.thigh_min),
-            t.stroke_from_angle(g.limits.thigh_max),
-        );
+        let (stroke_min, stroke_max) = g.thigh_stroke_range();
+        let spec = LinearActuatorSpec::thigh(stroke_min, stroke_max);
         let thigh_actuators =
             std::array::from_fn(|leg| LinearActuator::new(spec, t.stroke_from_angle(thighs[leg])));
         let mut twin = Self {

@@ -383,7 +383,8 @@ struct StrokeJson {
 fn stroke(g: &RoverGeometry, args: &StrokeArgs) -> Result<String> {
     let t = &g.thigh_triangle;
     let (lo, hi) = (g.limits.thigh_min, g.limits.thigh_max);
-    let (s_lo, s_hi) = (t.stroke_from_angle(lo) * 1e3, t.stroke_from_angle(hi) * 1e3);
+    let (s_lo, s_hi) = g.thigh_stroke_range();
+    let (s_lo, s_hi) = (s_lo * 1e3, s_hi * 1e3);
     let out = match (args.thigh_deg, args.stroke_mm) {
         (Some(a), _) => {
             let (lo_deg, hi_deg) = (limit_deg(lo), limit_deg(hi));

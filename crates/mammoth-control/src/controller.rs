@@ -266,11 +266,7 @@ impl Controller {
     /// thigh's, speeds within the actuators'.
     fn clamp(&self, mut c: ActuatorCommands) -> ActuatorCommands {
         let g = &self.geometry;
-        let t = &g.thigh_triangle;
-        let (s_lo, s_hi) = (
-            t.stroke_from_angle(g.limits.thigh_min),
-            t.stroke_from_angle(g.limits.thigh_max),
-        );
+        let (s_lo, s_hi) = g.thigh_stroke_range();
         for leg in 0..LEG_COUNT {
             let hip = &mut c.rotary[rotary_index(leg, RotaryRole::Hip)];
             hip.position = hip.position.clamp(g.limits.hip_min, g.limits.hip_max);

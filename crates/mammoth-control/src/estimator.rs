@@ -134,10 +134,7 @@ impl Estimator {
         }
         let g = &self.geometry;
         let t = &g.thigh_triangle;
-        let (lo, hi) = (
-            t.stroke_from_angle(g.limits.thigh_min),
-            t.stroke_from_angle(g.limits.thigh_max),
-        );
+        let (lo, hi) = g.thigh_stroke_range();
         // Joints.
         let mut legs = [LegJoints::default(); LEG_COUNT];
         let mut leg_rates = [Vector4::zeros(); LEG_COUNT];

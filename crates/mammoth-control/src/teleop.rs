@@ -210,10 +210,7 @@ pub fn teleop(
         ..TeleopReport::default()
     };
     let t = &g.thigh_triangle;
-    let (stroke_min, stroke_max) = (
-        t.stroke_from_angle(g.limits.thigh_min),
-        t.stroke_from_angle(g.limits.thigh_max),
-    );
+    let (stroke_min, stroke_max) = g.thigh_stroke_range();
     for (leg, &rates) in leg_rates.iter().enumerate() {
         let joints = state.legs[leg];
         // Hip: a goal ahead on its path, at its rate.

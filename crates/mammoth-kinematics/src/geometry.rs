@@ -187,6 +187,16 @@ impl RoverGeometry {
         }
     }
 
+    /// The thigh actuator's stroke q_Th (m) at the upper thigh's two limits (eq. A.18): the
+    /// range between the ballscrew's hard stops.
+    pub fn thigh_stroke_range(&self) -> (f64, f64) {
+        let t = &self.thigh_triangle;
+        (
+            t.stroke_from_angle(self.limits.thigh_min),
+            t.stroke_from_angle(self.limits.thigh_max),
+        )
+    }
+
     /// Height of the body frame above flat ground with the body level and every wheel down at
     /// upper-thigh angle `q_u` (the hips do not matter): L2 + L4 sin q_U + L6 + L7.
     pub fn standing_height(&self, q_u: f64) -> f64 {
