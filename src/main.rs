@@ -15,6 +15,8 @@ fn main() -> ExitCode {
         cli::Command::Serve(args) => cli::serve::run(&args),
         cli::Command::Run(args) => cli::run::run_command(&args),
         cli::Command::Scenarios(args) => cli::scenarios::run(&args),
+        cli::Command::Plan(args) => cli::plan::run(&args),
+        cli::Command::Bench(args) => cli::planner_bench::run(&args),
     };
     match result {
         Ok(code) => code,

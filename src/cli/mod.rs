@@ -4,6 +4,9 @@ use clap::{Parser, Subcommand};
 
 pub mod kin;
 pub mod list_arg;
+pub mod plan;
+pub mod planner_bench;
+pub mod planner_plots;
 pub mod run;
 pub mod scenarios;
 pub mod serve;
@@ -34,6 +37,11 @@ pub enum Command {
     Scenarios(scenarios::ScenariosArgs),
     /// Run the twin as stand-in hardware answering the UDP protocol of docs/protocol.md.
     Serve(serve::ServeArgs),
+    /// Plan a path with HBFMT*, BFMT*, FMT* or a baseline in a world's planning problem;
+    /// exit 0 with a path, 1 without, 2 on bad input.
+    Plan(plan::PlanArgs),
+    /// Benchmarks: `mammoth bench planners` runs the thesis's planner experiment (Table 6.1).
+    Bench(planner_bench::BenchArgs),
 }
 
 /// Arguments of `mammoth urdf`.

@@ -19,6 +19,8 @@ pub(crate) struct WorldFile {
     pub regions: Vec<Spanned<RegionFile>>,
     #[serde(default)]
     pub obstacles: Vec<Spanned<ObstacleFile>>,
+    #[serde(default)]
+    pub planning: Option<Spanned<crate::planning::PlanningFile>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -3,7 +3,8 @@
 //! A [`World`] has an extent (x along the long axis, z up), a [`Terrain`] (a flat floor with
 //! height-field [`TerrainPatch`]es of Gaussian mounds and craters), optional walls, named
 //! [`Region`]s and [`Obstacle`]s (boxes, cylinders, spheres). [`World::collision_shapes`] gives the
-//! parry3d shapes that make it, for the physics world and for the planner's collision checks.
+//! parry3d shapes that make it, for the physics world and for the planner's collision checks. An
+//! optional `[planning]` section ([`PlanningSetup`]) poses a planning problem in the world.
 //! Loading rejects unknown fields and bad values with an error naming the file, line and field.
 //!
 //! ```
@@ -32,12 +33,14 @@
 mod error;
 mod file;
 mod obstacle;
+mod planning;
 mod rect;
 mod terrain;
 mod world;
 
 pub use error::WorldError;
 pub use obstacle::{Obstacle, ObstacleShape};
+pub use planning::{PlanningPose, PlanningSetup};
 pub use rect::Rect;
 pub use terrain::{Crater, HeightGrid, Mound, Terrain, TerrainPatch};
 pub use world::{PlacedShape, Region, ShapeRole, Walls, World};

@@ -8,7 +8,8 @@ use parry3d_f64::utils::Array2;
 
 use crate::file::{ObstacleFile, WorldFile};
 use crate::{
-    Crater, HeightGrid, Mound, Obstacle, ObstacleShape, Rect, Terrain, TerrainPatch, WorldError,
+    Crater, HeightGrid, Mound, Obstacle, ObstacleShape, PlanningSetup, Rect, Terrain, TerrainPatch,
+    WorldError,
 };
 
 /// A named area of the ground (the highway, the mounds, ...).
@@ -73,6 +74,8 @@ pub struct World {
     pub regions: Vec<Region>,
     /// Obstacles.
     pub obstacles: Vec<Obstacle>,
+    /// The planning problem posed in this world, if any.
+    pub planning: Option<PlanningSetup>,
     /// The file it came from.
     pub source: PathBuf,
 }
@@ -319,7 +322,17 @@ impl World {
                 shape,
             });
         }
+        let planning = match &file.planning {
+            Some(spanned) => Some(
+                spanned
+                    .get_ref()
+                    .check(file.size)
+                    .map_err(|(field, msg)| err(field, Some(spanned.span().start), msg))?,
+            ),
+            None => None,
+        };
         Ok(World {
+            planning,
             name: file.name,
             description: file.description,
             size: file.size,

@@ -1,0 +1,69 @@
+//! Sampling-based motion planning for the MAMMOTH rover (thesis ch. 6 and sec. 7.1).
+//!
+//! - [`StateSpace`]: dimensions with bounds, linear or SO(2), equality constraints
+//!   ([`StateSpace::fix`]) and the problem's [`Metric`].
+//! - [`Problem`]: start, goal, validity, arc cost and an optional sub-space ([`Hierarchy`]).
+//!   [`RoverProblem`] is MAMMOTH's 8-DOF problem of sec. 6.4 (thigh solve, collisions with
+//!   parry3d, force-angle stability, collision-based feedback sampling, the work cost of
+//!   eq. 6.2); [`PlaneProblem`] is a point in a plane, whose optimum is known.
+//! - Planners, each seeded and deterministic for its seed: [`fmt_star`] (Alg. 1),
+//!   [`bfmt_star`] (Algs 2-4, [`Termination`]), [`hbfmt_star`] (Alg. 5 with Algs 6-9), and the
+//!   baselines [`rrt_star`] / informed RRT* and [`bit_star`]. [`plan`] runs any of them by
+//!   [`PlannerKind`]. Each returns a [`PlanOutcome`]: success, path, cost, time, samples and
+//!   [`Counters`] (collision checks, nearest-neighbour queries).
+//! - [`KdTree`]: the nearest-neighbour index, pruning with the problem's metric.
+//!
+//! ```
+//! use mammoth_planner::{PlaneProblem, PlannerConfig, PlannerKind, Rectangle, plan};
+//!
+//! // A 10 m x 10 m plane with a wall in the middle and a gap above it.
+//! let wall = Rectangle { min: [4.5, 0.0], max: [5.5, 7.0] };
+//! let problem = PlaneProblem::new([10.0, 10.0], vec![wall], [1.0, 1.0], [9.0, 1.0]);
+//! let config = PlannerConfig { samples: 2000, seed: 7, ..PlannerConfig::default() };
+//! let outcome = plan(&problem, PlannerKind::Bfmt, &config);
+//! assert!(outcome.success);
+//! // Over the wall's top corners: at least 2 x sqrt(3.5^2 + 6^2) + 1.
+//! assert!(outcome.cost > 2.0 * (3.5f64.hypot(6.0)) + 1.0 - 1e-9);
+//! ```
+
+mod bfmt;
+mod bitstar;
+mod deadline;
+mod fmt;
+mod fmt_tree;
+mod hbfmt;
+mod incremental;
+mod nearest;
+mod outcome;
+mod plane;
+mod planner;
+mod problem;
+mod roadmap;
+mod rover;
+mod rover_body;
+mod rrtstar;
+mod sampling;
+mod space;
+
+pub use bfmt::{Singe, Termination, bfmt_star};
+pub use bitstar::bit_star;
+pub use deadline::Deadline;
+pub use fmt::fmt_star;
+pub use fmt_tree::{FmtTree, Meeting, Status};
+pub use hbfmt::{HbfmtParams, hbfmt_star};
+pub use nearest::KdTree;
+pub use outcome::PlanOutcome;
+pub use plane::{PlaneProblem, Rectangle};
+pub use planner::{PlannerConfig, PlannerKind, plan};
+pub use problem::{Counters, Hierarchy, Problem};
+pub use roadmap::{Neighbour, Roadmap, k_fmt, k_rrt};
+pub use rover::{RoverOptions, RoverProblem, RoverProblemError, SubspaceCost, Waypoint};
+pub use rrtstar::rrt_star;
+pub use sampling::{TunnelBias, sample_free};
+pub use space::{Dimension, Metric, MetricGroup, SpaceError, StateSpace, Topology, wrap_pi};
+
+/// The planners' random number generator, seeded.
+pub fn rng(seed: u64) -> rand_chacha::ChaCha8Rng {
+    use rand::SeedableRng;
+    rand_chacha::ChaCha8Rng::seed_from_u64(seed)
+}

@@ -1,0 +1,377 @@
+//! Nearest neighbours: a k-d tree whose pruning uses the problem's own metric.
+//!
+//! Why not a crate: the spatial-index crates (kiddo, rstar, ...) take Minkowski metrics over
+//! R^n. The planner's metric mixes a Euclidean (x, y) group with weighted absolute differences
+//! and an SO(2) yaw that wraps around (eq. 6.2), and singeing queries the same points under a
+//! second metric. The tree here keeps a bounding box per node and prunes with
+//! [`StateSpace::box_lower_bound`], which is exact for any [`Metric`] of that family and for
+//! wrap-around dimensions. Points are inserted one by one (batch planners insert their samples
+//! in random order, which keeps the tree balanced), so RRT* and BIT* use it too.
+
+use std::collections::BinaryHeap;
+
+use crate::{Metric, StateSpace};
+
+const LEAF_SIZE: usize = 24;
+
+#[derive(Clone, Debug)]
+enum Kind {
+    Leaf(Vec<u32>),
+    Split {
+        axis: usize,
+        value: f64,
+        left: u32,
+        right: u32,
+    },
+}
+
+#[derive(Clone, Debug)]
+struct Node {
+    kind: Kind,
+    /// Offset of this node's box in `lo`/`hi`.
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+/// A k-d tree over points of a [`StateSpace`], identified by the index they were inserted with.
+#[derive(Clone, Debug)]
+pub struct KdTree {
+    dim: usize,
+    /// How much a unit along each axis counts (its metric weight): splits go across the axis
+    /// whose weighted extent is largest, so that cheap axes (the hips) do not waste splits.
+    scale: Vec<f64>,
+    points: Vec<f64>,
+    nodes: Vec<Node>,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+struct Candidate(f64, u32);
+
+impl Eq for Candidate {}
+impl PartialOrd for Candidate {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Candidate {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+    }
+}
+
+impl KdTree {
+    /// An empty tree for points of dimension `dim`, every axis weighted alike.
+    pub fn new(dim: usize) -> Self {
+        Self::with_scale(vec![1.0; dim])
+    }
+
+    /// An empty tree for the points of `space`, splitting by its metric's weights.
+    pub fn for_space(space: &StateSpace) -> Self {
+        let groups = &space.metric().groups;
+        Self::with_scale(
+            (0..space.dim())
+                .map(|i| {
+                    groups
+                        .iter()
+                        .find(|g| g.dims.contains(&i))
+                        .map_or(0.0, |g| g.weight)
+                })
+                .collect(),
+        )
+    }
+
+    fn with_scale(scale: Vec<f64>) -> Self {
+        let dim = scale.len();
+        Self {
+            dim,
+            scale,
+            points: Vec::new(),
+            nodes: vec![Node {
+                kind: Kind::Leaf(Vec::new()),
+                lo: vec![f64::INFINITY; dim],
+                hi: vec![f64::NEG_INFINITY; dim],
+            }],
+        }
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len() / self.dim.max(1)
+    }
+
+    /// Whether the tree holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// Point `i`.
+    pub fn point(&self, i: usize) -> &[f64] {
+        &self.points[i * self.dim..(i + 1) * self.dim]
+    }
+
+    /// Insert `p` (its first `dim` values); returns its index.
+    pub fn insert(&mut self, p: &[f64]) -> usize {
+        let id = self.len();
+        self.points.extend_from_slice(&p[..self.dim]);
+        let p = &p[..self.dim];
+        let mut n = 0usize;
+        loop {
+            let node = &mut self.nodes[n];
+            for (i, &v) in p.iter().enumerate() {
+                node.lo[i] = node.lo[i].min(v);
+                node.hi[i] = node.hi[i].max(v);
+            }
+            match &mut node.kind {
+                Kind::Split {
+                    axis,
+                    value,
+                    left,
+                    right,
+                } => n = if p[*axis] < *value { *left } else { *right } as usize,
+                Kind::Leaf(items) => {
+                    items.push(id as u32);
+                    if items.len() > LEAF_SIZE {
+                        self.split(n);
+                    }
+                    return id;
+                }
+            }
+        }
+    }
+
+    fn split(&mut self, n: usize) {
+        let Kind::Leaf(items) = std::mem::replace(&mut self.nodes[n].kind, Kind::Leaf(Vec::new()))
+        else {
+            unreachable!("only leaves split")
+        };
+        let node = &self.nodes[n];
+        let axis = (0..self.dim)
+            .max_by(|&a, &b| {
+                let (wa, wb) = (self.scale[a], self.scale[b]);
+                ((node.hi[a] - node.lo[a]) * wa).total_cmp(&((node.hi[b] - node.lo[b]) * wb))
+            })
+            .unwrap_or(0);
+        let mut values: Vec<f64> = items
+            .iter()
+            .map(|&i| self.point(i as usize)[axis])
+            .collect();
+        let mid = values.len() / 2;
+        values.select_nth_unstable_by(mid, f64::total_cmp);
+        let value = values[mid];
+        let (l, r): (Vec<u32>, Vec<u32>) = items
+            .iter()
+            .partition(|&&i| self.point(i as usize)[axis] < value);
+        if l.is_empty() || r.is_empty() {
+            // All on one side (equal coordinates): stay a leaf.
+            self.nodes[n].kind = Kind::Leaf(items);
+            return;
+        }
+        let make = |tree: &Self, ids: Vec<u32>| {
+            let mut lo = vec![f64::INFINITY; tree.dim];
+            let mut hi = vec![f64::NEG_INFINITY; tree.dim];
+            for &i in &ids {
+                for (k, &v) in tree.point(i as usize).iter().enumerate() {
+                    lo[k] = lo[k].min(v);
+                    hi[k] = hi[k].max(v);
+                }
+            }
+            Node {
+                kind: Kind::Leaf(ids),
+                lo,
+                hi,
+            }
+        };
+        let (left, right) = (make(self, l), make(self, r));
+        let left_id = self.nodes.len() as u32;
+        self.nodes.push(left);
+        self.nodes.push(right);
+        self.nodes[n].kind = Kind::Split {
+            axis,
+            value,
+            left: left_id,
+            right: left_id + 1,
+        };
+    }
+
+    /// The `k` points nearest `q` under `metric`, nearest first (ties by index), leaving out
+    /// `exclude`.
+    pub fn nearest(
+        &self,
+        space: &StateSpace,
+        metric: &Metric,
+        q: &[f64],
+        k: usize,
+        exclude: Option<usize>,
+    ) -> Vec<(f64, usize)> {
+        let mut heap: BinaryHeap<Candidate> = BinaryHeap::with_capacity(k + 1);
+        if k > 0 && !self.is_empty() {
+            self.nearest_in(0, space, metric, q, k, exclude, &mut heap);
+        }
+        let mut out: Vec<(f64, usize)> = heap
+            .into_sorted_vec()
+            .into_iter()
+            .map(|c| (c.0, c.1 as usize))
+            .collect();
+        out.truncate(k);
+        out
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn nearest_in(
+        &self,
+        n: usize,
+        space: &StateSpace,
+        metric: &Metric,
+        q: &[f64],
+        k: usize,
+        exclude: Option<usize>,
+        heap: &mut BinaryHeap<Candidate>,
+    ) {
+        match &self.nodes[n].kind {
+            Kind::Leaf(items) => {
+                for &i in items {
+                    if Some(i as usize) == exclude {
+                        continue;
+                    }
+                    let d = space.distance_with(metric, q, self.point(i as usize));
+                    let c = Candidate(d, i);
+                    if heap.len() < k {
+                        heap.push(c);
+                    } else if c < *heap.peek().expect("full heap") {
+                        heap.pop();
+                        heap.push(c);
+                    }
+                }
+            }
+            Kind::Split { left, right, .. } => {
+                let bound = |c: u32| {
+                    let node = &self.nodes[c as usize];
+                    space.box_lower_bound(metric, q, &node.lo, &node.hi)
+                };
+                let (bl, br) = (bound(*left), bound(*right));
+                let order = if bl <= br {
+                    [(*left, bl), (*right, br)]
+                } else {
+                    [(*right, br), (*left, bl)]
+                };
+                for (child, b) in order {
+                    if heap.len() == k && b > heap.peek().expect("full heap").0 {
+                        continue;
+                    }
+                    self.nearest_in(child as usize, space, metric, q, k, exclude, heap);
+                }
+            }
+        }
+    }
+
+    /// Every point within `radius` of `q` under `metric` (in index order).
+    pub fn within(
+        &self,
+        space: &StateSpace,
+        metric: &Metric,
+        q: &[f64],
+        radius: f64,
+    ) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut stack = vec![0usize];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n];
+            if node.lo[0] > node.hi[0]
+                || space.box_lower_bound(metric, q, &node.lo, &node.hi) > radius
+            {
+                continue;
+            }
+            match &node.kind {
+                Kind::Leaf(items) => out.extend(
+                    items
+                        .iter()
+                        .map(|&i| i as usize)
+                        .filter(|&i| space.distance_with(metric, q, self.point(i)) <= radius),
+                ),
+                Kind::Split { left, right, .. } => {
+                    stack.push(*left as usize);
+                    stack.push(*right as usize);
+                }
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Dimension, MetricGroup, Topology};
+    use proptest::prelude::*;
+    use std::f64::consts::PI;
+
+    fn space() -> StateSpace {
+        let lin = |name: &str| Dimension {
+            name: name.into(),
+            lo: 0.0,
+            hi: 5.0,
+            topology: Topology::Linear,
+        };
+        StateSpace::new(
+            vec![
+                lin("x"),
+                lin("y"),
+                Dimension {
+                    name: "yaw".into(),
+                    lo: -PI,
+                    hi: PI,
+                    topology: Topology::Circular,
+                },
+            ],
+            Metric {
+                groups: vec![
+                    MetricGroup {
+                        dims: vec![0, 1],
+                        weight: 1.0,
+                    },
+                    MetricGroup {
+                        dims: vec![2],
+                        weight: 0.7,
+                    },
+                ],
+            },
+        )
+        .unwrap()
+    }
+
+    proptest! {
+        #[test]
+        fn the_tree_finds_what_brute_force_finds(
+            points in prop::collection::vec((0.0..5.0f64, 0.0..5.0f64, -PI..PI), 1..300),
+            q in (0.0..5.0f64, 0.0..5.0f64, -PI..PI),
+            k in 1usize..40,
+            radius in 0.0..3.0f64,
+        ) {
+            let s = space();
+            let mut tree = KdTree::for_space(&s);
+            for p in &points {
+                tree.insert(&[p.0, p.1, p.2]);
+            }
+            let q = [q.0, q.1, q.2];
+            let mut brute: Vec<(f64, usize)> = points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (s.distance(&q, &[p.0, p.1, p.2]), i))
+                .collect();
+            brute.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            brute.truncate(k);
+            let found = tree.nearest(&s, s.metric(), &q, k, None);
+            prop_assert_eq!(found, brute);
+            let euclid = Metric::euclidean_over(vec![0, 1]);
+            let near = tree.within(&s, &euclid, &q, radius);
+            let expect: Vec<usize> = points
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| ((p.0 - q[0]).powi(2) + (p.1 - q[1]).powi(2)).sqrt() <= radius)
+                .map(|(i, _)| i)
+                .collect();
+            prop_assert_eq!(near, expect);
+        }
+    }
+}

@@ -1,0 +1,612 @@
+//! MAMMOTH's planning problem (sec. 6.4): the 8-DOF state (x, y, z, yaw, q_H1..q_H4), the four
+//! thigh angles from the terrain by the kinematics crate's thigh solve, collision checks of
+//! every link against the inflated map, force-angle stability over a margin, collision-based
+//! feedback sampling (Alg. 9), and the mechanical-work cost of eq. 6.2.
+//!
+//! A complete state is 13 values: the 8 sampled ones, q_U1..q_U4, and the raised leg (0-based,
+//! or -1 when all four wheels are down).
+
+use std::f64::consts::PI;
+
+use mammoth_kinematics::{BodyPose, ContactSet, LEG_COUNT, LegJoints, RoverGeometry, RoverState};
+use mammoth_world::{PlanningPose, World};
+
+use crate::rover_body::CollisionMap;
+use crate::{
+    Counters, Dimension, Hierarchy, Metric, MetricGroup, Problem, SpaceError, StateSpace, Topology,
+};
+
+/// Gravity (m/s^2).
+const G: f64 = 9.81;
+/// Eq. 6.2's constants: rolling resistance, masses and the legs' mean reach.
+const MU: f64 = 0.1;
+const M_BODY: f64 = 35.0;
+const M_LEG: f64 = 10.0;
+const R_LEG: f64 = 0.7;
+/// Total mass M = m_body + 4 m_leg.
+const M_TOTAL: f64 = M_BODY + 4.0 * M_LEG;
+
+/// Eq. 6.2's weights, kJ per unit of each term.
+const W_XY: f64 = MU * M_TOTAL * G / 1000.0;
+const W_Z: f64 = (M_BODY + 2.0 * M_LEG) * G / 1000.0;
+const W_YAW: f64 = MU * M_TOTAL * G * R_LEG / 1000.0;
+const W_HIP: f64 = MU * M_LEG * G * R_LEG / 1000.0;
+const W_THIGH: f64 = 0.5 * R_LEG * M_LEG * G / 1000.0;
+
+/// Distance in the plane between two states (m); `sqrt` is much faster than `hypot` here.
+#[inline]
+fn planar(a: &[f64], b: &[f64]) -> f64 {
+    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+}
+
+/// Sampled dimensions and the complete state's length.
+const SAMPLED: usize = 8;
+const STATE_LEN: usize = 13;
+const RAISED: usize = 12;
+
+/// Radius of the upright cylinder that stands for the body without legs in the sub-space:
+/// the circle inscribed in the 650 mm body, so that every yaw of the body contains it.
+const SUB_BODY_RADIUS: f64 = 0.325;
+
+/// Options of the rover problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoverOptions {
+    /// Static-stability margin beta_min (rad).
+    pub beta_min: f64,
+    /// Collision-based feedback sampling (Alg. 9).
+    pub feedback_sampling: bool,
+    /// Obstacle inflation (m).
+    pub obstacle_margin: f64,
+    /// Sampling range of z (m).
+    pub z_range: [f64; 2],
+    /// Sampling range of yaw (rad); [-pi, pi] is SO(2).
+    pub yaw_range: [f64; 2],
+    /// Sampling range of each hip (rad).
+    pub hip_range: [f64; 2],
+    /// Equality constraints by dimension name (`x`, `y`, `z`, `yaw`, `q_h1`..`q_h4`), value in
+    /// the dimension's unit (rad for angles): sampled within ± `fix_tolerance`.
+    pub fixed: Vec<(String, f64)>,
+    /// Tolerance of an equality constraint (rad or m); 0.1 deg in sec. 7.1.
+    pub fix_tolerance: f64,
+    /// Edge checks: the largest step in x, y or z (m) ...
+    pub translation_resolution: f64,
+    /// ... in yaw (rad) ...
+    pub yaw_resolution: f64,
+    /// ... and in a hip or a thigh (rad).
+    pub joint_resolution: f64,
+}
+
+impl Default for RoverOptions {
+    fn default() -> Self {
+        Self {
+            beta_min: 10f64.to_radians(),
+            feedback_sampling: false,
+            obstacle_margin: 0.1,
+            z_range: [0.3, 0.75],
+            yaw_range: [-PI, PI],
+            hip_range: [-135f64.to_radians(), 135f64.to_radians()],
+            fixed: Vec::new(),
+            fix_tolerance: 0.1f64.to_radians(),
+            translation_resolution: 0.1,
+            yaw_resolution: 5f64.to_radians(),
+            joint_resolution: 5f64.to_radians(),
+        }
+    }
+}
+
+/// Why a rover problem cannot be set up.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RoverProblemError {
+    /// The start or goal is not a valid state.
+    #[error("the {which} state is not valid: {why}")]
+    InvalidEndpoint {
+        /// `start` or `goal`.
+        which: &'static str,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// A bad space or constraint.
+    #[error(transparent)]
+    Space(#[from] SpaceError),
+}
+
+/// The cost of a path split by sub-space, kJ (Fig. 7.5).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SubspaceCost {
+    /// Body translation in the plane.
+    pub translation: f64,
+    /// Body height.
+    pub z: f64,
+    /// Body yaw.
+    pub yaw: f64,
+    /// Each hip.
+    pub hips: [f64; LEG_COUNT],
+    /// Each thigh.
+    pub thighs: [f64; LEG_COUNT],
+}
+
+impl SubspaceCost {
+    /// The sum of every part.
+    pub fn total(&self) -> f64 {
+        self.translation
+            + self.z
+            + self.yaw
+            + self.hips.iter().sum::<f64>()
+            + self.thighs.iter().sum::<f64>()
+    }
+}
+
+/// One waypoint of a rover path: the 8 sampled values, the thighs and the raised leg.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Waypoint {
+    /// Body [x, y, z] (m).
+    pub position: [f64; 3],
+    /// Yaw (rad).
+    pub yaw: f64,
+    /// q_H1..q_H4 (rad).
+    pub hips: [f64; LEG_COUNT],
+    /// q_U1..q_U4 (rad).
+    pub thighs: [f64; LEG_COUNT],
+    /// The raised leg, 0-based.
+    pub raised_leg: Option<usize>,
+}
+
+/// The body-translation sub-space R^3 of HBFMT* (Fig. 6.1a).
+pub struct BodySubspace {
+    space: StateSpace,
+    start: [f64; 3],
+    goal: [f64; 3],
+    map: std::sync::Arc<CollisionMap>,
+    body_height: f64,
+    resolution: f64,
+}
+
+impl Problem for BodySubspace {
+    fn space(&self) -> &StateSpace {
+        &self.space
+    }
+    fn start(&self) -> &[f64] {
+        &self.start
+    }
+    fn goal(&self) -> &[f64] {
+        &self.goal
+    }
+    fn complete(&self, x: &mut [f64], counters: &mut Counters) -> bool {
+        counters.collision_checks += 1;
+        self.space.contains(x)
+            && !self.map.upright_cylinder_hits(
+                [x[0], x[1], x[2]],
+                SUB_BODY_RADIUS,
+                self.body_height,
+            )
+    }
+    fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.space.distance(a, b)
+    }
+    fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool {
+        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        let steps = (d / self.resolution).ceil().max(1.0) as usize;
+        let mut p = [0.0; 3];
+        (1..steps).all(|s| {
+            self.space
+                .interpolate(a, b, s as f64 / steps as f64, &mut p);
+            counters.collision_checks += 1;
+            !self
+                .map
+                .upright_cylinder_hits(p, SUB_BODY_RADIUS, self.body_height)
+        })
+    }
+    fn singe_metric(&self) -> Metric {
+        Metric::euclidean(3)
+    }
+}
+
+/// MAMMOTH in a world.
+pub struct RoverProblem {
+    geometry: RoverGeometry,
+    world: World,
+    flat: bool,
+    map: std::sync::Arc<CollisionMap>,
+    space: StateSpace,
+    options: RoverOptions,
+    start: [f64; STATE_LEN],
+    goal: [f64; STATE_LEN],
+    sub: BodySubspace,
+}
+
+/// Why one configuration is not valid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Invalid {
+    Unreachable(usize),
+    Body,
+    Legs(u8),
+    Unstable,
+}
+
+impl Invalid {
+    fn describe(&self) -> String {
+        match self {
+            Invalid::Unreachable(leg) => format!("leg {}'s wheel cannot reach the ground", leg + 1),
+            Invalid::Body => "the body hits an obstacle".into(),
+            Invalid::Legs(mask) => {
+                let legs: Vec<String> = (0..LEG_COUNT)
+                    .filter(|i| mask & (1 << i) != 0)
+                    .map(|i| (i + 1).to_string())
+                    .collect();
+                format!("leg(s) {} hit an obstacle", legs.join(", "))
+            }
+            Invalid::Unstable => "the stability margin is below beta_min".into(),
+        }
+    }
+}
+
+impl RoverProblem {
+    /// The problem of going from `start` to `goal` in `world`.
+    pub fn new(
+        world: &World,
+        start: &PlanningPose,
+        goal: &PlanningPose,
+        options: RoverOptions,
+    ) -> Result<Self, RoverProblemError> {
+        let geometry = RoverGeometry::mammoth();
+        let map = std::sync::Arc::new(CollisionMap::new(world, options.obstacle_margin));
+        let lin = |name: &str, lo: f64, hi: f64| Dimension {
+            name: name.into(),
+            lo,
+            hi,
+            topology: Topology::Linear,
+        };
+        let full_circle = (options.yaw_range[1] - options.yaw_range[0] - 2.0 * PI).abs() < 1e-9;
+        let yaw = Dimension {
+            name: "yaw".into(),
+            lo: options.yaw_range[0],
+            hi: options.yaw_range[1],
+            topology: if full_circle {
+                Topology::Circular
+            } else {
+                Topology::Linear
+            },
+        };
+        let [h_lo, h_hi] = options.hip_range;
+        let dims = vec![
+            lin("x", 0.0, world.size[0]),
+            lin("y", 0.0, world.size[1]),
+            lin("z", options.z_range[0], options.z_range[1]),
+            yaw,
+            lin("q_h1", h_lo, h_hi),
+            lin("q_h2", h_lo, h_hi),
+            lin("q_h3", h_lo, h_hi),
+            lin("q_h4", h_lo, h_hi),
+        ];
+        let single = |i: usize, weight: f64| MetricGroup {
+            dims: vec![i],
+            weight,
+        };
+        let metric = Metric {
+            groups: vec![
+                MetricGroup {
+                    dims: vec![0, 1],
+                    weight: W_XY,
+                },
+                single(2, W_Z),
+                single(3, W_YAW),
+                single(4, W_HIP),
+                single(5, W_HIP),
+                single(6, W_HIP),
+                single(7, W_HIP),
+            ],
+        };
+        let mut space = StateSpace::new(dims, metric)?;
+        for (name, value) in &options.fixed {
+            let i = space.index_of(name)?;
+            space.fix(i, *value, options.fix_tolerance)?;
+        }
+        let sub_space = StateSpace::new(
+            vec![
+                lin("x", 0.0, world.size[0]),
+                lin("y", 0.0, world.size[1]),
+                lin("z", options.z_range[0], options.z_range[1]),
+            ],
+            Metric {
+                groups: vec![
+                    MetricGroup {
+                        dims: vec![0, 1],
+                        weight: W_XY,
+                    },
+                    single(2, W_Z),
+                ],
+            },
+        )?;
+        let flat = world.terrain.patches.is_empty();
+        let pack = |p: &PlanningPose| {
+            let mut s = [0.0; STATE_LEN];
+            s[..3].copy_from_slice(&p.position);
+            s[3] = p.yaw;
+            s[4..8].copy_from_slice(&p.hips);
+            s
+        };
+        let mut problem = Self {
+            sub: BodySubspace {
+                space: sub_space,
+                start: start.position,
+                goal: goal.position,
+                map: map.clone(),
+                body_height: geometry.body_box[2],
+                resolution: options.translation_resolution,
+            },
+            geometry,
+            world: world.clone(),
+            flat,
+            map,
+            space,
+            options,
+            start: pack(start),
+            goal: pack(goal),
+        };
+        for (which, state) in [("start", problem.start), ("goal", problem.goal)] {
+            let mut s = state;
+            // The endpoints are taken as given (an equality constraint may not exclude them),
+            // but must be valid.
+            let mut c = Counters::default();
+            if let Err(why) = problem.validate(&mut s, &mut c, false) {
+                return Err(RoverProblemError::InvalidEndpoint {
+                    which,
+                    why: why.describe(),
+                });
+            }
+            if which == "start" {
+                problem.start = s;
+            } else {
+                problem.goal = s;
+            }
+        }
+        Ok(problem)
+    }
+
+    /// The kinematic model.
+    pub fn geometry(&self) -> &RoverGeometry {
+        &self.geometry
+    }
+
+    /// The options.
+    pub fn options(&self) -> &RoverOptions {
+        &self.options
+    }
+
+    /// The body-only sub-space problem.
+    pub fn subspace(&self) -> &BodySubspace {
+        &self.sub
+    }
+
+    fn pose(x: &[f64]) -> BodyPose {
+        BodyPose::new(x[0], x[1], x[2], 0.0, 0.0, x[3])
+    }
+
+    /// GetThighAngles (Alg. 9): q_U of every leg on the terrain, or the leg that cannot reach.
+    fn thighs_on_ground(&self, x: &[f64]) -> Result<[f64; LEG_COUNT], usize> {
+        let pose = Self::pose(x);
+        let mut out = [0.0; LEG_COUNT];
+        for (leg, slot) in out.iter_mut().enumerate() {
+            let hip = x[4 + leg];
+            let solved = if self.flat {
+                let z = self.world.terrain.floor_height;
+                self.geometry
+                    .thigh_for_contact_height(&pose, leg, hip, 0.0, z)
+            } else {
+                self.geometry
+                    .solve_thigh_on_terrain(&pose, leg, hip, 0.0, |px, py| {
+                        self.world.height_at(px, py)
+                    })
+                    .map(|s| s.thigh)
+            };
+            *slot = solved.map_err(|_| leg)?;
+        }
+        Ok(out)
+    }
+
+    fn rover_state(&self, x: &[f64], thighs: &[f64; LEG_COUNT]) -> RoverState {
+        let mut s = RoverState::uniform(Self::pose(x), 0.0, 0.0);
+        for (leg, joints) in s.legs.iter_mut().enumerate() {
+            *joints = LegJoints::new(x[4 + leg], thighs[leg]);
+        }
+        s
+    }
+
+    /// Collisions and stability of `x` with thighs `thighs` and `off_ground` legs (bit mask)
+    /// in the air.
+    fn check_configuration(
+        &self,
+        x: &[f64],
+        thighs: &[f64; LEG_COUNT],
+        off_ground: u8,
+    ) -> Result<(), Invalid> {
+        let state = self.rover_state(x, thighs);
+        let frames = self.geometry.forward_kinematics(&state);
+        let hits = self.map.rover_hits(&self.geometry, &frames, 0..LEG_COUNT);
+        if hits.body {
+            return Err(Invalid::Body);
+        }
+        if hits.legs != 0 {
+            return Err(Invalid::Legs(hits.legs));
+        }
+        let down: Vec<usize> = (0..LEG_COUNT)
+            .filter(|i| off_ground & (1 << i) == 0)
+            .collect();
+        let contacts = ContactSet::from_indices(&down).map_err(|_| Invalid::Unstable)?;
+        match self.geometry.stability(&frames, contacts) {
+            Ok(s) if s.beta >= self.options.beta_min => Ok(()),
+            _ => Err(Invalid::Unstable),
+        }
+    }
+
+    /// Complete and check `x` in place; with `feedback`, Alg. 9's retry with the colliding
+    /// leg raised to q_U min.
+    fn validate(
+        &self,
+        x: &mut [f64],
+        counters: &mut Counters,
+        feedback: bool,
+    ) -> Result<(), Invalid> {
+        counters.collision_checks += 1;
+        let thighs = self.thighs_on_ground(x).map_err(Invalid::Unreachable)?;
+        x[8..12].copy_from_slice(&thighs);
+        x[RAISED] = -1.0;
+        let raised = self.raised(x);
+        if let Some(leg) = raised {
+            // Given as raised (an endpoint): check it so.
+            let mut t = thighs;
+            t[leg] = self.geometry.limits.thigh_min;
+            x[8 + leg] = t[leg];
+            return self.check_configuration(x, &t, 1 << leg);
+        }
+        match self.check_configuration(x, &thighs, 0) {
+            Err(Invalid::Legs(mask)) if feedback && mask.count_ones() == 1 => {
+                let leg = mask.trailing_zeros() as usize;
+                let mut t = thighs;
+                t[leg] = self.geometry.limits.thigh_min;
+                counters.collision_checks += 1;
+                self.check_configuration(x, &t, 1 << leg)?;
+                x[8 + leg] = t[leg];
+                x[RAISED] = leg as f64;
+                Ok(())
+            }
+            other => other,
+        }
+    }
+
+    fn raised(&self, x: &[f64]) -> Option<usize> {
+        (x[RAISED] >= 0.0).then_some(x[RAISED] as usize)
+    }
+
+    /// The state as a waypoint.
+    pub fn waypoint(&self, x: &[f64]) -> Waypoint {
+        Waypoint {
+            position: [x[0], x[1], x[2]],
+            yaw: x[3],
+            hips: [x[4], x[5], x[6], x[7]],
+            thighs: [x[8], x[9], x[10], x[11]],
+            raised_leg: self.raised(x),
+        }
+    }
+
+    /// A path's cost split by sub-space (eq. 6.2 term by term, summed as eq. 6.3).
+    pub fn cost_by_subspace(&self, path: &[Vec<f64>]) -> SubspaceCost {
+        let mut c = SubspaceCost::default();
+        for w in path.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            c.translation += W_XY * planar(a, b);
+            c.z += W_Z * (b[2] - a[2]).abs();
+            c.yaw += W_YAW * self.space.difference(3, a[3], b[3]).abs();
+            for leg in 0..LEG_COUNT {
+                c.hips[leg] += W_HIP * (b[4 + leg] - a[4 + leg]).abs();
+                c.thighs[leg] += W_THIGH * (b[8 + leg] - a[8 + leg]).abs();
+            }
+        }
+        c
+    }
+
+    /// Why `x` (8 sampled values) is not valid, or `None` if it is (feedback as configured).
+    pub fn explain(&self, x: &[f64]) -> Option<String> {
+        let mut s = [0.0; STATE_LEN];
+        s[..SAMPLED].copy_from_slice(&x[..SAMPLED]);
+        s[RAISED] = -1.0;
+        let mut c = Counters::default();
+        self.validate(&mut s, &mut c, self.options.feedback_sampling)
+            .err()
+            .map(|e| e.describe())
+    }
+}
+
+impl Problem for RoverProblem {
+    fn space(&self) -> &StateSpace {
+        &self.space
+    }
+
+    fn state_len(&self) -> usize {
+        STATE_LEN
+    }
+
+    fn start(&self) -> &[f64] {
+        &self.start
+    }
+
+    fn goal(&self) -> &[f64] {
+        &self.goal
+    }
+
+    fn complete(&self, x: &mut [f64], counters: &mut Counters) -> bool {
+        if !self.space.contains(&x[..SAMPLED]) {
+            return false;
+        }
+        x[RAISED] = -1.0;
+        self.validate(x, counters, self.options.feedback_sampling)
+            .is_ok()
+    }
+
+    /// Eq. 6.2 (kJ), with M in the yaw term and the thigh term summed over the legs (FACTS
+    /// errata).
+    fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
+        let mut c = W_XY * planar(a, b)
+            + W_Z * (b[2] - a[2]).abs()
+            + W_YAW * self.space.difference(3, a[3], b[3]).abs();
+        for leg in 0..LEG_COUNT {
+            c +=
+                W_HIP * (b[4 + leg] - a[4 + leg]).abs() + W_THIGH * (b[8 + leg] - a[8 + leg]).abs();
+        }
+        c
+    }
+
+    fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool {
+        let (ra, rb) = (self.raised(a), self.raised(b));
+        if let (Some(i), Some(j)) = (ra, rb)
+            && i != j
+        {
+            // One leg at a time: lower one before raising another.
+            return false;
+        }
+        let moving = ra.or(rb);
+        let o = &self.options;
+        let mut steps: f64 = 1.0;
+        for i in 0..3 {
+            steps = steps.max((b[i] - a[i]).abs() / o.translation_resolution);
+        }
+        steps = steps.max(self.space.difference(3, a[3], b[3]).abs() / o.yaw_resolution);
+        for i in 4..12 {
+            steps = steps.max((b[i] - a[i]).abs() / o.joint_resolution);
+        }
+        let steps = steps.ceil() as usize;
+        let mut x = [0.0; STATE_LEN];
+        for s in 1..steps {
+            let t = s as f64 / steps as f64;
+            self.space
+                .interpolate(&a[..SAMPLED], &b[..SAMPLED], t, &mut x[..SAMPLED]);
+            counters.collision_checks += 1;
+            let Ok(mut thighs) = self.thighs_on_ground(&x) else {
+                return false;
+            };
+            let mut off = 0u8;
+            if let Some(leg) = moving {
+                // The moving leg's thigh goes linearly between its end values, never below the
+                // ground.
+                let q = (1.0 - t) * a[8 + leg] + t * b[8 + leg];
+                thighs[leg] = q.min(thighs[leg]);
+                off = 1 << leg;
+            }
+            if self.check_configuration(&x, &thighs, off).is_err() {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn singe_metric(&self) -> Metric {
+        Metric::euclidean(3)
+    }
+
+    fn hierarchy(&self) -> Option<Hierarchy<'_>> {
+        Some(Hierarchy {
+            sub: &self.sub,
+            embedding: vec![0, 1, 2],
+        })
+    }
+}

@@ -1,0 +1,163 @@
+//! SampleFree (Algs 7-9): n valid states, the first n·l uniform and the rest drawn around the
+//! sub-space paths (SampleBiased, Alg. 8). Feedback sampling (Alg. 9) lives in the problem's
+//! [`Problem::complete`].
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::{Counters, Deadline, Problem};
+
+/// Give up drawing when this many candidates per requested sample were all invalid.
+const MAX_ATTEMPTS_PER_SAMPLE: usize = 1000;
+
+/// The biased distribution of HBFMT* (Alg. 8): Gaussians of radius r_tunnel centred at points
+/// drawn uniformly by cost along lambda, the concatenation of the sub-space paths with every
+/// second one reversed (Alg. 7, lines 2-3).
+#[derive(Clone, Debug)]
+pub struct TunnelBias {
+    /// lambda's points, in sub-space coordinates.
+    points: Vec<Vec<f64>>,
+    /// Cost along lambda up to each point, c(lambda(:, 0:i)).
+    along: Vec<f64>,
+    /// Standard deviation per sub-space dimension: r_tunnel over that dimension's cost weight,
+    /// so that one r_tunnel is the same cost in every direction.
+    sigma: Vec<f64>,
+    /// Full-space dimension of each sub-space dimension.
+    embedding: Vec<usize>,
+}
+
+impl TunnelBias {
+    /// The bias around `paths` (complete sub-space states) for tunnel radius `r_tunnel` (cost
+    /// units). `None` if there is no path.
+    pub fn new(
+        sub: &dyn Problem,
+        embedding: &[usize],
+        paths: &[Vec<Vec<f64>>],
+        r_tunnel: f64,
+    ) -> Option<Self> {
+        let mut points: Vec<Vec<f64>> = Vec::new();
+        for (i, path) in paths.iter().enumerate() {
+            // Alg. 7 counts from 1: the second, fourth, ... paths are reversed.
+            if i % 2 == 1 {
+                points.extend(path.iter().rev().cloned());
+            } else {
+                points.extend(path.iter().cloned());
+            }
+        }
+        if points.is_empty() {
+            return None;
+        }
+        let mut along = vec![0.0];
+        for w in points.windows(2) {
+            let last = *along.last().expect("started with one");
+            along.push(last + sub.cost(&w[0], &w[1]));
+        }
+        let metric = sub.space().metric();
+        let sigma = (0..sub.space().dim())
+            .map(|j| {
+                let w = metric
+                    .groups
+                    .iter()
+                    .find(|g| g.dims.contains(&j))
+                    .map_or(1.0, |g| g.weight);
+                r_tunnel / w
+            })
+            .collect();
+        Some(Self {
+            points,
+            along,
+            sigma,
+            embedding: embedding.to_vec(),
+        })
+    }
+
+    /// Total cost of lambda, c_lambda.
+    pub fn length(&self) -> f64 {
+        *self.along.last().expect("never empty")
+    }
+
+    /// SampleBiased: overwrite the embedded dimensions of `x` with a draw from
+    /// N(y, r_tunnel), y uniform by cost along lambda.
+    pub fn sample(&self, rng: &mut ChaCha8Rng, x: &mut [f64]) {
+        let d = rng.random::<f64>() * self.length();
+        let i = self
+            .along
+            .partition_point(|&c| c <= d)
+            .clamp(1, self.points.len().max(2) - 1);
+        let (a, b) = if self.points.len() == 1 {
+            (&self.points[0], &self.points[0])
+        } else {
+            (&self.points[i - 1], &self.points[i])
+        };
+        let t = if self.points.len() == 1 {
+            0.0
+        } else {
+            let seg = self.along[i] - self.along[i - 1];
+            if seg > 0.0 {
+                ((d - self.along[i - 1]) / seg).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        for (j, &full) in self.embedding.iter().enumerate() {
+            // Alg. 8 line 7 (with its stray term dropped): y = (1 - v) lambda_i + v lambda_i+1.
+            let y = (1.0 - t) * a[j] + t * b[j];
+            let n: f64 = StandardNormal.sample(rng);
+            x[full] = y + self.sigma[j] * n;
+        }
+    }
+}
+
+/// Draw `n` valid complete states of `problem`: the first ceil(n·ell) uniform, the rest from
+/// `bias` (all uniform without one). Returns the flat states; fewer than `n` if the deadline
+/// passes or the free space seems empty.
+pub fn sample_free(
+    problem: &dyn Problem,
+    n: usize,
+    bias: Option<&TunnelBias>,
+    ell: f64,
+    rng: &mut ChaCha8Rng,
+    counters: &mut Counters,
+    deadline: &Deadline,
+) -> Vec<f64> {
+    let stride = problem.state_len();
+    let space = problem.space();
+    let mut out = Vec::with_capacity(n * stride);
+    let mut x = vec![0.0; stride];
+    let uniform = if bias.is_some() {
+        ((n as f64) * ell).ceil() as usize
+    } else {
+        n
+    };
+    let mut attempts_since_valid = 0usize;
+    let mut m = 0usize;
+    while m < n {
+        if attempts_since_valid > MAX_ATTEMPTS_PER_SAMPLE * n.max(1)
+            || (m.is_multiple_of(64) && deadline.expired())
+        {
+            break;
+        }
+        space.sample_uniform(rng, &mut x);
+        if m >= uniform
+            && let Some(b) = bias
+        {
+            b.sample(rng, &mut x);
+            space.normalise(&mut x);
+            if !space.contains(&x) {
+                counters.sample_attempts += 1;
+                attempts_since_valid += 1;
+                continue;
+            }
+        }
+        counters.sample_attempts += 1;
+        if problem.complete(&mut x, counters) {
+            out.extend_from_slice(&x);
+            m += 1;
+            attempts_since_valid = 0;
+        } else {
+            attempts_since_valid += 1;
+        }
+    }
+    out
+}

@@ -1,0 +1,357 @@
+//! State spaces of any dimension: per-dimension bounds, linear or SO(2) (wrap-around)
+//! dimensions, equality constraints, and the weighted metric the problem gives (sec. 6.1.1).
+
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
+/// How a dimension's values connect.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Topology {
+    /// A bounded interval of the real line.
+    Linear,
+    /// A full circle [lo, lo + 2 pi) (SO(2)): differences take the short way round.
+    Circular,
+}
+
+/// One dimension of a state space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dimension {
+    /// Its name, for people (`x`, `yaw`, `q_h1`, ...).
+    pub name: String,
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound.
+    pub hi: f64,
+    /// Linear or circular.
+    pub topology: Topology,
+}
+
+/// A group of dimensions whose differences are combined as a weighted Euclidean norm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MetricGroup {
+    /// Indices of the dimensions.
+    pub dims: Vec<usize>,
+    /// Weight (cost per unit of the group's norm).
+    pub weight: f64,
+}
+
+/// A metric sum_g w_g ||Delta_g||_2 over groups of dimensions: Euclidean R^n is one group; the
+/// rover's work cost (eq. 6.2) is a group for (x, y) and one per other dimension.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Metric {
+    /// The groups; every dimension should be in at most one.
+    pub groups: Vec<MetricGroup>,
+}
+
+impl Metric {
+    /// The Euclidean metric over dimensions `0..dim`.
+    pub fn euclidean(dim: usize) -> Self {
+        Self::euclidean_over((0..dim).collect())
+    }
+
+    /// The Euclidean metric over the given dimensions (the others do not count).
+    pub fn euclidean_over(dims: Vec<usize>) -> Self {
+        Self {
+            groups: vec![MetricGroup { dims, weight: 1.0 }],
+        }
+    }
+
+    /// Combine per-dimension absolute differences `delta(i)` into a distance.
+    #[inline]
+    pub fn combine(&self, delta: impl Fn(usize) -> f64) -> f64 {
+        let mut total = 0.0;
+        for g in &self.groups {
+            match g.dims[..] {
+                [i] => total += g.weight * delta(i),
+                [i, j] => {
+                    let (a, b) = (delta(i), delta(j));
+                    total += g.weight * (a * a + b * b).sqrt();
+                }
+                _ => {
+                    let s: f64 = g.dims.iter().map(|&i| delta(i).powi(2)).sum();
+                    total += g.weight * s.sqrt();
+                }
+            }
+        }
+        total
+    }
+}
+
+/// A state space: its dimensions and its metric.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateSpace {
+    dims: Vec<Dimension>,
+    metric: Metric,
+}
+
+/// A bad space definition or constraint.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SpaceError {
+    /// A bound pair that is not an interval.
+    #[error("dimension `{0}`: bounds must be finite with lo < hi")]
+    BadBounds(String),
+    /// A circular dimension whose range is not the full circle.
+    #[error("dimension `{0}`: a circular dimension spans exactly 2 pi")]
+    NotACircle(String),
+    /// A name that is not a dimension.
+    #[error("no dimension named `{name}` (have {have})")]
+    UnknownDimension {
+        /// The name asked for.
+        name: String,
+        /// The names there are.
+        have: String,
+    },
+    /// A fixed value outside the dimension's range.
+    #[error("dimension `{name}`: {value} is outside [{lo}, {hi}]")]
+    OutOfRange {
+        /// The dimension.
+        name: String,
+        /// The value.
+        value: f64,
+        /// Its lower bound.
+        lo: f64,
+        /// Its upper bound.
+        hi: f64,
+    },
+}
+
+/// `a` wrapped into [-pi, pi).
+#[inline]
+pub fn wrap_pi(a: f64) -> f64 {
+    if (-std::f64::consts::PI..std::f64::consts::PI).contains(&a) {
+        return a;
+    }
+    let tau = std::f64::consts::TAU;
+    (a + std::f64::consts::PI).rem_euclid(tau) - std::f64::consts::PI
+}
+
+impl StateSpace {
+    /// A space of the given dimensions and metric.
+    pub fn new(dims: Vec<Dimension>, metric: Metric) -> Result<Self, SpaceError> {
+        for d in &dims {
+            if !(d.lo.is_finite() && d.hi.is_finite() && d.lo < d.hi) {
+                return Err(SpaceError::BadBounds(d.name.clone()));
+            }
+            if d.topology == Topology::Circular
+                && ((d.hi - d.lo) - std::f64::consts::TAU).abs() > 1e-9
+            {
+                return Err(SpaceError::NotACircle(d.name.clone()));
+            }
+        }
+        Ok(Self { dims, metric })
+    }
+
+    /// The dimensions.
+    pub fn dims(&self) -> &[Dimension] {
+        &self.dims
+    }
+
+    /// Number of dimensions d.
+    pub fn dim(&self) -> usize {
+        self.dims.len()
+    }
+
+    /// The metric.
+    pub fn metric(&self) -> &Metric {
+        &self.metric
+    }
+
+    /// Index of the dimension called `name`.
+    pub fn index_of(&self, name: &str) -> Result<usize, SpaceError> {
+        self.dims
+            .iter()
+            .position(|d| d.name == name)
+            .ok_or_else(|| SpaceError::UnknownDimension {
+                name: name.into(),
+                have: self
+                    .dims
+                    .iter()
+                    .map(|d| d.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+
+    /// Constrain dimension `i` to `value` ± `tolerance` (an equality constraint: sec. 7.1
+    /// samples within ±0.1 deg of the value). A circular dimension becomes linear.
+    pub fn fix(&mut self, i: usize, value: f64, tolerance: f64) -> Result<(), SpaceError> {
+        let d = &mut self.dims[i];
+        let v = match d.topology {
+            Topology::Circular => wrap_pi(value),
+            Topology::Linear => value,
+        };
+        if d.topology == Topology::Linear && !(d.lo..=d.hi).contains(&v) {
+            return Err(SpaceError::OutOfRange {
+                name: d.name.clone(),
+                value,
+                lo: d.lo,
+                hi: d.hi,
+            });
+        }
+        d.lo = v - tolerance;
+        d.hi = v + tolerance;
+        d.topology = Topology::Linear;
+        Ok(())
+    }
+
+    /// Signed difference b - a along dimension `i` (the short way round on a circle).
+    #[inline]
+    pub fn difference(&self, i: usize, a: f64, b: f64) -> f64 {
+        match self.dims[i].topology {
+            Topology::Linear => b - a,
+            Topology::Circular => wrap_pi(b - a),
+        }
+    }
+
+    /// The metric distance between the first `dim()` values of `a` and `b`.
+    #[inline]
+    pub fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.metric
+            .combine(|i| self.difference(i, a[i], b[i]).abs())
+    }
+
+    /// Distance under `metric` (over this space's dimensions).
+    #[inline]
+    pub fn distance_with(&self, metric: &Metric, a: &[f64], b: &[f64]) -> f64 {
+        metric.combine(|i| self.difference(i, a[i], b[i]).abs())
+    }
+
+    /// A lower bound of the distance under `metric` from `q` to any point of the box [lo, hi]
+    /// (for nearest-neighbour pruning).
+    #[inline]
+    pub fn box_lower_bound(&self, metric: &Metric, q: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
+        metric.combine(|i| {
+            let (v, l, h) = (q[i], lo[i], hi[i]);
+            if (l..=h).contains(&v) {
+                return 0.0;
+            }
+            match self.dims[i].topology {
+                Topology::Linear => (l - v).max(v - h),
+                Topology::Circular => wrap_pi(l - v).abs().min(wrap_pi(h - v).abs()),
+            }
+        })
+    }
+
+    /// Whether `x` lies within the bounds (a circular dimension takes any value).
+    pub fn contains(&self, x: &[f64]) -> bool {
+        self.dims.iter().zip(x).all(|(d, &v)| match d.topology {
+            Topology::Linear => (d.lo..=d.hi).contains(&v),
+            Topology::Circular => v.is_finite(),
+        })
+    }
+
+    /// Put every circular value into [-pi, pi).
+    pub fn normalise(&self, x: &mut [f64]) {
+        for (d, v) in self.dims.iter().zip(x.iter_mut()) {
+            if d.topology == Topology::Circular {
+                *v = wrap_pi(*v);
+            }
+        }
+    }
+
+    /// A point drawn uniformly from the space into `out[..dim()]`.
+    pub fn sample_uniform(&self, rng: &mut ChaCha8Rng, out: &mut [f64]) {
+        for (d, v) in self.dims.iter().zip(out.iter_mut()) {
+            *v = d.lo + (d.hi - d.lo) * rng.random::<f64>();
+            if d.topology == Topology::Circular {
+                *v = wrap_pi(*v);
+            }
+        }
+    }
+
+    /// The point a fraction `t` of the way from `a` to `b` (the short way on circles).
+    pub fn interpolate(&self, a: &[f64], b: &[f64], t: f64, out: &mut [f64]) {
+        for i in 0..self.dim() {
+            out[i] = a[i] + t * self.difference(i, a[i], b[i]);
+            if self.dims[i].topology == Topology::Circular {
+                out[i] = wrap_pi(out[i]);
+            }
+        }
+    }
+
+    /// Lebesgue measure of the space (the product of its extents).
+    pub fn volume(&self) -> f64 {
+        self.dims.iter().map(|d| d.hi - d.lo).product()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn plane_with_yaw() -> StateSpace {
+        StateSpace::new(
+            vec![
+                Dimension {
+                    name: "x".into(),
+                    lo: 0.0,
+                    hi: 10.0,
+                    topology: Topology::Linear,
+                },
+                Dimension {
+                    name: "yaw".into(),
+                    lo: -PI,
+                    hi: PI,
+                    topology: Topology::Circular,
+                },
+            ],
+            Metric {
+                groups: vec![
+                    MetricGroup {
+                        dims: vec![0],
+                        weight: 1.0,
+                    },
+                    MetricGroup {
+                        dims: vec![1],
+                        weight: 2.0,
+                    },
+                ],
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn yaw_differences_take_the_short_way_round() {
+        let s = plane_with_yaw();
+        let d = s.distance(&[1.0, 3.0], &[1.0, -3.0]);
+        assert!((d - 2.0 * (2.0 * PI - 6.0)).abs() < 1e-12);
+        let mut mid = [0.0; 2];
+        s.interpolate(&[0.0, 3.0], &[2.0, -3.0], 0.5, &mut mid);
+        assert!((mid[0] - 1.0).abs() < 1e-12);
+        assert!((mid[1].abs() - PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn box_bounds_never_exceed_the_distance_to_points_inside() {
+        let s = plane_with_yaw();
+        let (lo, hi) = ([2.0, 2.5], [3.0, 3.1]);
+        let m = s.metric().clone();
+        for q in [[0.0, -3.0], [5.0, 0.0], [2.5, 2.8], [9.0, -2.9]] {
+            let bound = s.box_lower_bound(&m, &q, &lo, &hi);
+            for p in [[2.0, 2.5], [3.0, 3.1], [2.5, 3.0], [2.2, 2.6]] {
+                assert!(bound <= s.distance(&q, &p) + 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn a_fixed_dimension_samples_within_its_tolerance() {
+        let mut s = plane_with_yaw();
+        s.fix(1, 0.0, 0.1f64.to_radians()).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut x = [0.0; 2];
+        for _ in 0..1000 {
+            s.sample_uniform(&mut rng, &mut x);
+            assert!(x[1].abs() <= 0.1f64.to_radians());
+        }
+        assert!(s.fix(0, 11.0, 0.0).is_err());
+        assert!(matches!(
+            s.index_of("z"),
+            Err(SpaceError::UnknownDimension { .. })
+        ));
+    }
+
+    use rand::SeedableRng;
+}

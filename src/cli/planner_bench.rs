@@ -1,0 +1,533 @@
+//! `mammoth bench planners`: the thesis's planner experiment (sec. 6.5.2, Table 6.1) on one
+//! world: batches of trials per planner and sample count, an OMPL benchmark log (readable by
+//! `ompl_benchmark_statistics.py` and Planner Arena), a CSV of every run, and PNG plots of cost
+//! and success rate against computation time in the style of Fig. 6.6.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::{Context, Result};
+use mammoth_planner::{PlanOutcome, PlannerConfig, PlannerKind, plan};
+
+use super::plan::{ProblemArgs, problem_and_config};
+
+/// `mammoth bench ...`.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Which benchmark.
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+/// The benchmarks.
+#[derive(Debug, clap::Subcommand)]
+pub enum BenchWhat {
+    /// Benchmark planners on a world's planning problem (Table 6.1).
+    Planners(PlannersArgs),
+}
+
+/// Arguments of `mammoth bench planners`.
+#[derive(Debug, clap::Args)]
+pub struct PlannersArgs {
+    /// The world file, with a `[planning]` section.
+    #[arg(long, value_name = "FILE")]
+    pub world: PathBuf,
+    /// Planners, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "hbfmt,bfmt,fmt")]
+    pub planners: Vec<PlannerKind>,
+    /// Trials per batch.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..))]
+    pub trials: u64,
+    /// Sample counts of the FMT* family's batches, as MATLAB ranges `start:step:end`,
+    /// comma-separated (Table 6.1). The anytime planners run one batch to the time limit.
+    #[arg(long, default_value = "1000:1000:4000,5000:5000:25000", value_parser = sample_ranges)]
+    pub samples: SampleCounts,
+    #[command(flatten)]
+    pub problem: ProblemArgs,
+    /// Run only slice K of N (`K/N`, 1-based) of the runs, for spreading a sweep over machines;
+    /// each shard writes its own log, and OMPL's tools merge logs.
+    #[arg(long, value_parser = shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Trials run at once (default: the number of cores).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub jobs: Option<u64>,
+    /// Directory for the log, the CSV and the plots (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Parsed sample counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleCounts(pub Vec<usize>);
+
+fn sample_ranges(text: &str) -> Result<SampleCounts, String> {
+    let mut out = Vec::new();
+    for part in text.split(',').map(str::trim) {
+        let nums: Vec<usize> = part
+            .split(':')
+            .map(|p| {
+                p.trim()
+                    .parse::<usize>()
+                    .map_err(|_| format!("'{p}' in '{part}' is not a whole number"))
+            })
+            .collect::<Result<_, _>>()?;
+        match nums[..] {
+            [n] if n >= 2 => out.push(n),
+            [a, step, b] if a >= 2 && step > 0 && b >= a => out.extend((a..=b).step_by(step)),
+            _ => {
+                return Err(format!(
+                    "'{part}' is not N or start:step:end with start >= 2, step > 0, end >= start"
+                ));
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(SampleCounts(out))
+}
+
+fn shard(text: &str) -> Result<(usize, usize), String> {
+    let (k, n) = text
+        .split_once('/')
+        .ok_or_else(|| format!("'{text}' is not K/N"))?;
+    let (k, n): (usize, usize) = (
+        k.trim()
+            .parse()
+            .map_err(|_| format!("'{k}' is not a number"))?,
+        n.trim()
+            .parse()
+            .map_err(|_| format!("'{n}' is not a number"))?,
+    );
+    if n == 0 || k == 0 || k > n {
+        return Err(format!("shard {k}/{n}: need 1 <= K <= N"));
+    }
+    Ok((k, n))
+}
+
+/// One run of the experiment.
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    planner: PlannerKind,
+    /// Sample count of a batch planner; `None` for an anytime one.
+    samples: Option<usize>,
+    seed: u64,
+}
+
+/// Run `mammoth bench`.
+pub fn run(args: &BenchArgs) -> Result<ExitCode> {
+    match &args.what {
+        BenchWhat::Planners(a) => planners(a),
+    }
+}
+
+fn planners(args: &PlannersArgs) -> Result<ExitCode> {
+    let (world, problem, base) = problem_and_config(&args.world, &args.problem)?;
+    let mut runs = Vec::new();
+    for &planner in &args.planners {
+        let batches: Vec<Option<usize>> = if planner.is_batch() {
+            args.samples.0.iter().map(|&n| Some(n)).collect()
+        } else {
+            vec![None]
+        };
+        for samples in batches {
+            runs.extend((0..args.trials).map(|seed| Run {
+                planner,
+                samples,
+                seed,
+            }));
+        }
+    }
+    if let Some((k, n)) = args.shard {
+        runs = runs
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % n == k - 1)
+            .map(|(_, r)| r)
+            .collect();
+    }
+    let jobs = args
+        .jobs
+        .map_or_else(
+            || std::thread::available_parallelism().map_or(1, |n| n.get()),
+            |j| j as usize,
+        )
+        .min(runs.len().max(1));
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let bar = indicatif::ProgressBar::new(runs.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} runs, {elapsed} [{eta} left]",
+        )
+        .expect("a valid template"),
+    );
+    let started = std::time::Instant::now();
+    let next = AtomicUsize::new(0);
+    let results: Vec<Mutex<Option<PlanOutcome>>> = runs.iter().map(|_| Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(r) = runs.get(i) else { break };
+                    let config = PlannerConfig {
+                        samples: r.samples.unwrap_or(usize::MAX),
+                        seed: r.seed,
+                        threads: if jobs > 1 { 1 } else { base.threads },
+                        ..base.clone()
+                    };
+                    let o = plan(&problem, r.planner, &config);
+                    *results[i].lock().expect("no panic holding it") = Some(o);
+                    bar.inc(1);
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let total_s = started.elapsed().as_secs_f64();
+    let outcomes: Vec<PlanOutcome> = results
+        .into_iter()
+        .map(|m| m.into_inner().expect("no panic").expect("every run ran"))
+        .collect();
+    let suffix = args
+        .shard
+        .map_or(String::new(), |(k, n)| format!("-shard-{k}-of-{n}"));
+    let time_limit = base.time_limit_s.unwrap_or(f64::INFINITY);
+    let log = ompl_log(
+        &world.name,
+        &args.world,
+        &runs,
+        &outcomes,
+        &base,
+        args.trials,
+        total_s,
+        time_limit,
+    );
+    write(&args.out.join(format!("benchmark{suffix}.log")), &log)?;
+    write(
+        &args.out.join(format!("runs{suffix}.csv")),
+        &csv(&runs, &outcomes),
+    )?;
+    let batches = summarise(&runs, &outcomes);
+    super::planner_plots::cost_vs_time(
+        &args.out.join(format!("cost_vs_time{suffix}.png")),
+        &world.name,
+        &runs_by_planner(&runs, &outcomes),
+    )?;
+    super::planner_plots::success_vs_time(
+        &args.out.join(format!("success_vs_time{suffix}.png")),
+        &world.name,
+        &batches,
+        &runs_by_planner(&runs, &outcomes),
+        time_limit,
+    )?;
+    print!("{}", table(&world.name, &batches, total_s));
+    println!("wrote {}", args.out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write(path: &Path, text: &str) -> Result<()> {
+    super::write_file(path, text)
+}
+
+/// The results of one batch: one planner at one sample count.
+#[derive(Clone, Debug)]
+pub struct Batch {
+    /// The planner.
+    pub planner: PlannerKind,
+    /// Its sample count (`None`: anytime).
+    pub samples: Option<usize>,
+    /// Trials.
+    pub trials: usize,
+    /// Successes.
+    pub successes: usize,
+    /// Median time of all trials (s).
+    pub median_time: f64,
+    /// Costs of the successful trials.
+    pub costs: Vec<f64>,
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+fn summarise(runs: &[Run], outcomes: &[PlanOutcome]) -> Vec<Batch> {
+    let mut out: Vec<Batch> = Vec::new();
+    for (r, o) in runs.iter().zip(outcomes) {
+        let b = match out
+            .iter_mut()
+            .find(|b| b.planner == r.planner && b.samples == r.samples)
+        {
+            Some(b) => b,
+            None => {
+                out.push(Batch {
+                    planner: r.planner,
+                    samples: r.samples,
+                    trials: 0,
+                    successes: 0,
+                    median_time: 0.0,
+                    costs: Vec::new(),
+                });
+                out.last_mut().expect("just pushed")
+            }
+        };
+        b.trials += 1;
+        if o.success {
+            b.successes += 1;
+            b.costs.push(o.cost);
+        }
+    }
+    for b in &mut out {
+        let mut times: Vec<f64> = runs
+            .iter()
+            .zip(outcomes)
+            .filter(|(r, _)| r.planner == b.planner && r.samples == b.samples)
+            .map(|(_, o)| o.time_s)
+            .collect();
+        b.median_time = median(&mut times);
+    }
+    out
+}
+
+/// Each planner's outcomes, for the plots.
+pub type PlannerRuns<'a> = Vec<(PlannerKind, Vec<&'a PlanOutcome>)>;
+
+fn runs_by_planner<'a>(runs: &[Run], outcomes: &'a [PlanOutcome]) -> PlannerRuns<'a> {
+    let mut out: PlannerRuns<'a> = Vec::new();
+    for (r, o) in runs.iter().zip(outcomes) {
+        match out.iter_mut().find(|(p, _)| *p == r.planner) {
+            Some((_, v)) => v.push(o),
+            None => out.push((r.planner, vec![o])),
+        }
+    }
+    out
+}
+
+fn table(world: &str, batches: &[Batch], total_s: f64) -> String {
+    let mut s = format!("{world}: planner benchmark ({total_s:.1} s)\n");
+    s += "planner          samples  trials  success  median cost kJ  median time s\n";
+    for b in batches {
+        let mut costs = b.costs.clone();
+        let n = b.samples.map_or("-".to_string(), |n| n.to_string());
+        s += &format!(
+            "{:<16} {:>7}  {:>6}  {:>6.0} %  {:>14.3}  {:>13.3}\n",
+            b.planner.label(),
+            n,
+            b.trials,
+            100.0 * b.successes as f64 / b.trials.max(1) as f64,
+            median(&mut costs),
+            b.median_time
+        );
+    }
+    s
+}
+
+fn csv(runs: &[Run], outcomes: &[PlanOutcome]) -> String {
+    let mut s = String::from(
+        "planner,samples,seed,success,cost_kj,time_s,graph_states,collision_checks,nearest_queries,subspace_paths\n",
+    );
+    for (r, o) in runs.iter().zip(outcomes) {
+        s += &format!(
+            "{},{},{},{},{},{},{},{},{},{}\n",
+            r.planner.name(),
+            r.samples.map_or(String::new(), |n| n.to_string()),
+            r.seed,
+            o.success,
+            if o.success {
+                o.cost.to_string()
+            } else {
+                String::new()
+            },
+            o.time_s,
+            o.samples,
+            o.counters.collision_checks,
+            o.counters.nearest_queries,
+            o.subspace_paths
+        );
+    }
+    s
+}
+
+/// Days since 1970-01-01 as a civil date (H. Hinnant's algorithm).
+fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (yoe + era * 400 + i64::from(m <= 2), m, d)
+}
+
+fn now_utc() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs() as i64);
+    let (y, m, d) = civil_from_days(secs.div_euclid(86_400));
+    let t = secs.rem_euclid(86_400);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        t / 3600,
+        t / 60 % 60,
+        t % 60
+    )
+}
+
+fn hostname() -> String {
+    std::fs::read_to_string("/etc/hostname")
+        .ok()
+        .map(|h| h.trim().to_string())
+        .filter(|h| !h.is_empty())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// The OMPL benchmark log (the EBNF of OMPL's doc/markdown/benchmark.md): one planner entry
+/// per planner and sample count, named like OMPL's (`geometric_HBFMT*_n5000`).
+#[allow(clippy::too_many_arguments)]
+fn ompl_log(
+    world: &str,
+    path: &Path,
+    runs: &[Run],
+    outcomes: &[PlanOutcome],
+    base: &PlannerConfig,
+    trials: u64,
+    total_s: f64,
+    time_limit: f64,
+) -> String {
+    let mut s = format!("MAMMOTH-twin version {}\n", env!("CARGO_PKG_VERSION"));
+    s += &format!("Experiment {}\n", world.replace(' ', "_"));
+    s += &format!("Running on {}\n", hostname());
+    s += &format!("Starting at {}\n", now_utc());
+    s += &format!(
+        "<<<|\nworld {}\nsub-space samples n# = {}\nr_singe = {} m\nr_tunnel = {} kJ\nl = {}\n|>>>\n",
+        path.display(),
+        base.sub_samples,
+        base.r_singe,
+        base.r_tunnel,
+        base.ell
+    );
+    s += &format!(
+        "<<<|\n{} cores\n|>>>\n",
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
+    s += "0 is the random seed\n";
+    s += &format!("{time_limit} seconds per run\n");
+    s += "0 MB per run\n";
+    s += &format!("{trials} runs per planner\n");
+    s += &format!("{total_s} seconds spent to collect the data\n");
+    let mut configs: Vec<(PlannerKind, Option<usize>)> = Vec::new();
+    for r in runs {
+        if !configs.contains(&(r.planner, r.samples)) {
+            configs.push((r.planner, r.samples));
+        }
+    }
+    s += &format!("{} planners\n", configs.len());
+    for (planner, samples) in configs {
+        let name = match samples {
+            Some(n) => format!("geometric_{}_n{n}", planner.label().replace(' ', "_")),
+            None => format!("geometric_{}", planner.label().replace(' ', "_")),
+        };
+        s += &format!("{name}\n");
+        let mut common = vec![format!(
+            "samples INTEGER = {}",
+            samples.map_or(-1, |n| n as i64)
+        )];
+        if planner == PlannerKind::Hbfmt {
+            common.push(format!("sub_samples INTEGER = {}", base.sub_samples));
+            common.push(format!("r_singe REAL = {}", base.r_singe));
+            common.push(format!("r_tunnel REAL = {}", base.r_tunnel));
+            common.push(format!("ell REAL = {}", base.ell));
+        }
+        s += &format!("{} common properties\n", common.len());
+        for c in &common {
+            s += &format!("{c}\n");
+        }
+        let props = [
+            "time REAL",
+            "solved BOOLEAN",
+            "best cost REAL",
+            "graph states INTEGER",
+            "collision checks INTEGER",
+            "nearest neighbour queries INTEGER",
+            "seed INTEGER",
+        ];
+        s += &format!("{} properties for each run\n", props.len());
+        for p in props {
+            s += &format!("{p}\n");
+        }
+        let mine: Vec<(&Run, &PlanOutcome)> = runs
+            .iter()
+            .zip(outcomes)
+            .filter(|(r, _)| r.planner == planner && r.samples == samples)
+            .collect();
+        s += &format!("{} runs\n", mine.len());
+        for (r, o) in &mine {
+            let cost = if o.success {
+                o.cost.to_string()
+            } else {
+                "inf".into()
+            };
+            s += &format!(
+                "{}; {}; {}; {}; {}; {}; {}; \n",
+                o.time_s,
+                u8::from(o.success),
+                cost,
+                o.samples,
+                o.counters.collision_checks,
+                o.counters.nearest_queries,
+                r.seed
+            );
+        }
+        if !planner.is_batch() {
+            s += "2 progress properties for each run\ntime REAL\nbest cost REAL\n";
+            s += &format!("{} runs\n", mine.len());
+            for (_, o) in &mine {
+                let line: String = o
+                    .cost_history
+                    .iter()
+                    .map(|(t, c)| format!("{t},{c},;"))
+                    .collect();
+                s += &format!("{}\n", line.trim_end_matches(';'));
+            }
+        }
+        s += ".\n";
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_ranges_follow_table_6_1() {
+        let SampleCounts(n) = sample_ranges("1000:1000:4000,5000:5000:25000").unwrap();
+        assert_eq!(
+            n,
+            vec![1000, 2000, 3000, 4000, 5000, 10000, 15000, 20000, 25000]
+        );
+        assert!(sample_ranges("1000:0:4000").is_err());
+        assert!(sample_ranges("abc").is_err());
+        assert_eq!(shard("2/3"), Ok((2, 3)));
+        assert!(shard("4/3").is_err());
+    }
+
+    #[test]
+    fn dates_are_civil() {
+        assert_eq!(civil_from_days(0), (1970, 1, 1));
+        assert_eq!(civil_from_days(20_801), (2026, 12, 14));
+    }
+}

@@ -1,0 +1,176 @@
+//! PNG plots of a planner benchmark in the style of Fig. 6.6: successful path cost against
+//! computation time, and success rate against computation time.
+
+use std::path::Path;
+
+use anyhow::{Result, anyhow};
+use mammoth_planner::PlannerKind;
+use plotters::prelude::*;
+
+use super::planner_bench::{Batch, PlannerRuns};
+
+const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The font is compiled in, so this cannot fail for want of a file.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+fn colour(kind: PlannerKind) -> RGBColor {
+    match kind {
+        PlannerKind::Hbfmt => RGBColor(214, 39, 40),
+        PlannerKind::Bfmt => RGBColor(31, 119, 180),
+        PlannerKind::Fmt => RGBColor(44, 160, 44),
+        PlannerKind::BitStar => RGBColor(148, 103, 189),
+        PlannerKind::RrtStar => RGBColor(255, 127, 14),
+        PlannerKind::InformedRrtStar => RGBColor(140, 86, 75),
+    }
+}
+
+fn plot_error<E: std::fmt::Display>(path: &Path) -> impl FnOnce(E) -> anyhow::Error + '_ {
+    move |e| anyhow!("cannot draw {}: {e}", path.display())
+}
+
+/// Every successful run's (time, cost), coloured by planner; for the anytime planners the best
+/// cost over time.
+pub fn cost_vs_time(path: &Path, world: &str, runs: &PlannerRuns<'_>) -> Result<()> {
+    register_font();
+    let points: Vec<(PlannerKind, f64, f64)> = runs
+        .iter()
+        .flat_map(|(k, os)| {
+            os.iter().filter(|o| o.success).flat_map(move |o| {
+                let mut v: Vec<(PlannerKind, f64, f64)> =
+                    o.cost_history.iter().map(|&(t, c)| (*k, t, c)).collect();
+                v.push((*k, o.time_s, o.cost));
+                v
+            })
+        })
+        .collect();
+    let t_max = points.iter().map(|p| p.1).fold(1e-3, f64::max) * 1.05;
+    let c_max = points.iter().map(|p| p.2).fold(1e-3, f64::max) * 1.1;
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error(path))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("{world}: path cost of successful runs"),
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_max, 0.0..c_max)
+        .map_err(plot_error(path))?;
+    chart
+        .configure_mesh()
+        .x_desc("computation time [s]")
+        .y_desc("path cost [kJ]")
+        .draw()
+        .map_err(plot_error(path))?;
+    for (kind, _) in runs {
+        let c = colour(*kind);
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .filter(|p| p.0 == *kind)
+                    .map(|p| Circle::new((p.1, p.2), 3, c.filled())),
+            )
+            .map_err(plot_error(path))?
+            .label(kind.label())
+            .legend(move |(x, y)| Circle::new((x, y), 4, c.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error(path))?;
+    root.present().map_err(plot_error(path))?;
+    Ok(())
+}
+
+/// Success rate against time: one point per batch (median time) for the FMT* family, the
+/// fraction of runs solved by each time for the anytime planners.
+pub fn success_vs_time(
+    path: &Path,
+    world: &str,
+    batches: &[Batch],
+    runs: &PlannerRuns<'_>,
+    time_limit: f64,
+) -> Result<()> {
+    register_font();
+    let batch_t = batches.iter().map(|b| b.median_time).fold(1e-3, f64::max);
+    let any_t = runs
+        .iter()
+        .filter(|(k, _)| !k.is_batch())
+        .flat_map(|(_, os)| os.iter().map(|o| o.time_s))
+        .fold(0.0, f64::max);
+    let t_max = batch_t.max(any_t).min(time_limit.max(1e-3)) * 1.05;
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error(path))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(format!("{world}: success rate"), ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_max, 0.0..105.0)
+        .map_err(plot_error(path))?;
+    chart
+        .configure_mesh()
+        .x_desc("computation time [s]")
+        .y_desc("success [%]")
+        .draw()
+        .map_err(plot_error(path))?;
+    for (kind, outcomes) in runs {
+        let c = colour(*kind);
+        let series: Vec<(f64, f64)> = if kind.is_batch() {
+            batches
+                .iter()
+                .filter(|b| b.planner == *kind)
+                .map(|b| {
+                    (
+                        b.median_time,
+                        100.0 * b.successes as f64 / b.trials.max(1) as f64,
+                    )
+                })
+                .collect()
+        } else {
+            let mut first: Vec<f64> = outcomes
+                .iter()
+                .filter_map(|o| o.cost_history.first().map(|h| h.0))
+                .collect();
+            first.sort_by(f64::total_cmp);
+            let n = outcomes.len().max(1) as f64;
+            // A step: flat until a run finds its first solution, then up.
+            let mut v = vec![(0.0, 0.0)];
+            for (i, t) in first.iter().enumerate() {
+                v.push((*t, 100.0 * i as f64 / n));
+                v.push((*t, 100.0 * (i + 1) as f64 / n));
+            }
+            v.push((t_max, 100.0 * first.len() as f64 / n));
+            v
+        };
+        chart
+            .draw_series(LineSeries::new(series.clone(), c.stroke_width(2)))
+            .map_err(plot_error(path))?
+            .label(kind.label())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        if kind.is_batch() {
+            chart
+                .draw_series(series.iter().map(|&p| Circle::new(p, 4, c.filled())))
+                .map_err(plot_error(path))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(plot_error(path))?;
+    root.present().map_err(plot_error(path))?;
+    Ok(())
+}
