@@ -78,22 +78,27 @@ impl RoverGeometry {
     /// point (delta from [`RoverGeometry::lowest_point_contact_angle`]).
     pub fn thigh_sweep(&self, pose: &BodyPose, leg: usize, hip: f64, steer: f64) -> ThighSweep {
         let body = self.body_frame(pose);
-        let mut joints = LegJoints {
+        let joints = LegJoints {
             hip,
             thigh: 0.0,
             steer,
             contact_angle: 0.0,
         };
         let frames = self.leg_frames(&body, leg, &joints);
-        joints.contact_angle = self.lowest_point_contact_angle(&frames.wheel);
-        let frames = self.leg_frames(&body, leg, &joints);
+        // The wheel's orientation does not depend on q_U (the parallelogram), so one pass of the
+        // chain gives the contact angle and, by C = A + L7 (-sin delta x_A + cos delta y_A)
+        // (the last DH row), the contact point at q_U = 0.
+        let contact_angle = self.lowest_point_contact_angle(&frames.wheel);
+        let w = &frames.wheel;
+        let (s, c) = contact_angle.sin_cos();
+        let contact = w.position + (w.x_axis() * -s + w.y_axis() * c) * self.wheel_radius;
         let x_u = frames.upper_thigh.x_axis();
         ThighSweep {
-            base: frames.contact.position - x_u * self.thigh_length,
+            base: contact - x_u * self.thigh_length,
             x_u,
             y_u: frames.upper_thigh.y_axis(),
             thigh_length: self.thigh_length,
-            contact_angle: joints.contact_angle,
+            contact_angle,
         }
     }
 
