@@ -1,7 +1,7 @@
 //! A point robot in a plane among rectangles, with Euclidean path length as cost: a problem
 //! whose optimal cost is known in closed form, for checking the planners themselves.
 
-use crate::{Counters, Dimension, Metric, Problem, StateSpace, Topology};
+use crate::{Counters, Dimension, Hierarchy, Metric, Problem, StateSpace, Topology};
 
 /// An axis-aligned rectangle [min, max].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,6 +21,8 @@ pub struct PlaneProblem {
     goal: [f64; 2],
     /// Edge check resolution (m).
     pub resolution: f64,
+    /// Offer the plane itself as HBFMT*'s sub-space (e = d = 2, which sec. 6.1.1 allows).
+    pub hierarchical: bool,
 }
 
 impl PlaneProblem {
@@ -43,6 +45,7 @@ impl PlaneProblem {
             start,
             goal,
             resolution: 0.002 * size[0].max(size[1]),
+            hierarchical: false,
         }
     }
 
@@ -74,6 +77,13 @@ impl Problem for PlaneProblem {
 
     fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
         self.space.distance(a, b)
+    }
+
+    fn hierarchy(&self) -> Option<Hierarchy<'_>> {
+        self.hierarchical.then(|| Hierarchy {
+            sub: self,
+            embedding: vec![0, 1],
+        })
     }
 
     fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool {

@@ -44,6 +44,9 @@ const SAMPLED: usize = 8;
 const STATE_LEN: usize = 13;
 const RAISED: usize = 12;
 
+/// Least distance between two wheels' surfaces (m).
+const WHEEL_CLEARANCE: f64 = 0.02;
+
 /// Radius of the upright cylinder that stands for the body without legs in the sub-space:
 /// the circle inscribed in the 650 mm body, so that every yaw of the body contains it.
 const SUB_BODY_RADIUS: f64 = 0.325;
@@ -220,6 +223,7 @@ enum Invalid {
     Unreachable(usize),
     Body,
     Legs(u8),
+    Wheels,
     Unstable,
 }
 
@@ -235,6 +239,7 @@ impl Invalid {
                     .collect();
                 format!("leg(s) {} hit an obstacle", legs.join(", "))
             }
+            Invalid::Wheels => "two wheels overlap".into(),
             Invalid::Unstable => "the stability margin is below beta_min".into(),
         }
     }
@@ -429,6 +434,16 @@ impl RoverProblem {
         if hits.legs != 0 {
             return Err(Invalid::Legs(hits.legs));
         }
+        // Legs may swing towards each other but not through each other: the wheels keep apart.
+        let gap = 2.0 * self.geometry.wheel_radius + WHEEL_CLEARANCE;
+        for i in 0..LEG_COUNT {
+            for j in i + 1..LEG_COUNT {
+                let d = frames.legs[i].wheel.position - frames.legs[j].wheel.position;
+                if d.norm_squared() < gap * gap {
+                    return Err(Invalid::Wheels);
+                }
+            }
+        }
         let down: Vec<usize> = (0..LEG_COUNT)
             .filter(|i| off_ground & (1 << i) == 0)
             .collect();
@@ -476,6 +491,20 @@ impl RoverProblem {
 
     fn raised(&self, x: &[f64]) -> Option<usize> {
         (x[RAISED] >= 0.0).then_some(x[RAISED] as usize)
+    }
+
+    /// Lifting (or lowering) leg `leg` in place at grounded state `x`: its thigh between the
+    /// ground and q_U min, the other three legs holding beta.
+    fn lift_valid(&self, x: &[f64], leg: usize, counters: &mut Counters) -> bool {
+        let ground = x[8 + leg];
+        let top = self.geometry.limits.thigh_min;
+        let steps = ((ground - top).abs() / self.options.joint_resolution).ceil() as usize;
+        let mut thighs = [x[8], x[9], x[10], x[11]];
+        (0..=steps).all(|s| {
+            thighs[leg] = ground + (top - ground) * s as f64 / steps.max(1) as f64;
+            counters.collision_checks += 1;
+            self.check_configuration(x, &thighs, 1 << leg).is_ok()
+        })
     }
 
     /// The state as a waypoint.
@@ -556,6 +585,10 @@ impl Problem for RoverProblem {
         c
     }
 
+    /// A motion is checked at the stated resolution. A leg is raised and lowered in place, as
+    /// the rover clambers: from a state with all wheels down to one with leg i up, the wheel first
+    /// lifts straight up to q_U min at the first state (on the other three, which must hold
+    /// beta), then the rover moves with it raised; lowering mirrors this at the last state.
     fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool {
         let (ra, rb) = (self.raised(a), self.raised(b));
         if let (Some(i), Some(j)) = (ra, rb)
@@ -564,14 +597,19 @@ impl Problem for RoverProblem {
             // One leg at a time: lower one before raising another.
             return false;
         }
-        let moving = ra.or(rb);
+        let lifted = ra.or(rb);
+        if let (None, Some(leg)) = (ra, rb)
+            && !self.lift_valid(a, leg, counters)
+        {
+            return false;
+        }
         let o = &self.options;
         let mut steps: f64 = 1.0;
         for i in 0..3 {
             steps = steps.max((b[i] - a[i]).abs() / o.translation_resolution);
         }
         steps = steps.max(self.space.difference(3, a[3], b[3]).abs() / o.yaw_resolution);
-        for i in 4..12 {
+        for i in 4..SAMPLED {
             steps = steps.max((b[i] - a[i]).abs() / o.joint_resolution);
         }
         let steps = steps.ceil() as usize;
@@ -585,18 +623,18 @@ impl Problem for RoverProblem {
                 return false;
             };
             let mut off = 0u8;
-            if let Some(leg) = moving {
-                // The moving leg's thigh goes linearly between its end values, never below the
-                // ground.
-                let q = (1.0 - t) * a[8 + leg] + t * b[8 + leg];
-                thighs[leg] = q.min(thighs[leg]);
+            if let Some(leg) = lifted {
+                thighs[leg] = self.geometry.limits.thigh_min;
                 off = 1 << leg;
             }
             if self.check_configuration(&x, &thighs, off).is_err() {
                 return false;
             }
         }
-        true
+        match (ra, rb) {
+            (Some(leg), None) => self.lift_valid(b, leg, counters),
+            _ => true,
+        }
     }
 
     fn singe_metric(&self) -> Metric {
