@@ -57,7 +57,7 @@ pub struct ProblemArgs {
     /// Equality constraints, e.g. `q_h1=0,q_h4=0` (deg for yaw and hips, m for x, y, z),
     /// sampled within ±0.1 deg (or ±1 mm) as in sec. 7.1.
     #[arg(long, value_parser = fixes)]
-    pub fix: Option<Vec<(String, f64)>>,
+    pub fix: Option<Fixes>,
     /// Planning time limit (s).
     #[arg(long, value_parser = positive)]
     pub time_limit: Option<f64>,
@@ -113,8 +113,12 @@ fn angle_margin(text: &str) -> Result<f64, String> {
 
 const DIMENSIONS: [&str; 8] = ["x", "y", "z", "yaw", "q_h1", "q_h2", "q_h3", "q_h4"];
 
+/// Equality constraints: dimension names of the 8-DOF space and values in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fixes(pub Vec<(String, f64)>);
+
 /// `name=value,...` with names of the 8-DOF space; values in deg (angles) or m.
-fn fixes(text: &str) -> Result<Vec<(String, f64)>, String> {
+fn fixes(text: &str) -> Result<Fixes, String> {
     let mut out: Vec<(String, f64)> = Vec::new();
     for part in text.split(',').map(str::trim) {
         let (name, value) = part
@@ -138,7 +142,7 @@ fn fixes(text: &str) -> Result<Vec<(String, f64)>, String> {
         };
         out.push((name, v));
     }
-    Ok(out)
+    Ok(Fixes(out))
 }
 
 /// The world, its rover problem and the planner settings, flags over the file's defaults.
@@ -169,7 +173,7 @@ pub fn problem_and_config(
 }
 
 fn options(setup: &PlanningSetup, args: &ProblemArgs) -> RoverOptions {
-    let fixed = args.fix.clone().unwrap_or_default();
+    let fixed = args.fix.clone().map(|f| f.0).unwrap_or_default();
     RoverOptions {
         beta_min: args.beta_min_deg.map_or(setup.beta_min, f64::to_radians),
         feedback_sampling: if args.feedback_sampling {
