@@ -8,25 +8,9 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
 
-use crate::incremental::GrowingTree;
+use crate::incremental::{GrowingTree, informed_sample};
+use crate::ranked::Ranked;
 use crate::{Counters, Deadline, PlanOutcome, PlannerConfig, Problem, k_rrt};
-
-#[derive(Clone, Copy, PartialEq)]
-struct Key(f64, u32, u32);
-impl Eq for Key {}
-impl PartialOrd for Key {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Key {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        self.0
-            .total_cmp(&o.0)
-            .then(self.1.cmp(&o.1))
-            .then(self.2.cmp(&o.2))
-    }
-}
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Role {
@@ -34,9 +18,6 @@ enum Role {
     Vertex,
     Pruned,
 }
-
-/// How many rejection draws an informed sample may take.
-const INFORMED_TRIES: usize = 200;
 
 /// BIT*, until the time limit or `c.samples` samples.
 pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
@@ -74,17 +55,7 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
             }
             drawn += 1;
             counters.sample_attempts += 1;
-            space.sample_uniform(&mut rng, &mut x);
-            if best.is_finite() {
-                for _ in 0..INFORMED_TRIES {
-                    if space.distance(problem.start(), &x) + space.distance(&x, problem.goal())
-                        < best
-                    {
-                        break;
-                    }
-                    space.sample_uniform(&mut rng, &mut x);
-                }
-            }
+            informed_sample(problem, &mut rng, best, &mut x);
             if problem.complete(&mut x, &mut counters) {
                 tree.add(&x);
                 role.push(Role::Sample);
@@ -94,19 +65,19 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
         }
         let n = role.iter().filter(|r| **r != Role::Pruned).count();
         let k = k_rrt(d, n as f64);
-        let mut vertex_queue: BinaryHeap<Reverse<Key>> = BinaryHeap::new();
+        let mut vertex_queue: BinaryHeap<Reverse<Ranked<(u32, u32)>>> = BinaryHeap::new();
         for (v, r) in role.iter().enumerate() {
             if *r == Role::Vertex {
-                vertex_queue.push(Reverse(Key(tree.cost[v] + h(&tree, v), v as u32, 0)));
+                vertex_queue.push(Reverse(Ranked(tree.cost[v] + h(&tree, v), (v as u32, 0))));
             }
         }
-        let mut edge_queue: BinaryHeap<Reverse<Key>> = BinaryHeap::new();
+        let mut edge_queue: BinaryHeap<Reverse<Ranked<(u32, u32)>>> = BinaryHeap::new();
         loop {
             if deadline.expired() {
                 break 'batches;
             }
             // Expand vertices while the best vertex could still give a better edge.
-            while let Some(Reverse(Key(vk, v, _))) = vertex_queue.peek().copied() {
+            while let Some(Reverse(Ranked(vk, (v, _)))) = vertex_queue.peek().copied() {
                 let edge_best = edge_queue.peek().map_or(f64::INFINITY, |Reverse(k)| k.0);
                 if vk > edge_best {
                     break;
@@ -133,12 +104,12 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
                         Role::Pruned => false,
                     };
                     if wanted {
-                        edge_queue.push(Reverse(Key(key, v as u32, w as u32)));
+                        edge_queue.push(Reverse(Ranked(key, (v as u32, w as u32))));
                     }
                 }
                 old[v] = true;
             }
-            let Some(Reverse(Key(_, v, w))) = edge_queue.pop() else {
+            let Some(Reverse(Ranked(_, (v, w)))) = edge_queue.pop() else {
                 break;
             };
             let (v, w) = (v as usize, w as usize);
@@ -163,7 +134,10 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
             }
             if role[w] == Role::Sample {
                 role[w] = Role::Vertex;
-                vertex_queue.push(Reverse(Key(tree.cost[v] + arc + h(&tree, w), w as u32, 0)));
+                vertex_queue.push(Reverse(Ranked(
+                    tree.cost[v] + arc + h(&tree, w),
+                    (w as u32, 0),
+                )));
             }
             tree.attach(w, v, tree.cost[v] + arc);
             if tree.cost[goal] < best {

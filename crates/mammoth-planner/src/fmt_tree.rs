@@ -4,6 +4,7 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
 
+use crate::ranked::Ranked;
 use crate::{Metric, Roadmap};
 
 /// Where a node stands in one tree.
@@ -21,20 +22,6 @@ pub enum Status {
     Singed,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Key(f64, u32);
-impl Eq for Key {}
-impl PartialOrd for Key {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Key {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&o.0).then(self.1.cmp(&o.1))
-    }
-}
-
 /// A tree rooted at one node of the roadmap (Initialize, Alg. 4).
 pub struct FmtTree {
     /// The root.
@@ -42,7 +29,7 @@ pub struct FmtTree {
     status: Vec<Status>,
     cost: Vec<f64>,
     parent: Vec<u32>,
-    open: BinaryHeap<Reverse<Key>>,
+    open: BinaryHeap<Reverse<Ranked<u32>>>,
 }
 
 /// A node reached by both trees, with its cost through both.
@@ -62,7 +49,7 @@ impl FmtTree {
         status[root] = Status::Open;
         cost[root] = 0.0;
         let mut open = BinaryHeap::new();
-        open.push(Reverse(Key(0.0, root as u32)));
+        open.push(Reverse(Ranked(0.0, root as u32)));
         Self {
             root,
             status,
@@ -92,7 +79,7 @@ impl FmtTree {
 
     /// The lowest-cost open node, if any (argmin over H).
     pub fn best_open(&mut self) -> Option<usize> {
-        while let Some(Reverse(Key(_, i))) = self.open.peek().copied() {
+        while let Some(Reverse(Ranked(_, i))) = self.open.peek().copied() {
             if self.status[i as usize] == Status::Open {
                 return Some(i as usize);
             }
@@ -160,7 +147,7 @@ impl FmtTree {
         self.status[z] = Status::Closed;
         for x in joined {
             self.status[x] = Status::Open;
-            self.open.push(Reverse(Key(self.cost[x], x as u32)));
+            self.open.push(Reverse(Ranked(self.cost[x], x as u32)));
         }
     }
 

@@ -38,6 +38,7 @@ mod outcome;
 mod plane;
 mod planner;
 mod problem;
+mod ranked;
 mod roadmap;
 mod rover;
 mod rover_body;

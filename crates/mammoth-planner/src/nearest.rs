@@ -10,6 +10,7 @@
 
 use std::collections::BinaryHeap;
 
+use crate::ranked::Ranked;
 use crate::{Metric, StateSpace};
 
 const LEAF_SIZE: usize = 24;
@@ -42,21 +43,6 @@ pub struct KdTree {
     scale: Vec<f64>,
     points: Vec<f64>,
     nodes: Vec<Node>,
-}
-
-#[derive(Clone, Copy, PartialEq)]
-struct Candidate(f64, u32);
-
-impl Eq for Candidate {}
-impl PartialOrd for Candidate {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Candidate {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
-    }
 }
 
 impl KdTree {
@@ -203,7 +189,7 @@ impl KdTree {
         k: usize,
         exclude: Option<usize>,
     ) -> Vec<(f64, usize)> {
-        let mut heap: BinaryHeap<Candidate> = BinaryHeap::with_capacity(k + 1);
+        let mut heap: BinaryHeap<Ranked<u32>> = BinaryHeap::with_capacity(k + 1);
         if k > 0 && !self.is_empty() {
             self.nearest_in(0, space, metric, q, k, exclude, &mut heap);
         }
@@ -225,7 +211,7 @@ impl KdTree {
         q: &[f64],
         k: usize,
         exclude: Option<usize>,
-        heap: &mut BinaryHeap<Candidate>,
+        heap: &mut BinaryHeap<Ranked<u32>>,
     ) {
         match &self.nodes[n].kind {
             Kind::Leaf(items) => {
@@ -234,7 +220,7 @@ impl KdTree {
                         continue;
                     }
                     let d = space.distance_with(metric, q, self.point(i as usize));
-                    let c = Candidate(d, i);
+                    let c = Ranked(d, i);
                     if heap.len() < k {
                         heap.push(c);
                     } else if c < *heap.peek().expect("full heap") {

@@ -1,6 +1,7 @@
 //! A point robot in a plane among rectangles, with Euclidean path length as cost: a problem
 //! whose optimal cost is known in closed form, for checking the planners themselves.
 
+use crate::problem::straight_line_free;
 use crate::{Counters, Dimension, Hierarchy, Metric, Problem, StateSpace, Topology};
 
 /// An axis-aligned rectangle [min, max].
@@ -87,13 +88,9 @@ impl Problem for PlaneProblem {
     }
 
     fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool {
-        let steps = (self.cost(a, b) / self.resolution).ceil().max(1.0) as usize;
-        let mut p = [0.0; 2];
-        (1..steps).all(|s| {
-            self.space
-                .interpolate(a, b, s as f64 / steps as f64, &mut p);
-            counters.collision_checks += 1;
-            self.free(&p)
+        let length = self.cost(a, b);
+        straight_line_free(&self.space, a, b, length, self.resolution, counters, |p| {
+            self.free(p)
         })
     }
 }

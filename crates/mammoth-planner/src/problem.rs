@@ -75,3 +75,23 @@ pub struct Hierarchy<'a> {
     /// `embedding[j]` is the full-space dimension of sub-space dimension j.
     pub embedding: Vec<usize>,
 }
+
+/// Whether the interior points of the straight motion from `a` to `b` (`length` long, checked
+/// every `resolution` at most) all satisfy `free`; each point counts as a collision check.
+pub fn straight_line_free(
+    space: &StateSpace,
+    a: &[f64],
+    b: &[f64],
+    length: f64,
+    resolution: f64,
+    counters: &mut Counters,
+    mut free: impl FnMut(&[f64]) -> bool,
+) -> bool {
+    let steps = (length / resolution).ceil().max(1.0) as usize;
+    let mut p = vec![0.0; space.dim()];
+    (1..steps).all(|s| {
+        space.interpolate(a, b, s as f64 / steps as f64, &mut p);
+        counters.collision_checks += 1;
+        free(&p)
+    })
+}

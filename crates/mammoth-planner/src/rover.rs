@@ -11,6 +11,7 @@ use std::f64::consts::PI;
 use mammoth_kinematics::{BodyPose, ContactSet, LEG_COUNT, LegJoints, RoverGeometry, RoverState};
 use mammoth_world::{PlanningPose, World};
 
+use crate::problem::straight_line_free;
 use crate::rover_body::CollisionMap;
 use crate::{
     Counters, Dimension, Hierarchy, Metric, MetricGroup, Problem, SpaceError, StateSpace, Topology,
@@ -187,16 +188,11 @@ impl Problem for BodySubspace {
         self.space.distance(a, b)
     }
     fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool {
-        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
-        let steps = (d / self.resolution).ceil().max(1.0) as usize;
-        let mut p = [0.0; 3];
-        (1..steps).all(|s| {
-            self.space
-                .interpolate(a, b, s as f64 / steps as f64, &mut p);
-            counters.collision_checks += 1;
+        let length = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        straight_line_free(&self.space, a, b, length, self.resolution, counters, |p| {
             !self
                 .map
-                .upright_cylinder_hits(p, SUB_BODY_RADIUS, self.body_height)
+                .upright_cylinder_hits([p[0], p[1], p[2]], SUB_BODY_RADIUS, self.body_height)
         })
     }
     fn singe_metric(&self) -> Metric {

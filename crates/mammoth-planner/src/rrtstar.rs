@@ -5,11 +5,8 @@
 
 use rand::RngExt;
 
-use crate::incremental::GrowingTree;
+use crate::incremental::{GrowingTree, informed_sample};
 use crate::{Counters, Deadline, PlanOutcome, PlannerConfig, Problem, k_rrt};
-
-/// How many rejection draws an informed sample may take before it settles for a uniform one.
-const INFORMED_TRIES: usize = 200;
 
 /// RRT* (or Informed RRT* with `informed`), until the time limit or `c.samples` iterations.
 pub fn rrt_star(problem: &dyn Problem, c: &PlannerConfig, informed: bool) -> PlanOutcome {
@@ -35,16 +32,8 @@ pub fn rrt_star(problem: &dyn Problem, c: &PlannerConfig, informed: bool) -> Pla
         if rng.random::<f64>() < c.goal_bias {
             x.copy_from_slice(goal);
         } else {
-            space.sample_uniform(&mut rng, &mut x);
-            if informed && best.is_finite() {
-                for _ in 0..INFORMED_TRIES {
-                    let h = space.distance(problem.start(), &x) + space.distance(&x, goal);
-                    if h < best {
-                        break;
-                    }
-                    space.sample_uniform(&mut rng, &mut x);
-                }
-            }
+            let bound = if informed { best } else { f64::INFINITY };
+            informed_sample(problem, &mut rng, bound, &mut x);
         }
         counters.nearest_queries += 1;
         let Some(&(dist, near)) = tree
