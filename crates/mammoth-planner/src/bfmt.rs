@@ -71,6 +71,10 @@ pub(crate) fn bfmt_on(
         }
         steps += 1;
         if steps.is_multiple_of(64) && deadline.expired() {
+            // Out of time: a meeting not yet settled is still a feasible path.
+            if let Some(m) = meeting {
+                paths.push((m.cost, join(&trees, m.node)));
+            }
             break;
         }
         // z <- argmin over the other tree's open set, then swap (Alg. 2, lines 18-19).

@@ -47,6 +47,7 @@ pub(crate) fn roadmap_with<'p>(
         &mut q.rng,
         &mut counters,
         &q.deadline,
+        q.threads,
     ));
     let n = states.len() / problem.state_len();
     // Eq. 6.1: with a biased fraction, k follows the n·l uniform samples.

@@ -108,7 +108,10 @@ impl FmtTree {
         other: Option<&FmtTree>,
         meeting: &mut Option<Meeting>,
     ) {
-        let mut joined = Vec::new();
+        // Each unvisited neighbour's best open neighbour. Nodes joining in this expansion are
+        // not open yet, so these do not depend on one another and their edges can be checked
+        // together.
+        let mut candidates: Vec<(usize, usize, f64)> = Vec::new();
         for x in map.neighbours(z).iter() {
             let x = x.node as usize;
             if self.status[x] != Status::Unvisited {
@@ -125,8 +128,15 @@ impl FmtTree {
                     best = Some((c, y));
                 }
             }
-            let Some((c, y)) = best else { continue };
-            if map.edge_free(y, x) {
+            if let Some((c, y)) = best {
+                candidates.push((x, y, c));
+            }
+        }
+        let pairs: Vec<(usize, usize)> = candidates.iter().map(|&(x, y, _)| (y, x)).collect();
+        let free = map.edges_free(&pairs);
+        let mut joined = Vec::new();
+        for (&(x, y, c), free) in candidates.iter().zip(free) {
+            if free {
                 self.parent[x] = y as u32;
                 self.cost[x] = c;
                 self.status[x] = Status::Joining;

@@ -40,6 +40,7 @@ pub struct Roadmap<'p> {
     k: usize,
     neighbours: Vec<Option<Arc<[Neighbour]>>>,
     edges: HashMap<(u32, u32), bool>,
+    threads: usize,
     /// Work done so far.
     pub counters: Counters,
 }
@@ -67,35 +68,27 @@ impl<'p> Roadmap<'p> {
             k: k.min(n.saturating_sub(1)).max(1),
             neighbours: vec![None; n],
             edges: HashMap::new(),
+            threads: threads.max(1),
             counters,
         };
         map.compute_neighbours(threads.max(1));
         map
     }
 
-    /// Every node's neighbourhood, split over `threads` threads (the result does not depend on
-    /// the split).
+    /// Every node's neighbourhood, on `threads` threads (the result does not depend on them).
     fn compute_neighbours(&mut self, threads: usize) {
         let n = self.len();
-        let chunk = n.div_ceil(threads).max(1);
         let this = &*self;
-        let lists: Vec<Vec<Vec<Neighbour>>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = (0..n)
-                .step_by(chunk)
-                .map(|from| {
-                    scope.spawn(move || {
-                        (from..(from + chunk).min(n))
-                            .map(|i| this.find_neighbours(i))
-                            .collect::<Vec<_>>()
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a neighbour search panicked"))
+        let lists: Vec<Vec<Neighbour>> = if threads > 1 {
+            use rayon::prelude::*;
+            (0..n)
+                .into_par_iter()
+                .map(|i| this.find_neighbours(i))
                 .collect()
-        });
-        for (i, list) in lists.into_iter().flatten().enumerate() {
+        } else {
+            (0..n).map(|i| this.find_neighbours(i)).collect()
+        };
+        for (i, list) in lists.into_iter().enumerate() {
             self.neighbours[i] = Some(list.into());
         }
         self.counters.nearest_queries += n as u64;
@@ -153,6 +146,36 @@ impl<'p> Roadmap<'p> {
     /// Arc cost between nodes.
     pub fn cost(&self, a: usize, b: usize) -> f64 {
         self.problem.cost(self.state(a), self.state(b))
+    }
+
+    /// Whether each motion of `pairs` is valid, in order (each pair checked once; the pairs
+    /// not seen before are checked on the roadmap's threads, which changes no result).
+    pub fn edges_free(&mut self, pairs: &[(usize, usize)]) -> Vec<bool> {
+        let key = |&(a, b): &(usize, usize)| (a.min(b) as u32, a.max(b) as u32);
+        let unknown: Vec<(usize, usize)> = pairs
+            .iter()
+            .filter(|p| !self.edges.contains_key(&key(p)))
+            .copied()
+            .collect();
+        if self.threads > 1 && unknown.len() > 1 {
+            use rayon::prelude::*;
+            let this = &*self;
+            let checked: Vec<(bool, Counters)> = unknown
+                .par_iter()
+                .map(|&(a, b)| {
+                    let mut c = Counters::default();
+                    let free = this
+                        .problem
+                        .motion_valid(this.state(a), this.state(b), &mut c);
+                    (free, c)
+                })
+                .collect();
+            for (p, (free, c)) in unknown.iter().zip(checked) {
+                self.counters += c;
+                self.edges.insert(key(p), free);
+            }
+        }
+        pairs.iter().map(|&(a, b)| self.edge_free(a, b)).collect()
     }
 
     /// Whether the motion between nodes `a` and `b` is valid (checked once per pair).

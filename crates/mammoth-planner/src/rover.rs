@@ -413,40 +413,51 @@ impl RoverProblem {
         s
     }
 
-    /// Collisions and stability of `x` with thighs `thighs` and `off_ground` legs (bit mask)
-    /// in the air.
+    /// Collisions and stability of `x` with thighs `thighs` and leg `raised` (if any) in the
+    /// air. `cheap_first` tests the wheel clearance and beta before the collision shapes (for
+    /// motions, where only the verdict counts); otherwise collisions come first so that the
+    /// reason is a leg collision whenever there is one (feedback sampling needs it).
     fn check_configuration(
         &self,
         x: &[f64],
         thighs: &[f64; LEG_COUNT],
-        off_ground: u8,
+        raised: Option<usize>,
+        cheap_first: bool,
     ) -> Result<(), Invalid> {
         let state = self.rover_state(x, thighs);
         let frames = self.geometry.forward_kinematics(&state);
-        let hits = self.map.rover_hits(&self.geometry, &frames, 0..LEG_COUNT);
-        if hits.body {
-            return Err(Invalid::Body);
-        }
-        if hits.legs != 0 {
-            return Err(Invalid::Legs(hits.legs));
-        }
-        // Legs may swing towards each other but not through each other: the wheels keep apart.
-        let gap = 2.0 * self.geometry.wheel_radius + WHEEL_CLEARANCE;
-        for i in 0..LEG_COUNT {
-            for j in i + 1..LEG_COUNT {
-                let d = frames.legs[i].wheel.position - frames.legs[j].wheel.position;
-                if d.norm_squared() < gap * gap {
-                    return Err(Invalid::Wheels);
+        let collisions = || {
+            let hits = self.map.rover_hits(&self.geometry, &frames, 0..LEG_COUNT);
+            if hits.body {
+                Err(Invalid::Body)
+            } else if hits.legs != 0 {
+                Err(Invalid::Legs(hits.legs))
+            } else {
+                Ok(())
+            }
+        };
+        let others = || {
+            // Legs may swing towards each other but not through each other: the wheels keep
+            // apart.
+            let gap = 2.0 * self.geometry.wheel_radius + WHEEL_CLEARANCE;
+            for i in 0..LEG_COUNT {
+                for j in i + 1..LEG_COUNT {
+                    let d = frames.legs[i].wheel.position - frames.legs[j].wheel.position;
+                    if d.norm_squared() < gap * gap {
+                        return Err(Invalid::Wheels);
+                    }
                 }
             }
-        }
-        let down: Vec<usize> = (0..LEG_COUNT)
-            .filter(|i| off_ground & (1 << i) == 0)
-            .collect();
-        let contacts = ContactSet::from_indices(&down).map_err(|_| Invalid::Unstable)?;
-        match self.geometry.stability(&frames, contacts) {
-            Ok(s) if s.beta >= self.options.beta_min => Ok(()),
-            _ => Err(Invalid::Unstable),
+            let contacts = raised.map_or(ContactSet::ALL, ContactSet::all_but);
+            match self.geometry.stability(&frames, contacts) {
+                Ok(s) if s.beta >= self.options.beta_min => Ok(()),
+                _ => Err(Invalid::Unstable),
+            }
+        };
+        if cheap_first {
+            others().and_then(|_| collisions())
+        } else {
+            collisions().and_then(|_| others())
         }
     }
 
@@ -468,15 +479,15 @@ impl RoverProblem {
             let mut t = thighs;
             t[leg] = self.geometry.limits.thigh_min;
             x[8 + leg] = t[leg];
-            return self.check_configuration(x, &t, 1 << leg);
+            return self.check_configuration(x, &t, Some(leg), false);
         }
-        match self.check_configuration(x, &thighs, 0) {
+        match self.check_configuration(x, &thighs, None, false) {
             Err(Invalid::Legs(mask)) if feedback && mask.count_ones() == 1 => {
                 let leg = mask.trailing_zeros() as usize;
                 let mut t = thighs;
                 t[leg] = self.geometry.limits.thigh_min;
                 counters.collision_checks += 1;
-                self.check_configuration(x, &t, 1 << leg)?;
+                self.check_configuration(x, &t, Some(leg), false)?;
                 x[8 + leg] = t[leg];
                 x[RAISED] = leg as f64;
                 Ok(())
@@ -499,7 +510,8 @@ impl RoverProblem {
         (0..=steps).all(|s| {
             thighs[leg] = ground + (top - ground) * s as f64 / steps.max(1) as f64;
             counters.collision_checks += 1;
-            self.check_configuration(x, &thighs, 1 << leg).is_ok()
+            self.check_configuration(x, &thighs, Some(leg), true)
+                .is_ok()
         })
     }
 
@@ -618,12 +630,10 @@ impl Problem for RoverProblem {
             let Ok(mut thighs) = self.thighs_on_ground(&x) else {
                 return false;
             };
-            let mut off = 0u8;
             if let Some(leg) = lifted {
                 thighs[leg] = self.geometry.limits.thigh_min;
-                off = 1 << leg;
             }
-            if self.check_configuration(&x, &thighs, off).is_err() {
+            if self.check_configuration(&x, &thighs, lifted, true).is_err() {
                 return false;
             }
         }

@@ -109,9 +109,15 @@ impl TunnelBias {
     }
 }
 
+/// Candidates drawn and checked together; fixed, so that the samples do not depend on the
+/// number of threads.
+const BATCH: usize = 256;
+
 /// Draw `n` valid complete states of `problem`: the first ceil(n·ell) uniform, the rest from
-/// `bias` (all uniform without one). Returns the flat states; fewer than `n` if the deadline
-/// passes or the free space seems empty.
+/// `bias` (all uniform without one). Candidates are drawn in batches from `rng` and checked on
+/// `threads` threads; the first valid ones in draw order are kept. Returns the flat states; fewer
+/// than `n` if the deadline passes or the free space seems empty.
+#[allow(clippy::too_many_arguments)]
 pub fn sample_free(
     problem: &dyn Problem,
     n: usize,
@@ -120,11 +126,11 @@ pub fn sample_free(
     rng: &mut ChaCha8Rng,
     counters: &mut Counters,
     deadline: &Deadline,
+    threads: usize,
 ) -> Vec<f64> {
     let stride = problem.state_len();
     let space = problem.space();
     let mut out = Vec::with_capacity(n * stride);
-    let mut x = vec![0.0; stride];
     let uniform = if bias.is_some() {
         ((n as f64) * ell).ceil() as usize
     } else {
@@ -133,31 +139,52 @@ pub fn sample_free(
     let mut attempts_since_valid = 0usize;
     let mut m = 0usize;
     while m < n {
-        if attempts_since_valid > MAX_ATTEMPTS_PER_SAMPLE * n.max(1)
-            || (m.is_multiple_of(64) && deadline.expired())
-        {
+        if attempts_since_valid > MAX_ATTEMPTS_PER_SAMPLE * n.max(1) || deadline.expired() {
             break;
         }
-        space.sample_uniform(rng, &mut x);
-        if m >= uniform
-            && let Some(b) = bias
-        {
-            b.sample(rng, &mut x);
-            space.normalise(&mut x);
-            if !space.contains(&x) {
-                counters.sample_attempts += 1;
-                attempts_since_valid += 1;
-                continue;
+        let biased = m >= uniform;
+        let quota = if biased { n - m } else { uniform - m };
+        // Draw a batch (in bounds; biased draws off the bounds are counted and dropped).
+        let mut batch: Vec<Vec<f64>> = Vec::with_capacity(BATCH);
+        while batch.len() < BATCH {
+            let mut x = vec![0.0; stride];
+            space.sample_uniform(rng, &mut x);
+            counters.sample_attempts += 1;
+            if biased && let Some(b) = bias {
+                b.sample(rng, &mut x);
+                space.normalise(&mut x);
+                if !space.contains(&x) {
+                    attempts_since_valid += 1;
+                    continue;
+                }
+            }
+            batch.push(x);
+        }
+        let check = |mut x: Vec<f64>| {
+            let mut c = Counters::default();
+            let ok = problem.complete(&mut x, &mut c);
+            (ok.then_some(x), c)
+        };
+        let checked: Vec<(Option<Vec<f64>>, Counters)> = if threads > 1 {
+            use rayon::prelude::*;
+            batch.into_par_iter().map(check).collect()
+        } else {
+            batch.into_iter().map(check).collect()
+        };
+        let mut taken = 0;
+        for (x, c) in checked {
+            *counters += c;
+            match x {
+                Some(x) if taken < quota => {
+                    out.extend_from_slice(&x);
+                    taken += 1;
+                    attempts_since_valid = 0;
+                }
+                Some(_) => {}
+                None => attempts_since_valid += 1,
             }
         }
-        counters.sample_attempts += 1;
-        if problem.complete(&mut x, counters) {
-            out.extend_from_slice(&x);
-            m += 1;
-            attempts_since_valid = 0;
-        } else {
-            attempts_since_valid += 1;
-        }
+        m += taken;
     }
     out
 }
