@@ -58,7 +58,9 @@ pub use plane::{PlaneProblem, Rectangle};
 pub use planner::{PlannerConfig, PlannerKind, plan};
 pub use problem::{Counters, Hierarchy, Problem};
 pub use roadmap::{Neighbour, Roadmap, k_fmt, k_rrt};
-pub use rover::{RoverOptions, RoverProblem, RoverProblemError, SubspaceCost, Waypoint};
+pub use rover::{
+    BodySubspace, RoverOptions, RoverProblem, RoverProblemError, SubspaceCost, Waypoint,
+};
 pub use rrtstar::rrt_star;
 pub use sampling::{TunnelBias, sample_free};
 pub use space::{Dimension, Metric, MetricGroup, SpaceError, StateSpace, Topology, wrap_pi};

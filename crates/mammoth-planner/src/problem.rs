@@ -78,7 +78,7 @@ pub struct Hierarchy<'a> {
 
 /// Whether the interior points of the straight motion from `a` to `b` (`length` long, checked
 /// every `resolution` at most) all satisfy `free`; each point counts as a collision check.
-pub fn straight_line_free(
+pub(crate) fn straight_line_free(
     space: &StateSpace,
     a: &[f64],
     b: &[f64],
