@@ -152,3 +152,37 @@ fn unknown_fields_wrong_types_and_bad_values_name_file_line_and_field() {
         "{missing_file}"
     );
 }
+
+const PLANNING: &str = "\n[planning]\nstart = { x = 1.0, y = 1.5, z = 0.6 }\ngoal = { x = 3.0, y = 1.5, z = 0.6, yaw_deg = 90.0 }\nz_range = [0.25, 0.78]\nr_singe = 2.0\nr_tunnel_kj = 0.1\n";
+
+#[test]
+fn a_planning_section_is_read_in_si_units_and_checked_field_by_field() {
+    let w = World::from_toml(&format!("{GOOD_HEAD}{PLANNING}"), "worlds/p.toml").unwrap();
+    let p = w.planning.unwrap();
+    assert_eq!(p.start.position, [1.0, 1.5, 0.6]);
+    assert!((p.goal.yaw - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    // Defaults: beta 10 deg, l = 0.2, 10 cm inflation, SO(2) yaw, the hips' +-135 deg.
+    assert!((p.beta_min.to_degrees() - 10.0).abs() < 1e-12);
+    assert_eq!((p.ell, p.obstacle_margin), (0.2, 0.1));
+    assert!((p.yaw_range[1] - p.yaw_range[0] - std::f64::consts::TAU).abs() < 1e-12);
+    assert!((p.hip_range[1].to_degrees() - 135.0).abs() < 1e-12);
+
+    let bad_ell = refused(&format!("{GOOD_HEAD}{PLANNING}ell = 1.5\n"));
+    assert!(bad_ell.starts_with("worlds/bad.toml:7:"), "{bad_ell}");
+    assert!(bad_ell.contains("field `planning.ell`"), "{bad_ell}");
+    let outside = refused(&format!(
+        "{GOOD_HEAD}{}",
+        PLANNING.replace("x = 3.0", "x = 9.0")
+    ));
+    assert!(
+        outside.contains("planning.goal") && outside.contains("outside"),
+        "{outside}"
+    );
+    let low = refused(&format!(
+        "{GOOD_HEAD}{}",
+        PLANNING.replace("z = 0.6 }", "z = 0.1 }")
+    ));
+    assert!(low.contains("planning.start.z"), "{low}");
+    let unknown = refused(&format!("{GOOD_HEAD}{PLANNING}speed = 3\n"));
+    assert!(unknown.contains("speed"), "{unknown}");
+}
