@@ -55,7 +55,7 @@ pub struct ProblemArgs {
     #[arg(long)]
     pub no_feedback_sampling: bool,
     /// Equality constraints, e.g. `q_h1=0,q_h4=0` (deg for yaw and hips, m for x, y, z),
-    /// sampled within ±0.1 deg (or ±1 mm) as in sec. 7.1.
+    /// sampled within ±0.1 deg as in sec. 7.1 (the same number, ±1.7 mm, for x, y, z).
     #[arg(long, value_parser = fixes)]
     pub fix: Option<Fixes>,
     /// Planning time limit (s).
