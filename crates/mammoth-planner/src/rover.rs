@@ -473,14 +473,6 @@ impl RoverProblem {
         let thighs = self.thighs_on_ground(x).map_err(Invalid::Unreachable)?;
         x[8..12].copy_from_slice(&thighs);
         x[RAISED] = -1.0;
-        let raised = self.raised(x);
-        if let Some(leg) = raised {
-            // Given as raised (an endpoint): check it so.
-            let mut t = thighs;
-            t[leg] = self.geometry.limits.thigh_min;
-            x[8 + leg] = t[leg];
-            return self.check_configuration(x, &t, Some(leg), false);
-        }
         match self.check_configuration(x, &thighs, None, false) {
             Err(Invalid::Legs(mask)) if feedback && mask.count_ones() == 1 => {
                 let leg = mask.trailing_zeros() as usize;
@@ -546,7 +538,6 @@ impl RoverProblem {
     pub fn explain(&self, x: &[f64]) -> Option<String> {
         let mut s = [0.0; STATE_LEN];
         s[..SAMPLED].copy_from_slice(&x[..SAMPLED]);
-        s[RAISED] = -1.0;
         let mut c = Counters::default();
         self.validate(&mut s, &mut c, self.options.feedback_sampling)
             .err()
@@ -575,7 +566,6 @@ impl Problem for RoverProblem {
         if !self.space.contains(&x[..SAMPLED]) {
             return false;
         }
-        x[RAISED] = -1.0;
         self.validate(x, counters, self.options.feedback_sampling)
             .is_ok()
     }
