@@ -8,9 +8,10 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
 
+use crate::fmt::Query;
 use crate::incremental::{GrowingTree, informed_sample};
 use crate::ranked::Ranked;
-use crate::{Counters, Deadline, PlanOutcome, PlannerConfig, Problem, k_rrt};
+use crate::{PlanOutcome, PlannerConfig, Problem, k_rrt};
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Role {
@@ -21,9 +22,12 @@ enum Role {
 
 /// BIT*, until the time limit or `c.samples` samples.
 pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
-    let deadline = Deadline::new(c.time_limit_s);
-    let mut rng = crate::rng(c.seed);
-    let mut counters = Counters::default();
+    let Query {
+        mut rng,
+        deadline,
+        mut counters,
+        ..
+    } = Query::new(c.seed, c.time_limit_s, c.threads);
     let space = problem.space();
     let d = space.dim();
     let stride = problem.state_len();

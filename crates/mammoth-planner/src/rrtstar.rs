@@ -5,14 +5,18 @@
 
 use rand::RngExt;
 
+use crate::fmt::Query;
 use crate::incremental::{GrowingTree, informed_sample};
-use crate::{Counters, Deadline, PlanOutcome, PlannerConfig, Problem, k_rrt};
+use crate::{PlanOutcome, PlannerConfig, Problem, k_rrt};
 
 /// RRT* (or Informed RRT* with `informed`), until the time limit or `c.samples` iterations.
 pub fn rrt_star(problem: &dyn Problem, c: &PlannerConfig, informed: bool) -> PlanOutcome {
-    let deadline = Deadline::new(c.time_limit_s);
-    let mut rng = crate::rng(c.seed);
-    let mut counters = Counters::default();
+    let Query {
+        mut rng,
+        deadline,
+        mut counters,
+        ..
+    } = Query::new(c.seed, c.time_limit_s, c.threads);
     let space = problem.space();
     let d = space.dim();
     let stride = problem.state_len();
