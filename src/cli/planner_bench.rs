@@ -211,16 +211,17 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
         &csv(&runs, &outcomes),
     )?;
     let batches = summarise(&runs, &outcomes);
+    let by_planner = runs_by_planner(&runs, &outcomes);
     super::planner_plots::cost_vs_time(
         &args.out.join(format!("cost_vs_time{suffix}.png")),
         &world.name,
-        &runs_by_planner(&runs, &outcomes),
+        &by_planner,
     )?;
     super::planner_plots::success_vs_time(
         &args.out.join(format!("success_vs_time{suffix}.png")),
         &world.name,
         &batches,
-        &runs_by_planner(&runs, &outcomes),
+        &by_planner,
         time_limit,
     )?;
     print!("{}", table(&world.name, &batches, total_s));
@@ -264,13 +265,16 @@ fn median(v: &mut [f64]) -> f64 {
 
 fn summarise(runs: &[Run], outcomes: &[PlanOutcome]) -> Vec<Batch> {
     let mut out: Vec<Batch> = Vec::new();
+    // Each batch's run times, in the order of `out`.
+    let mut times: Vec<Vec<f64>> = Vec::new();
     for (r, o) in runs.iter().zip(outcomes) {
-        let b = match out
-            .iter_mut()
-            .find(|b| b.planner == r.planner && b.samples == r.samples)
+        let i = match out
+            .iter()
+            .position(|b| b.planner == r.planner && b.samples == r.samples)
         {
-            Some(b) => b,
+            Some(i) => i,
             None => {
+                times.push(Vec::new());
                 out.push(Batch {
                     planner: r.planner,
                     samples: r.samples,
@@ -279,23 +283,19 @@ fn summarise(runs: &[Run], outcomes: &[PlanOutcome]) -> Vec<Batch> {
                     median_time: 0.0,
                     costs: Vec::new(),
                 });
-                out.last_mut().expect("just pushed")
+                out.len() - 1
             }
         };
+        times[i].push(o.time_s);
+        let b = &mut out[i];
         b.trials += 1;
         if o.success {
             b.successes += 1;
             b.costs.push(o.cost);
         }
     }
-    for b in &mut out {
-        let mut times: Vec<f64> = runs
-            .iter()
-            .zip(outcomes)
-            .filter(|(r, _)| r.planner == b.planner && r.samples == b.samples)
-            .map(|(_, o)| o.time_s)
-            .collect();
-        b.median_time = median(&mut times);
+    for (b, t) in out.iter_mut().zip(&mut times) {
+        b.median_time = median(t);
     }
     out
 }
