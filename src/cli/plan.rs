@@ -64,11 +64,7 @@ pub struct ProblemArgs {
 }
 
 fn number(text: &str) -> Result<f64, String> {
-    text.trim()
-        .parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite())
-        .ok_or_else(|| format!("'{text}' is not a finite number"))
+    super::list_arg::numbers::<1>(text).map(|[v]| v)
 }
 
 fn positive(text: &str) -> Result<f64, String> {
