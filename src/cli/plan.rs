@@ -180,6 +180,7 @@ fn options(setup: &PlanningSetup, args: &ProblemArgs) -> RoverOptions {
             setup.feedback_sampling
         },
         obstacle_margin: setup.obstacle_margin,
+        xy_range: Some([setup.x_range, setup.y_range]),
         z_range: setup.z_range,
         yaw_range: setup.yaw_range,
         hip_range: setup.hip_range,

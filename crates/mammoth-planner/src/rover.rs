@@ -61,6 +61,8 @@ pub struct RoverOptions {
     pub feedback_sampling: bool,
     /// Obstacle inflation (m).
     pub obstacle_margin: f64,
+    /// Sampling range of x and of y (m); `None` for the world's extent.
+    pub xy_range: Option<[[f64; 2]; 2]>,
     /// Sampling range of z (m).
     pub z_range: [f64; 2],
     /// Sampling range of yaw (rad); [-pi, pi] is SO(2).
@@ -86,6 +88,7 @@ impl Default for RoverOptions {
             beta_min: 10f64.to_radians(),
             feedback_sampling: false,
             obstacle_margin: 0.1,
+            xy_range: None,
             z_range: [0.3, 0.75],
             yaw_range: [-PI, PI],
             hip_range: [-135f64.to_radians(), 135f64.to_radians()],
@@ -269,9 +272,12 @@ impl RoverProblem {
             },
         };
         let [h_lo, h_hi] = options.hip_range;
+        let [[x_lo, x_hi], [y_lo, y_hi]] = options
+            .xy_range
+            .unwrap_or([[0.0, world.size[0]], [0.0, world.size[1]]]);
         let dims = vec![
-            lin("x", 0.0, world.size[0]),
-            lin("y", 0.0, world.size[1]),
+            lin("x", x_lo, x_hi),
+            lin("y", y_lo, y_hi),
             lin("z", options.z_range[0], options.z_range[1]),
             yaw,
             lin("q_h1", h_lo, h_hi),
@@ -304,8 +310,8 @@ impl RoverProblem {
         }
         let sub_space = StateSpace::new(
             vec![
-                lin("x", 0.0, world.size[0]),
-                lin("y", 0.0, world.size[1]),
+                lin("x", x_lo, x_hi),
+                lin("y", y_lo, y_hi),
                 lin("z", options.z_range[0], options.z_range[1]),
             ],
             Metric {

@@ -20,6 +20,7 @@ fn problem(name: &str, feedback: Option<bool>, fixed: Vec<(String, f64)>) -> Rov
         beta_min: p.beta_min,
         feedback_sampling: feedback.unwrap_or(p.feedback_sampling),
         obstacle_margin: p.obstacle_margin,
+        xy_range: Some([p.x_range, p.y_range]),
         z_range: p.z_range,
         yaw_range: p.yaw_range,
         hip_range: p.hip_range,
@@ -176,24 +177,68 @@ fn alternatives_offers_two_homotopy_classes_to_the_sub_space_search() {
 }
 
 #[test]
-fn fixed_hips_stay_within_a_tenth_of_a_degree_and_plans_are_repeatable() {
+fn corridors_s_is_an_unbroken_step_from_wall_to_wall() {
+    // Each part touches the next, so no wheel can drive round it: every wheel must be lifted.
+    use parry3d_f64::bounding_volume::BoundingVolume;
+    let w = world("mars_lab_corridors");
+    let aabb = |name: &str| {
+        let o = w.obstacles.iter().find(|o| o.name == name).expect(name);
+        o.shape(0.0).compute_aabb(&o.pose()).loosened(1e-9)
+    };
+    let chain = [
+        "corridor wall south",
+        "S base",
+        "S middle",
+        "S top",
+        "corridor wall north",
+    ];
+    for pair in chain.windows(2) {
+        assert!(aabb(pair[0]).intersects(&aabb(pair[1])), "{pair:?}");
+    }
+    // A step the wheels cannot drive up, and the rover's body can pass over.
+    for part in &chain[1..4] {
+        assert!((aabb(part).maxs.z - 0.2).abs() < 1e-6, "{part}");
+    }
+}
+
+#[test]
+fn trial_61_crosses_corridors_raising_every_leg_with_hips_1_and_4_fixed() {
+    // Sec. 7.1, trial 61: q_H1 = q_H4 = 0, beta >= 14.3 deg, r_tunnel 0.2 kJ, r_singe 2 m,
+    // l = 0.2 (fewer samples than the thesis's 10,000 / 5,000, to keep the suite short).
     let fixed = vec![("q_h1".to_string(), 0.0), ("q_h4".to_string(), 0.0)];
-    let p = problem("mars_lab_boxes", None, fixed);
+    let w = world("mars_lab_corridors");
+    let setup = w.planning.clone().unwrap();
+    let options = RoverOptions {
+        beta_min: 14.3f64.to_radians(),
+        feedback_sampling: true,
+        xy_range: Some([setup.x_range, setup.y_range]),
+        z_range: setup.z_range,
+        fixed,
+        ..RoverOptions::default()
+    };
+    let p = RoverProblem::new(&w, &setup.start, &setup.goal, options).unwrap();
     let c = PlannerConfig {
-        samples: 4000,
+        samples: 3000,
         sub_samples: 2000,
         r_singe: 2.0,
         r_tunnel: 0.2,
+        ell: 0.2,
         seed: 3,
         ..PlannerConfig::default()
     };
     let o = plan(&p, PlannerKind::Hbfmt, &c);
     assert!(o.success);
+    let mut raised = [false; 4];
     for s in &o.path {
         let w = p.waypoint(s);
         assert!(w.hips[0].to_degrees().abs() <= 0.1 + 1e-9);
         assert!(w.hips[3].to_degrees().abs() <= 0.1 + 1e-9);
+        if let Some(leg) = w.raised_leg {
+            raised[leg] = true;
+            assert!((w.thighs[leg].to_degrees() + 24.0).abs() < 1e-9);
+        }
     }
+    assert_eq!(raised, [true; 4], "every wheel is lifted over the S");
     let again = plan(&p, PlannerKind::Hbfmt, &c);
     let bits =
         |p: &Vec<Vec<f64>>| -> Vec<u64> { p.iter().flatten().map(|v| v.to_bits()).collect() };

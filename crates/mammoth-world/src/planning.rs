@@ -21,6 +21,10 @@ pub struct PlanningSetup {
     pub start: PlanningPose,
     /// Goal state x_goal.
     pub goal: PlanningPose,
+    /// Sampling range of the body's x (m): the world's extent unless the file narrows it.
+    pub x_range: [f64; 2],
+    /// Sampling range of the body's y (m), likewise.
+    pub y_range: [f64; 2],
     /// Sampling range of the body height z (m).
     pub z_range: [f64; 2],
     /// Sampling range of the yaw (rad); the full circle means SO(2) with wrap-around.
@@ -64,6 +68,10 @@ pub(crate) struct PoseFile {
 pub(crate) struct PlanningFile {
     pub start: PoseFile,
     pub goal: PoseFile,
+    #[serde(default)]
+    pub x_range: Option<[f64; 2]>,
+    #[serde(default)]
+    pub y_range: Option<[f64; 2]>,
     pub z_range: [f64; 2],
     #[serde(default = "full_circle")]
     pub yaw_range_deg: [f64; 2],
@@ -137,6 +145,16 @@ impl PlanningFile {
     /// Check every value; on failure the field's name and what is wrong.
     pub(crate) fn check(&self, size: [f64; 2]) -> Result<PlanningSetup, (String, String)> {
         let bad = |field: &str, msg: String| Err((format!("planning.{field}"), msg));
+        let x_range = self.x_range.unwrap_or([0.0, size[0]]);
+        let y_range = self.y_range.unwrap_or([0.0, size[1]]);
+        for (field, r, extent) in [("x_range", x_range, size[0]), ("y_range", y_range, size[1])] {
+            if !ordered(&r) || r[0] < 0.0 || r[1] > extent {
+                return bad(
+                    field,
+                    format!("needs 0 <= min < max <= {extent} (m, the world's extent)"),
+                );
+            }
+        }
         if !ordered(&self.z_range) || self.z_range[0] <= 0.0 {
             return bad("z_range", "needs 0 < min < max (m)".into());
         }
@@ -153,11 +171,13 @@ impl PlanningFile {
             if !pose.finite() {
                 return bad(name, "every value must be finite".into());
             }
-            if !(0.0..=size[0]).contains(&pose.x) || !(0.0..=size[1]).contains(&pose.y) {
+            if !(x_range[0]..=x_range[1]).contains(&pose.x)
+                || !(y_range[0]..=y_range[1]).contains(&pose.y)
+            {
                 return bad(
                     name,
                     format!(
-                        "({}, {}) lies outside the world's extent {size:?}",
+                        "({}, {}) lies outside the sampled region x {x_range:?}, y {y_range:?}",
                         pose.x, pose.y
                     ),
                 );
@@ -207,6 +227,8 @@ impl PlanningFile {
         Ok(PlanningSetup {
             start: self.start.to_pose(),
             goal: self.goal.to_pose(),
+            x_range,
+            y_range,
             z_range: self.z_range,
             yaw_range: rad(self.yaw_range_deg),
             hip_range: rad(self.hip_range_deg),

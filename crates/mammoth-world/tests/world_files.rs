@@ -183,6 +183,26 @@ fn a_planning_section_is_read_in_si_units_and_checked_field_by_field() {
         PLANNING.replace("z = 0.6 }", "z = 0.1 }")
     ));
     assert!(low.contains("planning.start.z"), "{low}");
+    // Sampling bounds: the world's extent unless narrowed, and the endpoints inside them.
+    assert_eq!(p.x_range, [0.0, 4.0]);
+    let narrowed = World::from_toml(
+        &format!("{GOOD_HEAD}{PLANNING}x_range = [0.5, 3.5]\ny_range = [1.0, 2.0]\n"),
+        "worlds/p.toml",
+    )
+    .unwrap()
+    .planning
+    .unwrap();
+    assert_eq!(
+        (narrowed.x_range, narrowed.y_range),
+        ([0.5, 3.5], [1.0, 2.0])
+    );
+    let beyond = refused(&format!("{GOOD_HEAD}{PLANNING}y_range = [0.0, 9.0]\n"));
+    assert!(beyond.contains("planning.y_range"), "{beyond}");
+    let start_out = refused(&format!("{GOOD_HEAD}{PLANNING}x_range = [2.0, 3.5]\n"));
+    assert!(
+        start_out.contains("planning.start") && start_out.contains("sampled region"),
+        "{start_out}"
+    );
     let unknown = refused(&format!("{GOOD_HEAD}{PLANNING}speed = 3\n"));
     assert!(unknown.contains("speed"), "{unknown}");
 }
