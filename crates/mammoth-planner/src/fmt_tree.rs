@@ -111,19 +111,29 @@ impl FmtTree {
         // Each unvisited neighbour's best open neighbour. Nodes joining in this expansion are
         // not open yet, so these do not depend on one another and their edges can be checked
         // together.
+        // Every open node costs at least the cheapest open one, and no neighbour after position
+        // j costs less than floors[j] to reach: once floor + floors[j] reaches the best so far,
+        // nothing later can beat it (float addition is monotone, so this is exact).
+        let floor = self.best_open().map_or(self.cost[z], |b| self.cost[b]);
         let mut candidates: Vec<(usize, usize, f64)> = Vec::new();
-        for x in map.neighbours(z).iter() {
-            let x = x.node as usize;
+        for &x in map.neighbours(z).nodes {
+            let x = x as usize;
             if self.status[x] != Status::Unvisited {
                 continue;
             }
+            let near = map.neighbours(x);
             let mut best: Option<(f64, usize)> = None;
-            for y in map.neighbours(x).iter() {
-                let (y, arc) = (y.node as usize, y.cost);
+            for (j, &y) in near.nodes.iter().enumerate() {
+                if let Some((b, _)) = best
+                    && floor + near.floors[j] >= b
+                {
+                    break;
+                }
+                let y = y as usize;
                 if self.status[y] != Status::Open {
                     continue;
                 }
-                let c = self.cost[y] + arc;
+                let c = self.cost[y] + near.costs[j];
                 if best.is_none_or(|(b, _)| c < b) {
                     best = Some((c, y));
                 }

@@ -57,7 +57,7 @@ pub use outcome::PlanOutcome;
 pub use plane::{PlaneProblem, Rectangle};
 pub use planner::{PlannerConfig, PlannerKind, plan};
 pub use problem::{Counters, Hierarchy, Problem};
-pub use roadmap::{Neighbour, Roadmap, k_fmt, k_rrt};
+pub use roadmap::{Neighbourhood, Roadmap, k_fmt, k_rrt};
 pub use rover::{
     BodySubspace, RoverOptions, RoverProblem, RoverProblemError, SubspaceCost, Waypoint,
 };

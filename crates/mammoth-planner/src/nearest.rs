@@ -8,12 +8,59 @@
 //! wrap-around dimensions. Points are inserted one by one (batch planners insert their samples
 //! in random order, which keeps the tree balanced), so RRT* and BIT* use it too.
 
-use std::collections::BinaryHeap;
-
 use crate::ranked::Ranked;
+use crate::space::FlatMetric;
 use crate::{Metric, StateSpace};
 
 const LEAF_SIZE: usize = 24;
+
+/// The k smallest candidates offered so far (by distance, then index). Candidates are buffered
+/// and cut back to the k smallest whenever 2k have gathered, which costs O(1) per candidate
+/// instead of a heap's O(log k); `bound` is the k-th distance at the last cut, never below the
+/// true k-th, so pruning with it is exact.
+struct Selection {
+    k: usize,
+    buffer: Vec<Ranked<u32>>,
+    bound: f64,
+}
+
+impl Selection {
+    fn new(k: usize) -> Self {
+        Self {
+            k,
+            buffer: Vec::with_capacity(2 * k),
+            bound: f64::INFINITY,
+        }
+    }
+
+    #[inline]
+    fn offer(&mut self, c: Ranked<u32>) {
+        self.buffer.push(c);
+        if self.buffer.len() >= 2 * self.k {
+            self.cut();
+        }
+    }
+
+    fn cut(&mut self) {
+        if self.k == 0 {
+            self.buffer.clear();
+            return;
+        }
+        if self.buffer.len() > self.k {
+            self.buffer.select_nth_unstable(self.k - 1);
+            self.buffer.truncate(self.k);
+        }
+        if self.buffer.len() == self.k {
+            self.bound = self.buffer[self.k - 1].0;
+        }
+    }
+
+    fn into_sorted(mut self) -> Vec<Ranked<u32>> {
+        self.cut();
+        self.buffer.sort_unstable();
+        self.buffer
+    }
+}
 
 #[derive(Clone, Debug)]
 enum Kind {
@@ -189,29 +236,24 @@ impl KdTree {
         k: usize,
         exclude: Option<usize>,
     ) -> Vec<(f64, usize)> {
-        let mut heap: BinaryHeap<Ranked<u32>> = BinaryHeap::with_capacity(k + 1);
+        let mut best = Selection::new(k);
         if k > 0 && !self.is_empty() {
-            self.nearest_in(0, space, metric, q, k, exclude, &mut heap);
+            let metric = FlatMetric::new(space, metric);
+            self.nearest_in(0, &metric, q, exclude, &mut best);
         }
-        let mut out: Vec<(f64, usize)> = heap
-            .into_sorted_vec()
+        best.into_sorted()
             .into_iter()
             .map(|c| (c.0, c.1 as usize))
-            .collect();
-        out.truncate(k);
-        out
+            .collect()
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn nearest_in(
         &self,
         n: usize,
-        space: &StateSpace,
-        metric: &Metric,
+        metric: &FlatMetric,
         q: &[f64],
-        k: usize,
         exclude: Option<usize>,
-        heap: &mut BinaryHeap<Ranked<u32>>,
+        best: &mut Selection,
     ) {
         match &self.nodes[n].kind {
             Kind::Leaf(items) => {
@@ -219,20 +261,19 @@ impl KdTree {
                     if Some(i as usize) == exclude {
                         continue;
                     }
-                    let d = space.distance_with(metric, q, self.point(i as usize));
-                    let c = Ranked(d, i);
-                    if heap.len() < k {
-                        heap.push(c);
-                    } else if c < *heap.peek().expect("full heap") {
-                        heap.pop();
-                        heap.push(c);
+                    // A point beyond the bound is dropped as soon as its partial distance says
+                    // so.
+                    if let Some(d) = metric.distance_within(q, self.point(i as usize), best.bound) {
+                        best.offer(Ranked(d, i));
                     }
                 }
             }
             Kind::Split { left, right, .. } => {
                 let bound = |c: u32| {
                     let node = &self.nodes[c as usize];
-                    space.box_lower_bound(metric, q, &node.lo, &node.hi)
+                    metric
+                        .box_lower_bound_within(q, &node.lo, &node.hi, best.bound)
+                        .unwrap_or(f64::INFINITY)
                 };
                 let (bl, br) = (bound(*left), bound(*right));
                 let order = if bl <= br {
@@ -241,13 +282,30 @@ impl KdTree {
                     [(*right, br), (*left, bl)]
                 };
                 for (child, b) in order {
-                    if heap.len() == k && b > heap.peek().expect("full heap").0 {
+                    if b > best.bound {
                         continue;
                     }
-                    self.nearest_in(child as usize, space, metric, q, k, exclude, heap);
+                    self.nearest_in(child as usize, metric, q, exclude, best);
                 }
             }
         }
+    }
+
+    /// Every point's index, leaf by leaf in depth-first order: neighbouring points come
+    /// together.
+    pub fn leaf_order(&self) -> Vec<u32> {
+        let mut out = Vec::with_capacity(self.len());
+        let mut stack = vec![0usize];
+        while let Some(n) = stack.pop() {
+            match &self.nodes[n].kind {
+                Kind::Leaf(items) => out.extend_from_slice(items),
+                Kind::Split { left, right, .. } => {
+                    stack.push(*right as usize);
+                    stack.push(*left as usize);
+                }
+            }
+        }
+        out
     }
 
     /// Every point within `radius` of `q` under `metric` (in index order).
@@ -331,7 +389,7 @@ mod tests {
         fn the_tree_finds_what_brute_force_finds(
             points in prop::collection::vec((0.0..5.0f64, 0.0..5.0f64, -PI..PI), 1..300),
             q in (0.0..5.0f64, 0.0..5.0f64, -PI..PI),
-            k in 1usize..40,
+            k in 0usize..40,
             radius in 0.0..3.0f64,
         ) {
             let s = space();

@@ -3,7 +3,6 @@
 //! collision checking, as FMT* intends).
 
 use std::collections::HashMap;
-use std::sync::Arc;
 
 use crate::{Counters, KdTree, Problem};
 
@@ -21,24 +20,33 @@ pub fn k_rrt(dim: usize, n: f64) -> usize {
     (k.ceil() as usize).max(1)
 }
 
-/// A neighbour of a node and the arc cost between them.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Neighbour {
-    /// The neighbour's node.
-    pub node: u32,
-    /// J between the two nodes (the arc cost is symmetric).
-    pub cost: f64,
+/// The k nearest other nodes of one node, nearest first under the space's metric.
+#[derive(Clone, Copy, Debug)]
+pub struct Neighbourhood<'a> {
+    /// The neighbours.
+    pub nodes: &'a [u32],
+    /// J between the node and each neighbour (the arc cost is symmetric).
+    pub costs: &'a [f64],
+    /// For each position, a floor under the arc cost of that neighbour and of every later one
+    /// (the suffix minimum of min(distance, cost)), so that a scan for the cheapest parent can
+    /// stop early.
+    pub floors: &'a [f64],
 }
 
 /// Samples with k-nearest neighbourhoods (computed up front on `threads` threads, since the
-/// FMT* family visits nearly every node) and a cache of edge checks.
+/// FMT* family visits nearly every node, and stored flat, one array per field) and a cache of
+/// edge checks.
 pub struct Roadmap<'p> {
     problem: &'p dyn Problem,
     stride: usize,
     states: Vec<f64>,
     tree: KdTree,
     k: usize,
-    neighbours: Vec<Option<Arc<[Neighbour]>>>,
+    /// Node i's neighbours are entries offsets[i]..offsets[i + 1].
+    offsets: Vec<usize>,
+    nodes: Vec<u32>,
+    costs: Vec<f64>,
+    floors: Vec<f64>,
     edges: HashMap<(u32, u32), bool>,
     threads: usize,
     /// Work done so far.
@@ -66,7 +74,10 @@ impl<'p> Roadmap<'p> {
             states,
             tree,
             k: k.min(n.saturating_sub(1)).max(1),
-            neighbours: vec![None; n],
+            offsets: vec![0],
+            nodes: Vec::new(),
+            costs: Vec::new(),
+            floors: Vec::new(),
             edges: HashMap::new(),
             threads: threads.max(1),
             counters,
@@ -77,44 +88,68 @@ impl<'p> Roadmap<'p> {
 
     /// Every node's neighbourhood, on `threads` threads (the result does not depend on them).
     fn compute_neighbours(&mut self, threads: usize) {
-        let n = self.len();
+        let n = (self.states.len() / self.stride) as u32;
         let this = &*self;
-        let lists: Vec<Vec<Neighbour>> = if threads > 1 {
+        // Queries in the tree's leaf order: consecutive queries visit the same parts of the
+        // tree.
+        let order = self.tree.leaf_order();
+        let lists: Vec<Vec<(u32, f64, f64)>> = if threads > 1 {
             use rayon::prelude::*;
-            (0..n)
-                .into_par_iter()
-                .map(|i| this.find_neighbours(i))
+            order
+                .par_iter()
+                .map(|&i| this.find_neighbours(i as usize))
                 .collect()
         } else {
-            (0..n).map(|i| this.find_neighbours(i)).collect()
+            order
+                .iter()
+                .map(|&i| this.find_neighbours(i as usize))
+                .collect()
         };
-        for (i, list) in lists.into_iter().enumerate() {
-            self.neighbours[i] = Some(list.into());
+        let mut by_node: Vec<Vec<(u32, f64, f64)>> = vec![Vec::new(); n as usize];
+        for (&i, list) in order.iter().zip(lists) {
+            by_node[i as usize] = list;
         }
-        self.counters.nearest_queries += n as u64;
+        let total = by_node.iter().map(Vec::len).sum();
+        self.offsets = Vec::with_capacity(n as usize + 1);
+        self.offsets.push(0);
+        self.nodes = Vec::with_capacity(total);
+        self.costs = Vec::with_capacity(total);
+        self.floors = vec![0.0; total];
+        for list in by_node {
+            let start = self.nodes.len();
+            let mut floor = f64::INFINITY;
+            for (j, &(_, distance, cost)) in list.iter().enumerate().rev() {
+                floor = floor.min(distance.min(cost));
+                self.floors[start + j] = floor;
+            }
+            for (node, _, cost) in list {
+                self.nodes.push(node);
+                self.costs.push(cost);
+            }
+            self.offsets.push(self.nodes.len());
+        }
+        self.counters.nearest_queries += u64::from(n);
     }
 
-    fn find_neighbours(&self, i: usize) -> Vec<Neighbour> {
+    /// Node `i`'s k nearest: (node, metric distance, arc cost), nearest first.
+    fn find_neighbours(&self, i: usize) -> Vec<(u32, f64, f64)> {
         let space = self.problem.space();
         let x = self.state(i);
         self.tree
             .nearest(space, space.metric(), x, self.k, Some(i))
             .into_iter()
-            .map(|(_, j)| Neighbour {
-                node: j as u32,
-                cost: self.problem.cost(x, self.state(j)),
-            })
+            .map(|(d, j)| (j as u32, d, self.problem.cost(x, self.state(j))))
             .collect()
     }
 
     /// Number of nodes.
     pub fn len(&self) -> usize {
-        self.neighbours.len()
+        self.offsets.len() - 1
     }
 
     /// Whether there is no node.
     pub fn is_empty(&self) -> bool {
-        self.neighbours.is_empty()
+        self.len() == 0
     }
 
     /// The problem planned for.
@@ -133,14 +168,13 @@ impl<'p> Roadmap<'p> {
     }
 
     /// The k nearest other nodes of `i`, nearest first, with their arc costs.
-    pub fn neighbours(&mut self, i: usize) -> Arc<[Neighbour]> {
-        if let Some(n) = &self.neighbours[i] {
-            return n.clone();
+    pub fn neighbours(&self, i: usize) -> Neighbourhood<'_> {
+        let r = self.offsets[i]..self.offsets[i + 1];
+        Neighbourhood {
+            nodes: &self.nodes[r.clone()],
+            costs: &self.costs[r.clone()],
+            floors: &self.floors[r],
         }
-        self.counters.nearest_queries += 1;
-        let list: Arc<[Neighbour]> = self.find_neighbours(i).into();
-        self.neighbours[i] = Some(list.clone());
-        list
     }
 
     /// Arc cost between nodes.

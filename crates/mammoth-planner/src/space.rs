@@ -77,6 +77,121 @@ impl Metric {
     }
 }
 
+/// A [`Metric`] over a [`StateSpace`] laid out for the nearest-neighbour search's inner loop:
+/// each group's dimensions and their topologies resolved once, in one flat list, so that a
+/// distance is a walk down that list, which stops as soon as the sum passes a bound. It adds the
+/// same terms in the same order as [`Metric::combine`] (and never negative ones, so the partial
+/// sums only grow), so its distances are the same to the bit.
+pub(crate) struct FlatMetric {
+    terms: Vec<Term>,
+}
+
+enum Term {
+    One {
+        i: usize,
+        circular: bool,
+        w: f64,
+    },
+    Two {
+        i: usize,
+        j: usize,
+        ci: bool,
+        cj: bool,
+        w: f64,
+    },
+    Many {
+        dims: Vec<(usize, bool)>,
+        w: f64,
+    },
+}
+
+impl FlatMetric {
+    pub fn new(space: &StateSpace, metric: &Metric) -> Self {
+        let circular = |i: usize| space.dims[i].topology == Topology::Circular;
+        let terms = metric
+            .groups
+            .iter()
+            .map(|g| match g.dims[..] {
+                [i] => Term::One {
+                    i,
+                    circular: circular(i),
+                    w: g.weight,
+                },
+                [i, j] => Term::Two {
+                    i,
+                    j,
+                    ci: circular(i),
+                    cj: circular(j),
+                    w: g.weight,
+                },
+                _ => Term::Many {
+                    dims: g.dims.iter().map(|&i| (i, circular(i))).collect(),
+                    w: g.weight,
+                },
+            })
+            .collect();
+        Self { terms }
+    }
+
+    #[inline(always)]
+    fn combine_within(&self, delta: impl Fn(usize, bool) -> f64, bound: f64) -> Option<f64> {
+        let mut total = 0.0;
+        for t in &self.terms {
+            match t {
+                Term::One { i, circular, w } => total += w * delta(*i, *circular),
+                Term::Two { i, j, ci, cj, w } => {
+                    let (a, b) = (delta(*i, *ci), delta(*j, *cj));
+                    total += w * (a * a + b * b).sqrt();
+                }
+                Term::Many { dims, w } => {
+                    let s: f64 = dims.iter().map(|&(i, c)| delta(i, c).powi(2)).sum();
+                    total += w * s.sqrt();
+                }
+            }
+            if total > bound {
+                return None;
+            }
+        }
+        Some(total)
+    }
+
+    /// [`StateSpace::distance_with`], or `None` once it is seen to exceed `bound`.
+    #[inline]
+    pub fn distance_within(&self, a: &[f64], b: &[f64], bound: f64) -> Option<f64> {
+        self.combine_within(
+            |i, circular| {
+                let d = b[i] - a[i];
+                if circular { wrap_pi(d).abs() } else { d.abs() }
+            },
+            bound,
+        )
+    }
+
+    /// [`StateSpace::box_lower_bound`], or `None` once it is seen to exceed `bound`.
+    #[inline]
+    pub fn box_lower_bound_within(
+        &self,
+        q: &[f64],
+        lo: &[f64],
+        hi: &[f64],
+        bound: f64,
+    ) -> Option<f64> {
+        self.combine_within(
+            |i, circular| {
+                let (v, l, h) = (q[i], lo[i], hi[i]);
+                if (l..=h).contains(&v) {
+                    0.0
+                } else if circular {
+                    wrap_pi(l - v).abs().min(wrap_pi(h - v).abs())
+                } else {
+                    (l - v).max(v - h)
+                }
+            },
+            bound,
+        )
+    }
+}
+
 /// A state space: its dimensions and its metric.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateSpace {
