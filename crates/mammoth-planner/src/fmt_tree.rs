@@ -5,7 +5,7 @@ use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
 
 use crate::ranked::Ranked;
-use crate::{Metric, Roadmap};
+use crate::{Counters, Metric, Roadmap};
 
 /// Where a node stands in one tree.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,6 +30,16 @@ pub struct FmtTree {
     cost: Vec<f64>,
     parent: Vec<u32>,
     open: BinaryHeap<Reverse<Ranked<u32>>>,
+}
+
+/// An unvisited node, its best open neighbour and the verdict on the edge between them.
+struct Candidate {
+    x: usize,
+    parent: usize,
+    cost: f64,
+    free: bool,
+    /// The work of the check, if it was not cached.
+    checked: Option<Counters>,
 }
 
 /// A node reached by both trees, with its cost through both.
@@ -108,20 +118,23 @@ impl FmtTree {
         other: Option<&FmtTree>,
         meeting: &mut Option<Meeting>,
     ) {
-        // Each unvisited neighbour's best open neighbour. Nodes joining in this expansion are
-        // not open yet, so these do not depend on one another and their edges can be checked
-        // together.
+        // Each unvisited neighbour's best open neighbour, and whether that one edge is free.
+        // Nodes joining in this expansion are not open yet, so these do not depend on one
+        // another: they are worked out together (on the roadmap's threads, which changes no
+        // result), then the new edge verdicts are cached in order.
+        //
         // Every open node costs at least the cheapest open one, and no neighbour after position
         // j costs less than floors[j] to reach: once floor + floors[j] reaches the best so far,
         // nothing later can beat it (float addition is monotone, so this is exact).
         let floor = self.best_open().map_or(self.cost[z], |b| self.cost[b]);
-        let mut candidates: Vec<(usize, usize, f64)> = Vec::new();
-        for &x in map.neighbours(z).nodes {
+        let this = &*self;
+        let shared = &*map;
+        let connect = |x: u32| -> Option<Candidate> {
             let x = x as usize;
-            if self.status[x] != Status::Unvisited {
-                continue;
+            if this.status[x] != Status::Unvisited {
+                return None;
             }
-            let near = map.neighbours(x);
+            let near = shared.neighbours(x);
             let mut best: Option<(f64, usize)> = None;
             for (j, &y) in near.nodes.iter().enumerate() {
                 if let Some((b, _)) = best
@@ -130,22 +143,55 @@ impl FmtTree {
                     break;
                 }
                 let y = y as usize;
-                if self.status[y] != Status::Open {
+                if this.status[y] != Status::Open {
                     continue;
                 }
-                let c = self.cost[y] + near.costs[j];
+                let c = this.cost[y] + near.costs[j];
                 if best.is_none_or(|(b, _)| c < b) {
                     best = Some((c, y));
                 }
             }
-            if let Some((c, y)) = best {
-                candidates.push((x, y, c));
+            let (cost, y) = best?;
+            let (free, checked) = match shared.cached_edge(y, x) {
+                Some(free) => (free, None),
+                None => {
+                    let (free, work) = shared.check_edge(y, x);
+                    (free, Some(work))
+                }
+            };
+            Some(Candidate {
+                x,
+                parent: y,
+                cost,
+                free,
+                checked,
+            })
+        };
+        let around = shared.neighbours(z).nodes;
+        let candidates: Vec<Candidate> = if shared.threads() > 1 {
+            use rayon::prelude::*;
+            around
+                .par_iter()
+                .with_min_len(16)
+                .filter_map(|&x| connect(x))
+                .collect()
+        } else {
+            around.iter().filter_map(|&x| connect(x)).collect()
+        };
+        for c in &candidates {
+            if let Some(work) = c.checked {
+                map.record_edge(c.parent, c.x, c.free, work);
             }
         }
-        let pairs: Vec<(usize, usize)> = candidates.iter().map(|&(x, y, _)| (y, x)).collect();
-        let free = map.edges_free(&pairs);
         let mut joined = Vec::new();
-        for (&(x, y, c), free) in candidates.iter().zip(free) {
+        for &Candidate {
+            x,
+            parent: y,
+            cost: c,
+            free,
+            ..
+        } in &candidates
+        {
             if free {
                 self.parent[x] = y as u32;
                 self.cost[x] = c;

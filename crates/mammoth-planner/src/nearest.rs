@@ -12,7 +12,7 @@ use crate::ranked::Ranked;
 use crate::space::FlatMetric;
 use crate::{Metric, StateSpace};
 
-const LEAF_SIZE: usize = 24;
+const LEAF_SIZE: usize = 48;
 
 /// The k smallest candidates offered so far (by distance, then index). Candidates are buffered
 /// and cut back to the k smallest whenever 2k have gathered, which costs O(1) per candidate
@@ -289,23 +289,6 @@ impl KdTree {
                 }
             }
         }
-    }
-
-    /// Every point's index, leaf by leaf in depth-first order: neighbouring points come
-    /// together.
-    pub fn leaf_order(&self) -> Vec<u32> {
-        let mut out = Vec::with_capacity(self.len());
-        let mut stack = vec![0usize];
-        while let Some(n) = stack.pop() {
-            match &self.nodes[n].kind {
-                Kind::Leaf(items) => out.extend_from_slice(items),
-                Kind::Split { left, right, .. } => {
-                    stack.push(*right as usize);
-                    stack.push(*left as usize);
-                }
-            }
-        }
-        out
     }
 
     /// Every point within `radius` of `q` under `metric` (in index order).

@@ -20,6 +20,9 @@ pub fn k_rrt(dim: usize, n: f64) -> usize {
     (k.ceil() as usize).max(1)
 }
 
+/// One node's places in the flat neighbour arrays: nodes, costs and floors.
+type NeighbourSlots<'a> = ((&'a mut [u32], &'a mut [f64]), &'a mut [f64]);
+
 /// The k nearest other nodes of one node, nearest first under the space's metric.
 #[derive(Clone, Copy, Debug)]
 pub struct Neighbourhood<'a> {
@@ -86,60 +89,52 @@ impl<'p> Roadmap<'p> {
         map
     }
 
-    /// Every node's neighbourhood, on `threads` threads (the result does not depend on them).
+    /// Every node's neighbourhood, on `threads` threads (the result does not depend on them),
+    /// written straight into the flat arrays: every node has the same number of neighbours.
     fn compute_neighbours(&mut self, threads: usize) {
-        let n = (self.states.len() / self.stride) as u32;
+        let n = self.states.len() / self.stride;
+        let m = self.k.min(n.saturating_sub(1));
+        let mut nodes = vec![0u32; n * m];
+        let mut costs = vec![0.0; n * m];
+        let mut floors = vec![0.0; n * m];
         let this = &*self;
-        // Queries in the tree's leaf order: consecutive queries visit the same parts of the
-        // tree.
-        let order = self.tree.leaf_order();
-        let lists: Vec<Vec<(u32, f64, f64)>> = if threads > 1 {
-            use rayon::prelude::*;
-            order
-                .par_iter()
-                .map(|&i| this.find_neighbours(i as usize))
-                .collect()
-        } else {
-            order
-                .iter()
-                .map(|&i| this.find_neighbours(i as usize))
-                .collect()
-        };
-        let mut by_node: Vec<Vec<(u32, f64, f64)>> = vec![Vec::new(); n as usize];
-        for (&i, list) in order.iter().zip(lists) {
-            by_node[i as usize] = list;
-        }
-        let total = by_node.iter().map(Vec::len).sum();
-        self.offsets = Vec::with_capacity(n as usize + 1);
-        self.offsets.push(0);
-        self.nodes = Vec::with_capacity(total);
-        self.costs = Vec::with_capacity(total);
-        self.floors = vec![0.0; total];
-        for list in by_node {
-            let start = self.nodes.len();
+        let fill = |(i, ((nodes, costs), floors)): (usize, NeighbourSlots<'_>)| {
+            let space = this.problem.space();
+            let x = this.state(i);
+            let found = this.tree.nearest(space, space.metric(), x, m, Some(i));
+            debug_assert_eq!(found.len(), m);
             let mut floor = f64::INFINITY;
-            for (j, &(_, distance, cost)) in list.iter().enumerate().rev() {
+            for (j, &(distance, y)) in found.iter().enumerate().rev() {
+                let cost = this.problem.cost(x, this.state(y));
+                nodes[j] = y as u32;
+                costs[j] = cost;
                 floor = floor.min(distance.min(cost));
-                self.floors[start + j] = floor;
+                floors[j] = floor;
             }
-            for (node, _, cost) in list {
-                self.nodes.push(node);
-                self.costs.push(cost);
+        };
+        if m > 0 {
+            if threads > 1 {
+                use rayon::prelude::*;
+                nodes
+                    .par_chunks_mut(m)
+                    .zip(costs.par_chunks_mut(m))
+                    .zip(floors.par_chunks_mut(m))
+                    .enumerate()
+                    .for_each(fill);
+            } else {
+                nodes
+                    .chunks_mut(m)
+                    .zip(costs.chunks_mut(m))
+                    .zip(floors.chunks_mut(m))
+                    .enumerate()
+                    .for_each(fill);
             }
-            self.offsets.push(self.nodes.len());
         }
-        self.counters.nearest_queries += u64::from(n);
-    }
-
-    /// Node `i`'s k nearest: (node, metric distance, arc cost), nearest first.
-    fn find_neighbours(&self, i: usize) -> Vec<(u32, f64, f64)> {
-        let space = self.problem.space();
-        let x = self.state(i);
-        self.tree
-            .nearest(space, space.metric(), x, self.k, Some(i))
-            .into_iter()
-            .map(|(d, j)| (j as u32, d, self.problem.cost(x, self.state(j))))
-            .collect()
+        self.offsets = (0..=n).map(|i| i * m).collect();
+        self.nodes = nodes;
+        self.costs = costs;
+        self.floors = floors;
+        self.counters.nearest_queries += n as u64;
     }
 
     /// Number of nodes.
@@ -182,48 +177,43 @@ impl<'p> Roadmap<'p> {
         self.problem.cost(self.state(a), self.state(b))
     }
 
-    /// Whether each motion of `pairs` is valid, in order (each pair checked once; the pairs
-    /// not seen before are checked on the roadmap's threads, which changes no result).
-    pub fn edges_free(&mut self, pairs: &[(usize, usize)]) -> Vec<bool> {
-        let key = |&(a, b): &(usize, usize)| (a.min(b) as u32, a.max(b) as u32);
-        let unknown: Vec<(usize, usize)> = pairs
-            .iter()
-            .filter(|p| !self.edges.contains_key(&key(p)))
-            .copied()
-            .collect();
-        if self.threads > 1 && unknown.len() > 1 {
-            use rayon::prelude::*;
-            let this = &*self;
-            let checked: Vec<(bool, Counters)> = unknown
-                .par_iter()
-                .map(|&(a, b)| {
-                    let mut c = Counters::default();
-                    let free = this
-                        .problem
-                        .motion_valid(this.state(a), this.state(b), &mut c);
-                    (free, c)
-                })
-                .collect();
-            for (p, (free, c)) in unknown.iter().zip(checked) {
-                self.counters += c;
-                self.edges.insert(key(p), free);
-            }
-        }
-        pairs.iter().map(|&(a, b)| self.edge_free(a, b)).collect()
+    /// Threads the roadmap checks on.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// The cached verdict on the motion between nodes `a` and `b`, if it was checked.
+    pub fn cached_edge(&self, a: usize, b: usize) -> Option<bool> {
+        self.edges.get(&Self::key(a, b)).copied()
+    }
+
+    /// Check the motion between nodes `a` and `b` without the cache; the work done comes back
+    /// with the verdict, for [`Roadmap::record_edge`].
+    pub fn check_edge(&self, a: usize, b: usize) -> (bool, Counters) {
+        let mut c = Counters::default();
+        let free = self
+            .problem
+            .motion_valid(self.state(a), self.state(b), &mut c);
+        (free, c)
+    }
+
+    /// Cache a verdict of [`Roadmap::check_edge`] and count its work.
+    pub fn record_edge(&mut self, a: usize, b: usize, free: bool, work: Counters) {
+        self.counters += work;
+        self.edges.insert(Self::key(a, b), free);
+    }
+
+    fn key(a: usize, b: usize) -> (u32, u32) {
+        (a.min(b) as u32, a.max(b) as u32)
     }
 
     /// Whether the motion between nodes `a` and `b` is valid (checked once per pair).
     pub fn edge_free(&mut self, a: usize, b: usize) -> bool {
-        let key = (a.min(b) as u32, a.max(b) as u32);
-        if let Some(&free) = self.edges.get(&key) {
+        if let Some(free) = self.cached_edge(a, b) {
             return free;
         }
-        let free = self.problem.motion_valid(
-            &self.states[a * self.stride..(a + 1) * self.stride],
-            &self.states[b * self.stride..(b + 1) * self.stride],
-            &mut self.counters,
-        );
-        self.edges.insert(key, free);
+        let (free, work) = self.check_edge(a, b);
+        self.record_edge(a, b, free, work);
         free
     }
 }
