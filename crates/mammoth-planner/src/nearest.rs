@@ -62,9 +62,30 @@ impl Selection {
     }
 }
 
+/// A leaf's points: their indices, and their coordinates one column per axis, so that the
+/// distances to a block of them are computed axis by axis.
+#[derive(Clone, Debug, Default)]
+struct Leaf {
+    items: Vec<u32>,
+    columns: Vec<Vec<f64>>,
+}
+
+impl Leaf {
+    fn push(&mut self, id: u32, p: &[f64]) {
+        self.items.push(id);
+        self.columns.resize(p.len(), Vec::new());
+        for (c, &v) in self.columns.iter_mut().zip(p) {
+            c.push(v);
+        }
+    }
+}
+
+/// Distances are computed for this many leaf points at a time.
+const BLOCK: usize = 16;
+
 #[derive(Clone, Debug)]
 enum Kind {
-    Leaf(Vec<u32>),
+    Leaf(Leaf),
     Split {
         axis: usize,
         value: f64,
@@ -120,7 +141,7 @@ impl KdTree {
             scale,
             points: Vec::new(),
             nodes: vec![Node {
-                kind: Kind::Leaf(Vec::new()),
+                kind: Kind::Leaf(Leaf::default()),
                 lo: vec![f64::INFINITY; dim],
                 hi: vec![f64::NEG_INFINITY; dim],
             }],
@@ -161,9 +182,9 @@ impl KdTree {
                     left,
                     right,
                 } => n = if p[*axis] < *value { *left } else { *right } as usize,
-                Kind::Leaf(items) => {
-                    items.push(id as u32);
-                    if items.len() > LEAF_SIZE {
+                Kind::Leaf(leaf) => {
+                    leaf.push(id as u32, p);
+                    if leaf.items.len() > LEAF_SIZE {
                         self.split(n);
                     }
                     return id;
@@ -173,10 +194,12 @@ impl KdTree {
     }
 
     fn split(&mut self, n: usize) {
-        let Kind::Leaf(items) = std::mem::replace(&mut self.nodes[n].kind, Kind::Leaf(Vec::new()))
+        let Kind::Leaf(leaf) =
+            std::mem::replace(&mut self.nodes[n].kind, Kind::Leaf(Leaf::default()))
         else {
             unreachable!("only leaves split")
         };
+        let items = &leaf.items;
         let node = &self.nodes[n];
         let axis = (0..self.dim)
             .max_by(|&a, &b| {
@@ -196,20 +219,23 @@ impl KdTree {
             .partition(|&&i| self.point(i as usize)[axis] < value);
         if l.is_empty() || r.is_empty() {
             // All on one side (equal coordinates): stay a leaf.
-            self.nodes[n].kind = Kind::Leaf(items);
+            self.nodes[n].kind = Kind::Leaf(leaf);
             return;
         }
         let make = |tree: &Self, ids: Vec<u32>| {
             let mut lo = vec![f64::INFINITY; tree.dim];
             let mut hi = vec![f64::NEG_INFINITY; tree.dim];
+            let mut leaf = Leaf::default();
             for &i in &ids {
-                for (k, &v) in tree.point(i as usize).iter().enumerate() {
+                let p = tree.point(i as usize);
+                for (k, &v) in p.iter().enumerate() {
                     lo[k] = lo[k].min(v);
                     hi[k] = hi[k].max(v);
                 }
+                leaf.push(i, p);
             }
             Node {
-                kind: Kind::Leaf(ids),
+                kind: Kind::Leaf(leaf),
                 lo,
                 hi,
             }
@@ -256,14 +282,18 @@ impl KdTree {
         best: &mut Selection,
     ) {
         match &self.nodes[n].kind {
-            Kind::Leaf(items) => {
-                for &i in items {
-                    if Some(i as usize) == exclude {
-                        continue;
-                    }
-                    // A point beyond the bound is dropped as soon as its partial distance says
-                    // so.
-                    if let Some(d) = metric.distance_within(q, self.point(i as usize), best.bound) {
+            Kind::Leaf(leaf) => {
+                // The distances of a block of points, axis by axis; then each is offered against
+                // the bound as it stands, in order.
+                let mut block = [0.0; BLOCK];
+                for start in (0..leaf.items.len()).step_by(BLOCK) {
+                    let end = (start + BLOCK).min(leaf.items.len());
+                    let out = &mut block[..end - start];
+                    metric.block_distances(q, &leaf.columns, start..end, out);
+                    for (&d, &i) in out.iter().zip(&leaf.items[start..end]) {
+                        if d > best.bound || Some(i as usize) == exclude {
+                            continue;
+                        }
                         best.offer(Ranked(d, i));
                     }
                 }
@@ -309,8 +339,8 @@ impl KdTree {
                 continue;
             }
             match &node.kind {
-                Kind::Leaf(items) => out.extend(
-                    items
+                Kind::Leaf(leaf) => out.extend(
+                    leaf.items
                         .iter()
                         .map(|&i| i as usize)
                         .filter(|&i| space.distance_with(metric, q, self.point(i)) <= radius),

@@ -30,9 +30,8 @@ pub struct Neighbourhood<'a> {
     pub nodes: &'a [u32],
     /// J between the node and each neighbour (the arc cost is symmetric).
     pub costs: &'a [f64],
-    /// For each position, a floor under the arc cost of that neighbour and of every later one
-    /// (the suffix minimum of min(distance, cost)), so that a scan for the cheapest parent can
-    /// stop early.
+    /// For each position, the least arc cost of that neighbour and of every later one (the
+    /// suffix minimum of the costs), so that a scan for the cheapest parent can stop early.
     pub floors: &'a [f64],
 }
 
@@ -104,11 +103,11 @@ impl<'p> Roadmap<'p> {
             let found = this.tree.nearest(space, space.metric(), x, m, Some(i));
             debug_assert_eq!(found.len(), m);
             let mut floor = f64::INFINITY;
-            for (j, &(distance, y)) in found.iter().enumerate().rev() {
+            for (j, &(_, y)) in found.iter().enumerate().rev() {
                 let cost = this.problem.cost(x, this.state(y));
                 nodes[j] = y as u32;
                 costs[j] = cost;
-                floor = floor.min(distance.min(cost));
+                floor = floor.min(cost);
                 floors[j] = floor;
             }
         };

@@ -77,11 +77,12 @@ impl Metric {
     }
 }
 
-/// A [`Metric`] over a [`StateSpace`] laid out for the nearest-neighbour search's inner loop:
-/// each group's dimensions and their topologies resolved once, in one flat list, so that a
-/// distance is a walk down that list, which stops as soon as the sum passes a bound. It adds the
-/// same terms in the same order as [`Metric::combine`] (and never negative ones, so the partial
-/// sums only grow), so its distances are the same to the bit.
+/// A [`Metric`] over a [`StateSpace`] laid out for the nearest-neighbour search's inner loops:
+/// each group's dimensions and their topologies resolved once, in one flat list. Distances to a
+/// block of points are computed term by term over the block; a box's lower bound walks the list
+/// and stops as soon as the sum passes a bound (the terms are never negative). Either way each
+/// sum adds the same terms in the same order as [`Metric::combine`], so it is the same to the
+/// bit.
 pub(crate) struct FlatMetric {
     terms: Vec<Term>,
 }
@@ -155,16 +156,55 @@ impl FlatMetric {
         Some(total)
     }
 
-    /// [`StateSpace::distance_with`], or `None` once it is seen to exceed `bound`.
-    #[inline]
-    pub fn distance_within(&self, a: &[f64], b: &[f64], bound: f64) -> Option<f64> {
-        self.combine_within(
-            |i, circular| {
-                let d = b[i] - a[i];
-                if circular { wrap_pi(d).abs() } else { d.abs() }
-            },
-            bound,
-        )
+    /// [`StateSpace::distance_with`] from `q` to the points `range` of `columns` (one column of
+    /// coordinates per dimension), into `out`: term by term over the block, each point's sum
+    /// built in the same order as [`Metric::combine`]'s.
+    pub fn block_distances(
+        &self,
+        q: &[f64],
+        columns: &[Vec<f64>],
+        range: std::ops::Range<usize>,
+        out: &mut [f64],
+    ) {
+        let delta = |v: f64, qi: f64, circular: bool| {
+            let d = v - qi;
+            if circular { wrap_pi(d).abs() } else { d.abs() }
+        };
+        out.fill(0.0);
+        for t in &self.terms {
+            match t {
+                Term::One { i, circular, w } => {
+                    let (qi, col) = (q[*i], &columns[*i][range.clone()]);
+                    if *circular {
+                        for (o, &v) in out.iter_mut().zip(col) {
+                            *o += w * delta(v, qi, true);
+                        }
+                    } else {
+                        for (o, &v) in out.iter_mut().zip(col) {
+                            *o += w * (v - qi).abs();
+                        }
+                    }
+                }
+                Term::Two { i, j, ci, cj, w } => {
+                    let (qi, qj) = (q[*i], q[*j]);
+                    let (col_i, col_j) = (&columns[*i][range.clone()], &columns[*j][range.clone()]);
+                    for ((o, &vi), &vj) in out.iter_mut().zip(col_i).zip(col_j) {
+                        let (a, b) = (delta(vi, qi, *ci), delta(vj, qj, *cj));
+                        *o += w * (a * a + b * b).sqrt();
+                    }
+                }
+                Term::Many { dims, w } => {
+                    for (k, o) in out.iter_mut().enumerate() {
+                        let p = range.start + k;
+                        let s: f64 = dims
+                            .iter()
+                            .map(|&(i, c)| delta(columns[i][p], q[i], c).powi(2))
+                            .sum();
+                        *o += w * s.sqrt();
+                    }
+                }
+            }
+        }
     }
 
     /// [`StateSpace::box_lower_bound`], or `None` once it is seen to exceed `bound`.
