@@ -273,11 +273,22 @@ pub enum SpaceError {
 /// `a` wrapped into [-pi, pi).
 #[inline]
 pub fn wrap_pi(a: f64) -> f64 {
-    if (-std::f64::consts::PI..std::f64::consts::PI).contains(&a) {
+    use std::f64::consts::{PI, TAU};
+    if (-PI..PI).contains(&a) {
         return a;
     }
-    let tau = std::f64::consts::TAU;
-    (a + std::f64::consts::PI).rem_euclid(tau) - std::f64::consts::PI
+    let t = a + PI;
+    // (a + pi) mod 2 pi, which is t's remainder, t - 2 pi (exact, by Sterbenz's lemma) or
+    // t + 2 pi for the differences of two angles, without a division; the same bits as
+    // rem_euclid.
+    let r = if (TAU..2.0 * TAU).contains(&t) {
+        t - TAU
+    } else if (-TAU..0.0).contains(&t) {
+        t + TAU
+    } else {
+        t.rem_euclid(TAU)
+    };
+    r - PI
 }
 
 impl StateSpace {
@@ -465,6 +476,32 @@ mod tests {
             },
         )
         .unwrap()
+    }
+
+    #[test]
+    fn wrapping_gives_rem_euclid_s_bits() {
+        let reference = |a: f64| (a + PI).rem_euclid(std::f64::consts::TAU) - PI;
+        let mut r = crate::rng(5);
+        let edges = [
+            PI,
+            -PI,
+            3.0 * PI,
+            -3.0 * PI,
+            2.0 * PI,
+            4.0 * PI,
+            -4.0 * PI,
+            7.5,
+            -7.5,
+        ];
+        let draws = (0..100_000).map(|_| (r.random::<f64>() - 0.5) * 30.0);
+        for a in edges.into_iter().chain(draws) {
+            let expected = if (-PI..PI).contains(&a) {
+                a
+            } else {
+                reference(a)
+            };
+            assert_eq!(wrap_pi(a).to_bits(), expected.to_bits(), "{a}");
+        }
     }
 
     #[test]
