@@ -8,7 +8,6 @@
 //! wrap-around dimensions. Points are inserted one by one (batch planners insert their samples
 //! in random order, which keeps the tree balanced), so RRT* and BIT* use it too.
 
-use crate::ranked::Ranked;
 use crate::space::FlatMetric;
 use crate::{Metric, StateSpace};
 
@@ -17,10 +16,12 @@ const LEAF_SIZE: usize = 48;
 /// The k smallest candidates offered so far (by distance, then index). Candidates are buffered
 /// and cut back to the k smallest whenever 2k have gathered, which costs O(1) per candidate
 /// instead of a heap's O(log k); `bound` is the k-th distance at the last cut, never below the
-/// true k-th, so pruning with it is exact.
+/// true k-th, so pruning with it is exact. A candidate is one integer, the distance's bits above
+/// the index: distances are never negative, and for those the integers order as
+/// (distance, index) do, so selection and sorting compare integers.
 struct Selection {
     k: usize,
-    buffer: Vec<Ranked<u32>>,
+    buffer: Vec<u128>,
     bound: f64,
 }
 
@@ -34,11 +35,19 @@ impl Selection {
     }
 
     #[inline]
-    fn offer(&mut self, c: Ranked<u32>) {
-        self.buffer.push(c);
+    fn offer(&mut self, distance: f64, index: u32) {
+        debug_assert!(distance >= 0.0);
+        // + 0.0 turns a -0.0 into 0.0.
+        let bits = (distance + 0.0).to_bits();
+        self.buffer
+            .push((u128::from(bits) << 32) | u128::from(index));
         if self.buffer.len() >= 2 * self.k {
             self.cut();
         }
+    }
+
+    fn distance(key: u128) -> f64 {
+        f64::from_bits((key >> 32) as u64)
     }
 
     fn cut(&mut self) {
@@ -51,14 +60,18 @@ impl Selection {
             self.buffer.truncate(self.k);
         }
         if self.buffer.len() == self.k {
-            self.bound = self.buffer[self.k - 1].0;
+            self.bound = Self::distance(self.buffer[self.k - 1]);
         }
     }
 
-    fn into_sorted(mut self) -> Vec<Ranked<u32>> {
+    /// (distance, index), nearest first.
+    fn into_sorted(mut self) -> Vec<(f64, usize)> {
         self.cut();
         self.buffer.sort_unstable();
         self.buffer
+            .iter()
+            .map(|&key| (Self::distance(key), (key as u32) as usize))
+            .collect()
     }
 }
 
@@ -268,9 +281,6 @@ impl KdTree {
             self.nearest_in(0, &metric, q, exclude, &mut best);
         }
         best.into_sorted()
-            .into_iter()
-            .map(|c| (c.0, c.1 as usize))
-            .collect()
     }
 
     fn nearest_in(
@@ -294,7 +304,7 @@ impl KdTree {
                         if d > best.bound || Some(i as usize) == exclude {
                             continue;
                         }
-                        best.offer(Ranked(d, i));
+                        best.offer(d, i);
                     }
                 }
             }

@@ -248,6 +248,9 @@ pub enum SpaceError {
     /// A circular dimension whose range is not the full circle.
     #[error("dimension `{0}`: a circular dimension spans exactly 2 pi")]
     NotACircle(String),
+    /// A metric group with a negative or non-finite weight, or over a dimension the space lacks.
+    #[error("metric group {0}: weights must be finite and >= 0, over the space's dimensions")]
+    BadMetric(usize),
     /// A name that is not a dimension.
     #[error("no dimension named `{name}` (have {have})")]
     UnknownDimension {
@@ -302,6 +305,12 @@ impl StateSpace {
                 && ((d.hi - d.lo) - std::f64::consts::TAU).abs() > 1e-9
             {
                 return Err(SpaceError::NotACircle(d.name.clone()));
+            }
+        }
+        for (i, g) in metric.groups.iter().enumerate() {
+            if !(g.weight.is_finite() && g.weight >= 0.0) || g.dims.iter().any(|&d| d >= dims.len())
+            {
+                return Err(SpaceError::BadMetric(i));
             }
         }
         Ok(Self { dims, metric })
@@ -476,6 +485,23 @@ mod tests {
             },
         )
         .unwrap()
+    }
+
+    #[test]
+    fn a_metric_with_a_negative_weight_or_a_missing_dimension_is_refused() {
+        let dims = plane_with_yaw().dims().to_vec();
+        let group = |dims: Vec<usize>, weight: f64| Metric {
+            groups: vec![MetricGroup { dims, weight }],
+        };
+        assert_eq!(
+            StateSpace::new(dims.clone(), group(vec![0], -1.0)),
+            Err(SpaceError::BadMetric(0))
+        );
+        assert_eq!(
+            StateSpace::new(dims.clone(), group(vec![0, 2], 1.0)),
+            Err(SpaceError::BadMetric(0))
+        );
+        assert!(StateSpace::new(dims, group(vec![0, 1], 0.5)).is_ok());
     }
 
     #[test]
