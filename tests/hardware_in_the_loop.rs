@@ -88,7 +88,10 @@ fn trial_1_over_udp_against_mammoth_serve_ends_within_2_cm_of_the_in_process_run
 
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("scenarios/kinematic_validation_trial1.toml");
-    let speed = 4.0;
+    // Twice real time, not four times: the link's wall-clock latency counts that many times over
+    // in simulated time, and at 4x a loaded 2-core VM ended 2.1-2.4 cm from the in-process run
+    // (1.2 cm when this test was written).
+    let speed = 2.0;
     let (_server, addr, mut stderr) = serve(&path, speed);
     let options = RunOptions {
         link: Some(LinkSpec::Udp(addr)),
@@ -306,7 +309,7 @@ fn a_teleoperation_timeline_drives_the_rover_over_udp_too() {
     std::fs::write(&path, &text).unwrap();
     let s = Scenario::load(&path).unwrap();
     assert_eq!(s.duration, 15.0);
-    let speed = 4.0;
+    let speed = 2.0;
     let (_server, addr, mut stderr) = serve(&path, speed);
     let options = RunOptions {
         link: Some(LinkSpec::Udp(addr)),
