@@ -44,8 +44,8 @@ pub struct Roadmap<'p> {
     states: Vec<f64>,
     tree: KdTree,
     k: usize,
-    /// Node i's neighbours are entries offsets[i]..offsets[i + 1].
-    offsets: Vec<usize>,
+    /// Neighbours per node: node i's are entries i·m..(i + 1)·m.
+    m: usize,
     nodes: Vec<u32>,
     costs: Vec<f64>,
     floors: Vec<f64>,
@@ -76,7 +76,7 @@ impl<'p> Roadmap<'p> {
             states,
             tree,
             k: k.min(n.saturating_sub(1)).max(1),
-            offsets: vec![0],
+            m: 0,
             nodes: Vec::new(),
             costs: Vec::new(),
             floors: Vec::new(),
@@ -91,7 +91,7 @@ impl<'p> Roadmap<'p> {
     /// Every node's neighbourhood, on `threads` threads (the result does not depend on them),
     /// written straight into the flat arrays: every node has the same number of neighbours.
     fn compute_neighbours(&mut self, threads: usize) {
-        let n = self.states.len() / self.stride;
+        let n = self.len();
         let m = self.k.min(n.saturating_sub(1));
         let mut nodes = vec![0u32; n * m];
         let mut costs = vec![0.0; n * m];
@@ -129,7 +129,7 @@ impl<'p> Roadmap<'p> {
                     .for_each(fill);
             }
         }
-        self.offsets = (0..=n).map(|i| i * m).collect();
+        self.m = m;
         self.nodes = nodes;
         self.costs = costs;
         self.floors = floors;
@@ -138,7 +138,7 @@ impl<'p> Roadmap<'p> {
 
     /// Number of nodes.
     pub fn len(&self) -> usize {
-        self.offsets.len() - 1
+        self.states.len() / self.stride
     }
 
     /// Whether there is no node.
@@ -163,7 +163,7 @@ impl<'p> Roadmap<'p> {
 
     /// The k nearest other nodes of `i`, nearest first, with their arc costs.
     pub fn neighbours(&self, i: usize) -> Neighbourhood<'_> {
-        let r = self.offsets[i]..self.offsets[i + 1];
+        let r = i * self.m..(i + 1) * self.m;
         Neighbourhood {
             nodes: &self.nodes[r.clone()],
             costs: &self.costs[r.clone()],

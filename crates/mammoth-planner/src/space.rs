@@ -395,16 +395,9 @@ impl StateSpace {
     /// (for nearest-neighbour pruning).
     #[inline]
     pub fn box_lower_bound(&self, metric: &Metric, q: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
-        metric.combine(|i| {
-            let (v, l, h) = (q[i], lo[i], hi[i]);
-            if (l..=h).contains(&v) {
-                return 0.0;
-            }
-            match self.dims[i].topology {
-                Topology::Linear => (l - v).max(v - h),
-                Topology::Circular => wrap_pi(l - v).abs().min(wrap_pi(h - v).abs()),
-            }
-        })
+        FlatMetric::new(self, metric)
+            .box_lower_bound_within(q, lo, hi, f64::INFINITY)
+            .unwrap_or(f64::INFINITY)
     }
 
     /// Whether `x` lies within the bounds (a circular dimension takes any value).
