@@ -28,6 +28,9 @@ pub struct FmtTree {
     pub root: usize,
     status: Vec<Status>,
     cost: Vec<f64>,
+    /// Cost-to-come of the open nodes and infinity for every other, so that a scan for the
+    /// cheapest open parent reads one array and needs no branch on the status.
+    open_cost: Vec<f64>,
     parent: Vec<u32>,
     open: BinaryHeap<Reverse<Ranked<u32>>>,
 }
@@ -58,12 +61,15 @@ impl FmtTree {
         let mut cost = vec![f64::INFINITY; n];
         status[root] = Status::Open;
         cost[root] = 0.0;
+        let mut open_cost = vec![f64::INFINITY; n];
+        open_cost[root] = 0.0;
         let mut open = BinaryHeap::new();
         open.push(Reverse(Ranked(0.0, root as u32)));
         Self {
             root,
             status,
             cost,
+            open_cost,
             parent: vec![u32::MAX; n],
             open,
         }
@@ -135,23 +141,21 @@ impl FmtTree {
                 return None;
             }
             let near = shared.neighbours(x);
-            let mut best: Option<(f64, usize)> = None;
-            for (j, &y) in near.nodes.iter().enumerate() {
-                if let Some((b, _)) = best
-                    && floor + near.floors[j] >= b
-                {
+            // A node that is not open costs infinity here, so it never becomes the best.
+            let (mut cost, mut parent) = (f64::INFINITY, u32::MAX);
+            for ((&y, &arc), &rest) in near.nodes.iter().zip(near.costs).zip(near.floors) {
+                if floor + rest >= cost {
                     break;
                 }
-                let y = y as usize;
-                if this.status[y] != Status::Open {
-                    continue;
-                }
-                let c = this.cost[y] + near.costs[j];
-                if best.is_none_or(|(b, _)| c < b) {
-                    best = Some((c, y));
+                let c = this.open_cost[y as usize] + arc;
+                if c < cost {
+                    (cost, parent) = (c, y);
                 }
             }
-            let (cost, y) = best?;
+            if parent == u32::MAX {
+                return None;
+            }
+            let y = parent as usize;
             let (free, checked) = match shared.cached_edge(y, x) {
                 Some(free) => (free, None),
                 None => {
@@ -211,8 +215,10 @@ impl FmtTree {
             }
         }
         self.status[z] = Status::Closed;
+        self.open_cost[z] = f64::INFINITY;
         for x in joined {
             self.status[x] = Status::Open;
+            self.open_cost[x] = self.cost[x];
             self.open.push(Reverse(Ranked(self.cost[x], x as u32)));
         }
     }
@@ -233,6 +239,7 @@ impl FmtTree {
             for j in map.tree().within(space, metric, map.state(v), radius) {
                 if matches!(self.status[j], Status::Open | Status::Unvisited) {
                     self.status[j] = Status::Singed;
+                    self.open_cost[j] = f64::INFINITY;
                 }
             }
             queue.extend(children[v].iter().map(|&c| c as usize));
