@@ -85,10 +85,27 @@ impl CollisionMap {
         })
     }
 
+    /// Whether a box `shape` centred at `center` with orientation `rotation` hits anything.
+    ///
+    /// The box lies within the cube of half-side |half-extents| about its centre, which
+    /// contains its bounding box; when that cube meets no obstacle's bounding box, neither does
+    /// the box's, and the box is clear without being posed (the same verdict, cheaper). The
+    /// cube is widened by a hair so that rounding in the box's own bounding box cannot leave it.
+    fn box_hits(&self, center: &Vector3<f64>, rotation: &Matrix3<f64>, shape: &Cuboid) -> bool {
+        let h = shape.half_extents;
+        let reach = (h.x * h.x + h.y * h.y + h.z * h.z).sqrt() * (1.0 + 1e-9) + 1e-12;
+        let cube = Aabb::new(
+            Vector::new(center.x - reach, center.y - reach, center.z - reach),
+            Vector::new(center.x + reach, center.y + reach, center.z + reach),
+        );
+        self.shapes.iter().any(|m| m.aabb.intersects(&cube))
+            && self.hits(&pose_of(center, rotation), shape)
+    }
+
     /// Whether a body of half-extents `half` at `frame` hits anything.
     pub fn body_hits(&self, frame: &Frame, half: [f64; 3]) -> bool {
         let shape = Cuboid::new(Vector::new(half[0], half[1], half[2]));
-        self.hits(&pose_of(&frame.position, &frame.rotation), &shape)
+        self.box_hits(&frame.position, &frame.rotation, &shape)
     }
 
     /// Whether an upright cylinder (the body without legs, Fig. 6.1a) at `center` hits
@@ -129,13 +146,13 @@ impl CollisionMap {
         // the boxes around their cylinders: box-box tests (SAT) cost a fraction of GJK's.
         let r = g.wheel_radius;
         let wheel = Cuboid::new(Vector::new(r, r, 0.5 * WHEEL_WIDTH));
-        if self.hits(&pose_of(&f.wheel.position, &f.wheel.rotation), &wheel) {
+        if self.box_hits(&f.wheel.position, &f.wheel.rotation, &wheel) {
             return true;
         }
         let ankle_len = g.steering_to_wheel - g.wheel_radius;
         let ankle = Cuboid::new(Vector::new(ANKLE_RADIUS, ANKLE_RADIUS, 0.5 * ankle_len));
         let ankle_center = f.steering.position + f.steering.z_axis() * (0.5 * ankle_len);
-        if self.hits(&pose_of(&ankle_center, &f.steering.rotation), &ankle) {
+        if self.box_hits(&ankle_center, &f.steering.rotation, &ankle) {
             return true;
         }
         let thigh = Cuboid::new(Vector::new(
@@ -144,6 +161,60 @@ impl CollisionMap {
             0.5 * THIGH_SECTION[1],
         ));
         let thigh_center = f.upper_thigh.position + f.upper_thigh.x_axis() * (0.5 * g.thigh_length);
-        self.hits(&pose_of(&thigh_center, &f.upper_thigh.rotation), &thigh)
+        self.box_hits(&thigh_center, &f.upper_thigh.rotation, &thigh)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// The cube prefilter never changes a verdict: boxes of the rover's part sizes, posed at
+    /// random around and into Mars Lab Boxes' obstacles, get the same answer with and without it.
+    #[test]
+    fn the_cube_prefilter_gives_the_posed_test_s_verdict() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../worlds/mars_lab_boxes.toml"
+        );
+        let world = World::load(path).expect("the Boxes world loads");
+        let map = CollisionMap::new(&world, 0.1);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let shapes = [
+            Cuboid::new(Vector::new(0.1, 0.1, 0.04)),
+            Cuboid::new(Vector::new(0.045, 0.045, 0.08)),
+            Cuboid::new(Vector::new(0.2, 0.045, 0.03)),
+            Cuboid::new(Vector::new(0.4, 0.3, 0.1)),
+        ];
+        let (mut hits, mut near_misses) = (0, 0);
+        for i in 0..20_000 {
+            let center = Vector3::new(
+                rng.random_range(0.0..17.0),
+                rng.random_range(0.0..7.0),
+                rng.random_range(0.0..1.0),
+            );
+            let axis = Vector3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let angle = rng.random_range(-3.2..3.2);
+            let rotation = *Rotation3::new(axis.normalize() * angle).matrix();
+            let shape = &shapes[i % shapes.len()];
+            let posed = map.hits(&pose_of(&center, &rotation), shape);
+            assert_eq!(map.box_hits(&center, &rotation, shape), posed);
+            if posed {
+                hits += 1;
+            } else if map.shapes.iter().any(|m| {
+                m.aabb
+                    .intersects(&shape.compute_aabb(&pose_of(&center, &rotation)))
+            }) {
+                near_misses += 1;
+            }
+        }
+        // Both verdicts and boxes that pass the bounding-box test but miss were exercised.
+        assert!(hits > 1000, "{hits} hits");
+        assert!(near_misses > 100, "{near_misses} near misses");
     }
 }
