@@ -83,7 +83,12 @@ impl RoverGeometry {
     /// The frames of leg `leg` (0-based) given the body frame, by eqs (4.2)-(4.3) along the rows
     /// of [`RoverGeometry::dh_rows`].
     pub fn leg_frames(&self, body: &Frame, leg: usize, joints: &LegJoints) -> LegFrames {
-        let [h, u, lo, s, a, c] = self.dh_rows(leg, joints).map(|r| r.frame());
+        let [h, u, lo, s, a, c] = self.dh_rows(leg, joints);
+        // The parallelogram: S turns by -q_U, so its sine and cosine are Lo's, one negated.
+        debug_assert_eq!(s.theta.to_bits(), (-lo.theta).to_bits());
+        let (sq, cq) = crate::frame::theta_sin_cos(lo.theta);
+        let (lo, s) = (lo.frame_with((sq, cq)), s.frame_with((-sq, cq)));
+        let [h, u, a, c] = [h, u, a, c].map(|r| r.frame());
         let hip = body.then(&h);
         let upper_thigh = hip.then(&u);
         let lower_thigh = upper_thigh.then(&lo);

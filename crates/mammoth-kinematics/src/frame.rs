@@ -63,7 +63,12 @@ impl DhRow {
     /// standard DH rotation Rz(theta) Rx(alpha) of eq. (4.7) (without its misprinted transpose,
     /// see FACTS.md errata).
     pub fn frame(&self) -> Frame {
-        let (st, ct) = self.theta.sin_cos();
+        self.frame_with(theta_sin_cos(self.theta))
+    }
+
+    /// [`DhRow::frame`] given sin and cos of theta, for a row whose theta is another row's
+    /// negated (the parallelogram's -q_U): sine is odd and cosine even, to the bit.
+    pub(crate) fn frame_with(&self, (st, ct): (f64, f64)) -> Frame {
         let (sa, ca) = exact_sin_cos(self.alpha);
         Frame {
             position: Vector3::new(self.a * ct, self.a * st, self.d),
@@ -86,6 +91,24 @@ impl DhRow {
     pub fn rate_vector(&self) -> Vector6<f64> {
         let (st, ct) = self.theta.sin_cos();
         Vector6::new(-self.a * st, self.a * ct, 0.0, 0.0, 0.0, 1.0)
+    }
+}
+
+/// `theta.sin_cos()`, looked up for the thetas a DH row takes when its joint is at zero (0 and
+/// +-90 deg: a straight steering or a zero contact angle) instead of computed. The values are
+/// `sin_cos`'s own, to the bit (a test pins them), so frames do not change.
+pub(crate) fn theta_sin_cos(theta: f64) -> (f64, f64) {
+    use std::f64::consts::FRAC_PI_2;
+    /// `FRAC_PI_2.cos()`: pi/2 is not exact in binary, so its cosine is not 0.
+    const COS_FRAC_PI_2: f64 = 6.123233995736766e-17;
+    if theta.to_bits() == 0 {
+        (0.0, 1.0)
+    } else if theta == FRAC_PI_2 {
+        (1.0, COS_FRAC_PI_2)
+    } else if theta == -FRAC_PI_2 {
+        (-1.0, COS_FRAC_PI_2)
+    } else {
+        theta.sin_cos()
     }
 }
 
@@ -121,6 +144,27 @@ pub fn unskew(m: &Matrix3<f64>) -> Vector3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The looked-up thetas are sin_cos's values to the bit, and sin_cos of a negated angle is
+    /// the negated sine and the same cosine (what `frame_with` relies on for -q_U).
+    #[test]
+    fn theta_sin_cos_is_sin_cos_to_the_bit() {
+        use std::f64::consts::FRAC_PI_2;
+        let bits = |(s, c): (f64, f64)| (s.to_bits(), c.to_bits());
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut angles = vec![0.0, -0.0, FRAC_PI_2, -FRAC_PI_2, 1e-300, -1e-300];
+        for _ in 0..100_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            angles.push((x as f64 / u64::MAX as f64) * 8.0 - 4.0);
+        }
+        for t in angles {
+            assert_eq!(bits(theta_sin_cos(t)), bits(t.sin_cos()), "theta {t}");
+            let (s, c) = t.sin_cos();
+            assert_eq!(bits((-t).sin_cos()), bits((-s, c)), "theta {t}");
+        }
+    }
 
     #[test]
     fn dh_rotation_is_rz_then_rx() {
