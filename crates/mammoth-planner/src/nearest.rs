@@ -14,7 +14,8 @@ use crate::{Metric, StateSpace};
 const LEAF_SIZE: usize = 48;
 
 /// The k smallest candidates offered so far (by distance, then index). Candidates are buffered
-/// and cut back to the k smallest whenever 2k have gathered, which costs O(1) per candidate
+/// and cut back to the k smallest when the first k have gathered (so that pruning starts) and
+/// then whenever 2k have, which costs O(1) per candidate
 /// instead of a heap's O(log k); `bound` is the k-th distance at the last cut, never below the
 /// true k-th, so pruning with it is exact. A candidate is one integer, the distance's bits above
 /// the index: distances are never negative, and for those the integers order as
@@ -41,7 +42,10 @@ impl Selection {
         let bits = (distance + 0.0).to_bits();
         self.buffer
             .push((u128::from(bits) << 32) | u128::from(index));
-        if self.buffer.len() >= 2 * self.k {
+        // The first cut comes at k, so that pruning starts as soon as there is a bound.
+        if self.buffer.len() >= 2 * self.k
+            || (self.buffer.len() == self.k && self.bound.is_infinite())
+        {
             self.cut();
         }
     }
@@ -55,11 +59,9 @@ impl Selection {
             self.buffer.clear();
             return;
         }
-        if self.buffer.len() > self.k {
+        if self.buffer.len() >= self.k {
             self.buffer.select_nth_unstable(self.k - 1);
             self.buffer.truncate(self.k);
-        }
-        if self.buffer.len() == self.k {
             self.bound = Self::distance(self.buffer[self.k - 1]);
         }
     }
