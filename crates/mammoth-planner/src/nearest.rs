@@ -15,11 +15,11 @@ const LEAF_SIZE: usize = 48;
 
 /// The k smallest candidates offered so far (by distance, then index). Candidates are buffered
 /// and cut back to the k smallest when the first k have gathered (so that pruning starts) and
-/// then whenever 2k have, which costs O(1) per candidate
-/// instead of a heap's O(log k); `bound` is the k-th distance at the last cut, never below the
-/// true k-th, so pruning with it is exact. A candidate is one integer, the distance's bits above
-/// the index: distances are never negative, and for those the integers order as
-/// (distance, index) do, so selection and sorting compare integers.
+/// then whenever 2k have, which costs O(1) per candidate instead of a heap's O(log k);
+/// `bound` is the k-th distance at the last cut, never below the true k-th, so pruning with it
+/// is exact. A candidate is one integer, the distance's bits above the index: distances are
+/// never negative, and for those the integers order as (distance, index) do, so selection and
+/// sorting compare integers.
 struct Selection {
     k: usize,
     buffer: Vec<u128>,
