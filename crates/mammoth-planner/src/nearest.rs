@@ -341,12 +341,15 @@ impl KdTree {
         q: &[f64],
         radius: f64,
     ) -> Vec<usize> {
+        let flat = FlatMetric::new(space, metric);
         let mut out = Vec::new();
         let mut stack = vec![0usize];
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n];
             if node.lo[0] > node.hi[0]
-                || space.box_lower_bound(metric, q, &node.lo, &node.hi) > radius
+                || flat
+                    .box_lower_bound_within(q, &node.lo, &node.hi, radius)
+                    .is_none()
             {
                 continue;
             }
