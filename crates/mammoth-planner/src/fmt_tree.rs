@@ -129,9 +129,9 @@ impl FmtTree {
         // another: they are worked out together (on the roadmap's threads, which changes no
         // result), then the new edge verdicts are cached in order.
         //
-        // Every open node costs at least the cheapest open one, and no neighbour after position
-        // j costs less than floors[j] to reach: once floor + floors[j] reaches the best so far,
-        // nothing later can beat it (float addition is monotone, so this is exact).
+        // Every open node costs at least the cheapest open one, and the neighbours come
+        // cheapest arc first: once floor + arc reaches the best so far, nothing later can beat
+        // it (float addition is monotone, so this is exact).
         let floor = self.best_open().map_or(self.cost[z], |b| self.cost[b]);
         let this = &*self;
         let shared = &*map;
@@ -143,8 +143,8 @@ impl FmtTree {
             let near = shared.neighbours(x);
             // A node that is not open costs infinity here, so it never becomes the best.
             let (mut cost, mut parent) = (f64::INFINITY, u32::MAX);
-            for ((&y, &arc), &rest) in near.nodes.iter().zip(near.costs).zip(near.floors) {
-                if floor + rest >= cost {
+            for (&y, &arc) in near.nodes.iter().zip(near.costs) {
+                if floor + arc >= cost {
                     break;
                 }
                 let c = this.open_cost[y as usize] + arc;

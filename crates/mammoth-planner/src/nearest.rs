@@ -70,6 +70,16 @@ impl Selection {
     fn into_sorted(mut self) -> Vec<(f64, usize)> {
         self.cut();
         self.buffer.sort_unstable();
+        self.pairs()
+    }
+
+    /// (distance, index), in no particular order.
+    fn into_pairs(mut self) -> Vec<(f64, usize)> {
+        self.cut();
+        self.pairs()
+    }
+
+    fn pairs(&self) -> Vec<(f64, usize)> {
         self.buffer
             .iter()
             .map(|&key| (Self::distance(key), (key as u32) as usize))
@@ -277,12 +287,36 @@ impl KdTree {
         k: usize,
         exclude: Option<usize>,
     ) -> Vec<(f64, usize)> {
+        self.select(space, metric, q, k, exclude).into_sorted()
+    }
+
+    /// The same points as [`KdTree::nearest`], in no particular order (for callers that sort
+    /// them by something else).
+    pub fn nearest_unordered(
+        &self,
+        space: &StateSpace,
+        metric: &Metric,
+        q: &[f64],
+        k: usize,
+        exclude: Option<usize>,
+    ) -> Vec<(f64, usize)> {
+        self.select(space, metric, q, k, exclude).into_pairs()
+    }
+
+    fn select(
+        &self,
+        space: &StateSpace,
+        metric: &Metric,
+        q: &[f64],
+        k: usize,
+        exclude: Option<usize>,
+    ) -> Selection {
         let mut best = Selection::new(k);
         if k > 0 && !self.is_empty() {
             let metric = FlatMetric::new(space, metric);
             self.nearest_in(0, &metric, q, exclude, &mut best);
         }
-        best.into_sorted()
+        best
     }
 
     fn nearest_in(

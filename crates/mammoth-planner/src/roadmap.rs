@@ -20,19 +20,18 @@ pub fn k_rrt(dim: usize, n: f64) -> usize {
     (k.ceil() as usize).max(1)
 }
 
-/// One node's places in the flat neighbour arrays: nodes, costs and floors.
-type NeighbourSlots<'a> = ((&'a mut [u32], &'a mut [f64]), &'a mut [f64]);
+/// One node's places in the flat neighbour arrays: nodes and costs.
+type NeighbourSlots<'a> = (&'a mut [u32], &'a mut [f64]);
 
-/// The k nearest other nodes of one node, nearest first under the space's metric.
+/// The k nearest other nodes of one node (nearest under the space's metric), cheapest arc
+/// first (ties by index), so that a scan for the cheapest parent can stop as soon as the arcs
+/// left cannot beat the best so far.
 #[derive(Clone, Copy, Debug)]
 pub struct Neighbourhood<'a> {
     /// The neighbours.
     pub nodes: &'a [u32],
-    /// J between the node and each neighbour (the arc cost is symmetric).
+    /// J between the node and each neighbour (the arc cost is symmetric), never decreasing.
     pub costs: &'a [f64],
-    /// For each position, the least arc cost of that neighbour and of every later one (the
-    /// suffix minimum of the costs), so that a scan for the cheapest parent can stop early.
-    pub floors: &'a [f64],
 }
 
 /// Samples with k-nearest neighbourhoods (computed up front on `threads` threads, since the
@@ -48,7 +47,6 @@ pub struct Roadmap<'p> {
     m: usize,
     nodes: Vec<u32>,
     costs: Vec<f64>,
-    floors: Vec<f64>,
     edges: HashMap<(u32, u32), bool>,
     threads: usize,
     /// Work done so far.
@@ -79,7 +77,6 @@ impl<'p> Roadmap<'p> {
             m: 0,
             nodes: Vec::new(),
             costs: Vec::new(),
-            floors: Vec::new(),
             edges: HashMap::new(),
             threads: threads.max(1),
             counters,
@@ -95,20 +92,28 @@ impl<'p> Roadmap<'p> {
         let m = self.k.min(n.saturating_sub(1));
         let mut nodes = vec![0u32; n * m];
         let mut costs = vec![0.0; n * m];
-        let mut floors = vec![0.0; n * m];
         let this = &*self;
-        let fill = |(i, ((nodes, costs), floors)): (usize, NeighbourSlots<'_>)| {
+        let fill = |(i, (nodes, costs)): (usize, NeighbourSlots<'_>)| {
             let space = this.problem.space();
             let x = this.state(i);
-            let found = this.tree.nearest(space, space.metric(), x, m, Some(i));
+            let found = this
+                .tree
+                .nearest_unordered(space, space.metric(), x, m, Some(i));
             debug_assert_eq!(found.len(), m);
-            let mut floor = f64::INFINITY;
-            for (j, &(_, y)) in found.iter().enumerate().rev() {
-                let cost = this.problem.cost(x, this.state(y));
-                nodes[j] = y as u32;
-                costs[j] = cost;
-                floor = floor.min(cost);
-                floors[j] = floor;
+            // Arc costs are never negative, so their bits (above the index) order as
+            // (cost, index) do; + 0.0 turns a -0.0 into 0.0.
+            let mut keys: Vec<u128> = found
+                .iter()
+                .map(|&(_, y)| {
+                    let cost = this.problem.cost(x, this.state(y)) + 0.0;
+                    debug_assert!(cost >= 0.0);
+                    (u128::from(cost.to_bits()) << 32) | y as u128
+                })
+                .collect();
+            keys.sort_unstable();
+            for ((node, cost), key) in nodes.iter_mut().zip(costs.iter_mut()).zip(keys) {
+                *node = key as u32;
+                *cost = f64::from_bits((key >> 32) as u64);
             }
         };
         if m > 0 {
@@ -117,14 +122,12 @@ impl<'p> Roadmap<'p> {
                 nodes
                     .par_chunks_mut(m)
                     .zip(costs.par_chunks_mut(m))
-                    .zip(floors.par_chunks_mut(m))
                     .enumerate()
                     .for_each(fill);
             } else {
                 nodes
                     .chunks_mut(m)
                     .zip(costs.chunks_mut(m))
-                    .zip(floors.chunks_mut(m))
                     .enumerate()
                     .for_each(fill);
             }
@@ -132,7 +135,6 @@ impl<'p> Roadmap<'p> {
         self.m = m;
         self.nodes = nodes;
         self.costs = costs;
-        self.floors = floors;
         self.counters.nearest_queries += n as u64;
     }
 
@@ -161,13 +163,12 @@ impl<'p> Roadmap<'p> {
         &self.tree
     }
 
-    /// The k nearest other nodes of `i`, nearest first, with their arc costs.
+    /// The k nearest other nodes of `i`, cheapest arc first, with their arc costs.
     pub fn neighbours(&self, i: usize) -> Neighbourhood<'_> {
         let r = i * self.m..(i + 1) * self.m;
         Neighbourhood {
             nodes: &self.nodes[r.clone()],
-            costs: &self.costs[r.clone()],
-            floors: &self.floors[r],
+            costs: &self.costs[r],
         }
     }
 
