@@ -83,14 +83,41 @@ impl RoverGeometry {
     /// The frames of leg `leg` (0-based) given the body frame, by eqs (4.2)-(4.3) along the rows
     /// of [`RoverGeometry::dh_rows`].
     pub fn leg_frames(&self, body: &Frame, leg: usize, joints: &LegJoints) -> LegFrames {
-        let [h, u, lo, s, a, c] = self.dh_rows(leg, joints);
+        let [h, u] = self.hip_frames(body, leg, joints.hip);
+        self.leg_frames_below(h, u, leg, joints)
+    }
+
+    /// H_i and U_i relative to I: the part of the chain that depends on the body and the hip
+    /// only (not on q_U, the steering or the contact angle).
+    pub fn hip_frames(&self, body: &Frame, leg: usize, hip: f64) -> [Frame; 2] {
+        let joints = LegJoints {
+            hip,
+            thigh: 0.0,
+            steer: 0.0,
+            contact_angle: 0.0,
+        };
+        let [h, u, ..] = self.dh_rows(leg, &joints);
+        let hip = body.then(&h.frame());
+        let upper_thigh = hip.then(&u.frame());
+        [hip, upper_thigh]
+    }
+
+    /// [`RoverGeometry::leg_frames`] given its H_i and U_i (from
+    /// [`RoverGeometry::hip_frames`] for the same body and `joints.hip`), so that callers that
+    /// already have them (the thigh solve) do not build them again.
+    pub fn leg_frames_below(
+        &self,
+        hip: Frame,
+        upper_thigh: Frame,
+        leg: usize,
+        joints: &LegJoints,
+    ) -> LegFrames {
+        let [_, _, lo, s, a, c] = self.dh_rows(leg, joints);
         // The parallelogram: S turns by -q_U, so its sine and cosine are Lo's, one negated.
         debug_assert_eq!(s.theta.to_bits(), (-lo.theta).to_bits());
         let (sq, cq) = crate::frame::theta_sin_cos(lo.theta);
         let (lo, s) = (lo.frame_with((sq, cq)), s.frame_with((-sq, cq)));
-        let [h, u, a, c] = [h, u, a, c].map(|r| r.frame());
-        let hip = body.then(&h);
-        let upper_thigh = hip.then(&u);
+        let [a, c] = [a, c].map(|r| r.frame());
         let lower_thigh = upper_thigh.then(&lo);
         let steering = lower_thigh.then(&s);
         let wheel = steering.then(&a);

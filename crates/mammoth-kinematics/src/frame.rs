@@ -94,9 +94,10 @@ impl DhRow {
     }
 }
 
-/// `theta.sin_cos()`, looked up for the thetas a DH row takes when its joint is at zero (0 and
-/// +-90 deg: a straight steering or a zero contact angle) instead of computed. The values are
-/// `sin_cos`'s own, to the bit (a test pins them), so frames do not change.
+/// `theta.sin_cos()`, looked up for the angles that are most often exactly 0 or +-90 deg (a
+/// DH row whose joint is at zero, a straight steering, a zero contact angle, a level body's roll
+/// and pitch) instead of computed. The values are `sin_cos`'s own, to the bit (a test pins them),
+/// so frames and rotations do not change.
 pub(crate) fn theta_sin_cos(theta: f64) -> (f64, f64) {
     use std::f64::consts::FRAC_PI_2;
     /// `FRAC_PI_2.cos()`: pi/2 is not exact in binary, so its cosine is not 0.

@@ -10,7 +10,7 @@
 
 use nalgebra::Vector3;
 
-use crate::{BodyPose, KinematicsError, LEG_COUNT, LegJoints, RoverGeometry, Unreachable};
+use crate::{BodyPose, Frame, KinematicsError, LEG_COUNT, LegJoints, RoverGeometry, Unreachable};
 
 /// A solved leg: the thigh angle and where its wheel then touches the terrain.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,14 +27,28 @@ pub struct ThighSolution {
 /// The contact point of one leg as a function of q_U alone.
 #[derive(Clone, Copy, Debug)]
 pub struct ThighSweep {
+    leg: usize,
     base: Vector3<f64>,
     x_u: Vector3<f64>,
     y_u: Vector3<f64>,
     thigh_length: f64,
     contact_angle: f64,
+    hip: Frame,
+    upper_thigh: Frame,
 }
 
 impl ThighSweep {
+    /// The leg (0-based).
+    pub fn leg(&self) -> usize {
+        self.leg
+    }
+
+    /// H_i and U_i relative to I, as [`RoverGeometry::hip_frames`] gives them: the same for
+    /// every q_U, so [`RoverGeometry::leg_frames_below`] can finish the chain from them.
+    pub fn hip_frames(&self) -> [Frame; 2] {
+        [self.hip, self.upper_thigh]
+    }
+
     /// r_{C_i}^I at upper-thigh angle `q_u`.
     pub fn contact(&self, q_u: f64) -> Vector3<f64> {
         let (s, c) = q_u.sin_cos();
@@ -77,28 +91,35 @@ impl RoverGeometry {
     /// The contact sweep of leg `leg` (0-based) over q_U, with the contact at the wheel's lowest
     /// point (delta from [`RoverGeometry::lowest_point_contact_angle`]).
     pub fn thigh_sweep(&self, pose: &BodyPose, leg: usize, hip: f64, steer: f64) -> ThighSweep {
-        let body = self.body_frame(pose);
+        self.thigh_sweep_from(&self.body_frame(pose), leg, hip, steer)
+    }
+
+    /// [`RoverGeometry::thigh_sweep`] given the body frame B (so that four legs share one).
+    pub fn thigh_sweep_from(&self, body: &Frame, leg: usize, hip: f64, steer: f64) -> ThighSweep {
         let joints = LegJoints {
             hip,
             thigh: 0.0,
             steer,
             contact_angle: 0.0,
         };
-        let frames = self.leg_frames(&body, leg, &joints);
+        let frames = self.leg_frames(body, leg, &joints);
         // The wheel's orientation does not depend on q_U (the parallelogram), so one pass of the
         // chain gives the contact angle and, by C = A + L7 (-sin delta x_A + cos delta y_A)
         // (the last DH row), the contact point at q_U = 0.
         let contact_angle = self.lowest_point_contact_angle(&frames.wheel);
         let w = &frames.wheel;
-        let (s, c) = contact_angle.sin_cos();
+        let (s, c) = crate::frame::theta_sin_cos(contact_angle);
         let contact = w.position + (w.x_axis() * -s + w.y_axis() * c) * self.wheel_radius;
         let x_u = frames.upper_thigh.x_axis();
         ThighSweep {
+            leg,
             base: contact - x_u * self.thigh_length,
             x_u,
             y_u: frames.upper_thigh.y_axis(),
             thigh_length: self.thigh_length,
             contact_angle,
+            hip: frames.hip,
+            upper_thigh: frames.upper_thigh,
         }
     }
 
@@ -112,7 +133,16 @@ impl RoverGeometry {
         steer: f64,
         z: f64,
     ) -> Result<f64, KinematicsError> {
-        let sweep = self.thigh_sweep(pose, leg, hip, steer);
+        self.thigh_on_sweep_at_height(&self.thigh_sweep(pose, leg, hip, steer), z)
+    }
+
+    /// [`RoverGeometry::thigh_for_contact_height`] on a sweep already made.
+    pub fn thigh_on_sweep_at_height(
+        &self,
+        sweep: &ThighSweep,
+        z: f64,
+    ) -> Result<f64, KinematicsError> {
+        let leg = sweep.leg;
         let (lo, hi) = (self.limits.thigh_min, self.limits.thigh_max);
         let mid = 0.5 * (lo + hi);
         sweep
@@ -141,7 +171,16 @@ impl RoverGeometry {
         steer: f64,
         height: F,
     ) -> Result<ThighSolution, KinematicsError> {
-        let sweep = self.thigh_sweep(pose, leg, hip, steer);
+        self.solve_thigh_on_sweep(&self.thigh_sweep(pose, leg, hip, steer), height)
+    }
+
+    /// [`RoverGeometry::solve_thigh_on_terrain`] on a sweep already made.
+    pub fn solve_thigh_on_sweep<F: Fn(f64, f64) -> f64>(
+        &self,
+        sweep: &ThighSweep,
+        height: F,
+    ) -> Result<ThighSolution, KinematicsError> {
+        let leg = sweep.leg;
         let gap = |q: f64| {
             let c = sweep.contact(q);
             c.z - height(c.x, c.y)
@@ -260,6 +299,44 @@ mod tests {
         let f = |x: f64| x * x * x - 2.0 * x - 5.0;
         let r = brent_root(&f, 2.0, 3.0, f(2.0), f(3.0), 1e-14);
         assert!((r - 2.094_551_481_542_326_5).abs() < 1e-12);
+    }
+
+    proptest::proptest! {
+        /// A sweep's hip and upper-thigh frames are forward kinematics' own, to the bit, and
+        /// finishing the chain from them gives forward kinematics' leg frames, to the bit: the
+        /// planner's configuration checks rely on it.
+        #[test]
+        fn sweep_frames_are_forward_kinematics_frames(
+            pose in (-5.0..5.0f64, -5.0..5.0f64, 0.0..1.0f64, -0.3..0.3f64, -0.3..0.3f64,
+                     -4.0..4.0f64),
+            leg in 0usize..LEG_COUNT,
+            hip in -2.0..2.0f64,
+            thigh in -1.0..1.0f64,
+            steer in -1.0..1.0f64,
+            level in proptest::bool::ANY,
+        ) {
+            let g = RoverGeometry::mammoth();
+            let (roll, pitch) = if level { (0.0, 0.0) } else { (pose.3, pose.4) };
+            let pose = BodyPose::new(pose.0, pose.1, pose.2, roll, pitch, pose.5);
+            let body = g.body_frame(&pose);
+            let sweep = g.thigh_sweep_from(&body, leg, hip, steer);
+            let joints = LegJoints { hip, thigh, steer, contact_angle: sweep.contact_angle() };
+            let fk = g.leg_frames(&body, leg, &joints);
+            let bits = |f: &Frame| {
+                let mut v: Vec<u64> = f.position.iter().map(|x| x.to_bits()).collect();
+                v.extend(f.rotation.iter().map(|x| x.to_bits()));
+                v
+            };
+            let [h, u] = sweep.hip_frames();
+            proptest::prop_assert_eq!(bits(&h), bits(&fk.hip));
+            proptest::prop_assert_eq!(bits(&u), bits(&fk.upper_thigh));
+            let below = g.leg_frames_below(h, u, leg, &joints);
+            for ((_, a), (_, b)) in below.named().iter().zip(fk.named()) {
+                proptest::prop_assert_eq!(bits(a), bits(b));
+            }
+            let sweep_of_pose = g.thigh_sweep(&pose, leg, hip, steer);
+            proptest::prop_assert_eq!(bits(&sweep_of_pose.hip_frames()[1]), bits(&u));
+        }
     }
 
     #[test]

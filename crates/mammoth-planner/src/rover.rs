@@ -8,7 +8,9 @@
 
 use std::f64::consts::PI;
 
-use mammoth_kinematics::{BodyPose, ContactSet, LEG_COUNT, LegJoints, RoverGeometry, RoverState};
+use mammoth_kinematics::{
+    BodyPose, ContactSet, Frame, LEG_COUNT, LegJoints, RoverFrames, RoverGeometry, ThighSweep,
+};
 use mammoth_world::{PlanningPose, World};
 
 use crate::problem::straight_line_free;
@@ -216,6 +218,13 @@ pub struct RoverProblem {
     sub: BodySubspace,
 }
 
+/// What a configuration check needs of a state before its thighs are known: the body frame B
+/// and each leg's thigh sweep (which holds its hip and upper-thigh frames).
+struct Stance {
+    body: Frame,
+    sweeps: [ThighSweep; LEG_COUNT],
+}
+
 /// Why one configuration is not valid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Invalid {
@@ -390,33 +399,43 @@ impl RoverProblem {
     }
 
     /// GetThighAngles (Alg. 9): q_U of every leg on the terrain, or the leg that cannot reach.
-    fn thighs_on_ground(&self, x: &[f64]) -> Result<[f64; LEG_COUNT], usize> {
-        let pose = Self::pose(x);
+    fn thighs_on_ground(&self, stance: &Stance) -> Result<[f64; LEG_COUNT], usize> {
         let mut out = [0.0; LEG_COUNT];
-        for (leg, slot) in out.iter_mut().enumerate() {
-            let hip = x[4 + leg];
+        for (slot, sweep) in out.iter_mut().zip(&stance.sweeps) {
             let solved = if self.flat {
                 let z = self.world.terrain.floor_height;
-                self.geometry
-                    .thigh_for_contact_height(&pose, leg, hip, 0.0, z)
+                self.geometry.thigh_on_sweep_at_height(sweep, z)
             } else {
                 self.geometry
-                    .solve_thigh_on_terrain(&pose, leg, hip, 0.0, |px, py| {
-                        self.world.height_at(px, py)
-                    })
+                    .solve_thigh_on_sweep(sweep, |px, py| self.world.height_at(px, py))
                     .map(|s| s.thigh)
             };
-            *slot = solved.map_err(|_| leg)?;
+            *slot = solved.map_err(|_| sweep.leg())?;
         }
         Ok(out)
     }
 
-    fn rover_state(&self, x: &[f64], thighs: &[f64; LEG_COUNT]) -> RoverState {
-        let mut s = RoverState::uniform(Self::pose(x), 0.0, 0.0);
-        for (leg, joints) in s.legs.iter_mut().enumerate() {
-            *joints = LegJoints::new(x[4 + leg], thighs[leg]);
+    /// The body frame and the legs' thigh sweeps at `x` (straight steering).
+    fn stance(&self, x: &[f64]) -> Stance {
+        let body = self.geometry.body_frame(&Self::pose(x));
+        let sweeps =
+            std::array::from_fn(|leg| self.geometry.thigh_sweep_from(&body, leg, x[4 + leg], 0.0));
+        Stance { body, sweeps }
+    }
+
+    /// Forward kinematics at `x` with thighs `thighs`, finishing each leg's chain from the hip
+    /// and upper-thigh frames its sweep already has (the same frames, to the bit).
+    fn frames(&self, x: &[f64], stance: &Stance, thighs: &[f64; LEG_COUNT]) -> RoverFrames {
+        let legs = std::array::from_fn(|leg| {
+            let [hip, upper_thigh] = stance.sweeps[leg].hip_frames();
+            let joints = LegJoints::new(x[4 + leg], thighs[leg]);
+            self.geometry
+                .leg_frames_below(hip, upper_thigh, leg, &joints)
+        });
+        RoverFrames {
+            body: stance.body,
+            legs,
         }
-        s
     }
 
     /// Collisions and stability of `x` with thighs `thighs` and leg `raised` (if any) in the
@@ -426,12 +445,12 @@ impl RoverProblem {
     fn check_configuration(
         &self,
         x: &[f64],
+        stance: &Stance,
         thighs: &[f64; LEG_COUNT],
         raised: Option<usize>,
         cheap_first: bool,
     ) -> Result<(), Invalid> {
-        let state = self.rover_state(x, thighs);
-        let frames = self.geometry.forward_kinematics(&state);
+        let frames = self.frames(x, stance, thighs);
         let collisions = || {
             let hits = self.map.rover_hits(&self.geometry, &frames, 0..LEG_COUNT);
             if hits.body {
@@ -476,16 +495,19 @@ impl RoverProblem {
         feedback: bool,
     ) -> Result<(), Invalid> {
         counters.collision_checks += 1;
-        let thighs = self.thighs_on_ground(x).map_err(Invalid::Unreachable)?;
+        let stance = self.stance(x);
+        let thighs = self
+            .thighs_on_ground(&stance)
+            .map_err(Invalid::Unreachable)?;
         x[8..12].copy_from_slice(&thighs);
         x[RAISED] = -1.0;
-        match self.check_configuration(x, &thighs, None, false) {
+        match self.check_configuration(x, &stance, &thighs, None, false) {
             Err(Invalid::Legs(mask)) if feedback && mask.count_ones() == 1 => {
                 let leg = mask.trailing_zeros() as usize;
                 let mut t = thighs;
                 t[leg] = self.geometry.limits.thigh_min;
                 counters.collision_checks += 1;
-                self.check_configuration(x, &t, Some(leg), false)?;
+                self.check_configuration(x, &stance, &t, Some(leg), false)?;
                 x[8 + leg] = t[leg];
                 x[RAISED] = leg as f64;
                 Ok(())
@@ -505,10 +527,11 @@ impl RoverProblem {
         let top = self.geometry.limits.thigh_min;
         let steps = ((ground - top).abs() / self.options.joint_resolution).ceil() as usize;
         let mut thighs = [x[8], x[9], x[10], x[11]];
+        let stance = self.stance(x);
         (0..=steps).all(|s| {
             thighs[leg] = ground + (top - ground) * s as f64 / steps.max(1) as f64;
             counters.collision_checks += 1;
-            self.check_configuration(x, &thighs, Some(leg), true)
+            self.check_configuration(x, &stance, &thighs, Some(leg), true)
                 .is_ok()
         })
     }
@@ -623,13 +646,17 @@ impl Problem for RoverProblem {
             self.space
                 .interpolate(&a[..SAMPLED], &b[..SAMPLED], t, &mut x[..SAMPLED]);
             counters.collision_checks += 1;
-            let Ok(mut thighs) = self.thighs_on_ground(&x) else {
+            let stance = self.stance(&x);
+            let Ok(mut thighs) = self.thighs_on_ground(&stance) else {
                 return false;
             };
             if let Some(leg) = lifted {
                 thighs[leg] = self.geometry.limits.thigh_min;
             }
-            if self.check_configuration(&x, &thighs, lifted, true).is_err() {
+            if self
+                .check_configuration(&x, &stance, &thighs, lifted, true)
+                .is_err()
+            {
                 return false;
             }
         }
