@@ -115,8 +115,16 @@ fn support_polygon(
     let n = points.len();
     let centroid = points.iter().map(|p| p.1).sum::<Vector3<f64>>() / n as f64;
     let angle = |p: &Vector3<f64>| (p.y - centroid.y).atan2(p.x - centroid.x);
-    out[..n].copy_from_slice(points);
-    out[..n].sort_by(|a, b| angle(&a.1).total_cmp(&angle(&b.1)));
+    // Each point's angle once (a stable sort by the same keys gives the same order as sorting
+    // with the angles worked out in every comparison).
+    let mut keyed = [(0.0, (0usize, Vector3::zeros())); LEG_COUNT];
+    for (k, p) in keyed.iter_mut().zip(points) {
+        *k = (angle(&p.1), *p);
+    }
+    keyed[..n].sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (o, k) in out.iter_mut().zip(&keyed[..n]) {
+        *o = k.1;
+    }
     let cross = |o: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>| {
         (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x)
     };

@@ -418,23 +418,24 @@ impl RoverProblem {
     /// The body frame and the legs' thigh sweeps at `x` (straight steering).
     fn stance(&self, x: &[f64]) -> Stance {
         let body = self.geometry.body_frame(&Self::pose(x));
-        let sweeps =
-            std::array::from_fn(|leg| self.geometry.thigh_sweep_from(&body, leg, x[4 + leg], 0.0));
+        let sweep = |leg: usize| self.geometry.thigh_sweep_from(&body, leg, x[4 + leg], 0.0);
+        // An array literal, not `array::from_fn`, which moves each element through a buffer.
+        let sweeps = [sweep(0), sweep(1), sweep(2), sweep(3)];
         Stance { body, sweeps }
     }
 
     /// Forward kinematics at `x` with thighs `thighs`, finishing each leg's chain from the hip
     /// and upper-thigh frames its sweep already has (the same frames, to the bit).
     fn frames(&self, x: &[f64], stance: &Stance, thighs: &[f64; LEG_COUNT]) -> RoverFrames {
-        let legs = std::array::from_fn(|leg| {
+        let leg = |leg: usize| {
             let [hip, upper_thigh] = stance.sweeps[leg].hip_frames();
             let joints = LegJoints::new(x[4 + leg], thighs[leg]);
             self.geometry
                 .leg_frames_below(hip, upper_thigh, leg, &joints)
-        });
+        };
         RoverFrames {
             body: stance.body,
-            legs,
+            legs: [leg(0), leg(1), leg(2), leg(3)],
         }
     }
 
