@@ -453,7 +453,7 @@ impl RoverProblem {
     ) -> Result<(), Invalid> {
         let frames = self.frames(x, stance, thighs);
         let collisions = || {
-            let hits = self.map.rover_hits(&self.geometry, &frames, 0..LEG_COUNT);
+            let hits = self.map.rover_hits(&self.geometry, &frames);
             if hits.body {
                 Err(Invalid::Body)
             } else if hits.legs != 0 {

@@ -4,7 +4,7 @@
 //! forward kinematics and tested with parry3d against the world's obstacles and walls, inflated
 //! by the map margin.
 
-use mammoth_kinematics::{Frame, LEG_COUNT, RoverFrames, RoverGeometry};
+use mammoth_kinematics::{LEG_COUNT, RoverFrames, RoverGeometry};
 use mammoth_world::World;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
@@ -76,36 +76,18 @@ impl CollisionMap {
     }
 
     fn hits(&self, pose: &Pose, shape: &dyn Shape) -> bool {
-        let aabb = shape.compute_aabb(pose);
-        self.shapes.iter().any(|m| {
-            m.aabb.intersects(&aabb)
-                && intersection_test(pose, shape, &m.pose, m.shape.as_ref())
-                    .map(|i| i.intersecting)
-                    .unwrap_or(true)
-        })
+        hits_among(self.shapes.iter(), pose, shape)
     }
 
     /// Whether a box `shape` centred at `center` with orientation `rotation` hits anything.
-    ///
-    /// The box lies within the cube of half-side |half-extents| about its centre, which
-    /// contains its bounding box; when that cube meets no obstacle's bounding box, neither does
-    /// the box's, and the box is clear without being posed (the same verdict, cheaper). The
-    /// cube is widened by a hair so that rounding in the box's own bounding box cannot leave it.
+    #[cfg(test)]
     fn box_hits(&self, center: &Vector3<f64>, rotation: &Matrix3<f64>, shape: &Cuboid) -> bool {
-        let h = shape.half_extents;
-        let reach = (h.x * h.x + h.y * h.y + h.z * h.z).sqrt() * (1.0 + 1e-9) + 1e-12;
-        let cube = Aabb::new(
-            Vector::new(center.x - reach, center.y - reach, center.z - reach),
-            Vector::new(center.x + reach, center.y + reach, center.z + reach),
-        );
-        self.shapes.iter().any(|m| m.aabb.intersects(&cube))
-            && self.hits(&pose_of(center, rotation), shape)
-    }
-
-    /// Whether a body of half-extents `half` at `frame` hits anything.
-    pub fn body_hits(&self, frame: &Frame, half: [f64; 3]) -> bool {
-        let shape = Cuboid::new(Vector::new(half[0], half[1], half[2]));
-        self.box_hits(&frame.position, &frame.rotation, &shape)
+        let part = PartBox {
+            center: *center,
+            rotation,
+            shape: *shape,
+        };
+        part.hits_among(&self.shapes.iter().collect::<Vec<_>>())
     }
 
     /// Whether an upright cylinder (the body without legs, Fig. 6.1a) at `center` hits
@@ -118,51 +100,122 @@ impl CollisionMap {
         self.hits(&pose, &Cylinder::new(0.5 * height, radius))
     }
 
-    /// Which parts of the rover at `frames` hit something.
-    pub fn rover_hits(
-        &self,
-        g: &RoverGeometry,
-        frames: &RoverFrames,
-        legs: impl Iterator<Item = usize>,
-    ) -> Collisions {
+    /// Which parts of the rover at `frames` hit something: the body, and the thigh, ankle or
+    /// wheel of each leg.
+    ///
+    /// Only the obstacles whose bounding boxes meet the bounding box of all the parts' cubes
+    /// (see [`PartBox::cube`]) can touch a part, so each part is tested against those alone:
+    /// the same verdicts as testing every obstacle, with a fraction of the box tests.
+    pub fn rover_hits(&self, g: &RoverGeometry, frames: &RoverFrames) -> Collisions {
         let half = g.body_box.map(|s| 0.5 * s);
-        let mut out = Collisions {
-            body: self.body_hits(&frames.body, half),
-            legs: 0,
+        let body = PartBox {
+            center: frames.body.position,
+            rotation: &frames.body.rotation,
+            shape: Cuboid::new(Vector::new(half[0], half[1], half[2])),
         };
-        for leg in legs {
-            if self.leg_hits(g, frames, leg) {
+        let leg = |leg| leg_boxes(g, frames, leg);
+        let legs: [[PartBox<'_>; 3]; LEG_COUNT] = [leg(0), leg(1), leg(2), leg(3)];
+        let mut bound = body.cube();
+        for part in legs.iter().flatten() {
+            bound.merge(&part.cube());
+        }
+        let near: Vec<&MapShape> = self
+            .shapes
+            .iter()
+            .filter(|m| m.aabb.intersects(&bound))
+            .collect();
+        let mut out = Collisions::default();
+        if near.is_empty() {
+            return out;
+        }
+        out.body = body.hits_among(&near);
+        for (leg, parts) in legs.iter().enumerate() {
+            if parts.iter().any(|p| p.hits_among(&near)) {
                 out.legs |= 1 << leg;
             }
         }
         out
     }
+}
 
-    /// Whether leg `leg`'s thigh, ankle or wheel hits something.
-    pub fn leg_hits(&self, g: &RoverGeometry, frames: &RoverFrames, leg: usize) -> bool {
-        debug_assert!(leg < LEG_COUNT);
-        let f = &frames.legs[leg];
-        // Wheel first: it is the part nearest the obstacles on the ground. Wheel and ankle are
-        // the boxes around their cylinders: box-box tests (SAT) cost a fraction of GJK's.
-        let r = g.wheel_radius;
-        let wheel = Cuboid::new(Vector::new(r, r, 0.5 * WHEEL_WIDTH));
-        if self.box_hits(&f.wheel.position, &f.wheel.rotation, &wheel) {
-            return true;
-        }
-        let ankle_len = g.steering_to_wheel - g.wheel_radius;
-        let ankle = Cuboid::new(Vector::new(ANKLE_RADIUS, ANKLE_RADIUS, 0.5 * ankle_len));
-        let ankle_center = f.steering.position + f.steering.z_axis() * (0.5 * ankle_len);
-        if self.box_hits(&ankle_center, &f.steering.rotation, &ankle) {
-            return true;
-        }
-        let thigh = Cuboid::new(Vector::new(
+/// Whether `shape` at `pose` hits any of `shapes`.
+fn hits_among<'m>(
+    shapes: impl Iterator<Item = &'m MapShape>,
+    pose: &Pose,
+    shape: &dyn Shape,
+) -> bool {
+    let aabb = shape.compute_aabb(pose);
+    let mut shapes = shapes;
+    shapes.any(|m| {
+        m.aabb.intersects(&aabb)
+            && intersection_test(pose, shape, &m.pose, m.shape.as_ref())
+                .map(|i| i.intersecting)
+                .unwrap_or(true)
+    })
+}
+
+/// One box of the rover, posed in I.
+struct PartBox<'f> {
+    center: Vector3<f64>,
+    rotation: &'f Matrix3<f64>,
+    shape: Cuboid,
+}
+
+impl PartBox<'_> {
+    /// The cube of half-side |half-extents| about the box's centre, which contains the box and
+    /// its bounding box. It is widened by a hair so that rounding in the box's own bounding box
+    /// cannot leave it.
+    fn cube(&self) -> Aabb {
+        let (c, h) = (&self.center, self.shape.half_extents);
+        let reach = (h.x * h.x + h.y * h.y + h.z * h.z).sqrt() * (1.0 + 1e-9) + 1e-12;
+        Aabb::new(
+            Vector::new(c.x - reach, c.y - reach, c.z - reach),
+            Vector::new(c.x + reach, c.y + reach, c.z + reach),
+        )
+    }
+
+    /// Whether the box hits any of `shapes`. When its cube meets none of their bounding boxes,
+    /// neither does the box's, and the box is clear without being posed (the same verdict,
+    /// cheaper).
+    fn hits_among(&self, shapes: &[&MapShape]) -> bool {
+        let cube = self.cube();
+        shapes.iter().any(|m| m.aabb.intersects(&cube))
+            && hits_among(
+                shapes.iter().copied(),
+                &pose_of(&self.center, self.rotation),
+                &self.shape,
+            )
+    }
+}
+
+/// Leg `leg`'s wheel, ankle and thigh boxes, in that order: the wheel is the part nearest the
+/// obstacles on the ground. Wheel and ankle are the boxes around their cylinders: box-box tests
+/// (SAT) cost a fraction of GJK's.
+fn leg_boxes<'f>(g: &RoverGeometry, frames: &'f RoverFrames, leg: usize) -> [PartBox<'f>; 3] {
+    debug_assert!(leg < LEG_COUNT);
+    let f = &frames.legs[leg];
+    let r = g.wheel_radius;
+    let wheel = PartBox {
+        center: f.wheel.position,
+        rotation: &f.wheel.rotation,
+        shape: Cuboid::new(Vector::new(r, r, 0.5 * WHEEL_WIDTH)),
+    };
+    let ankle_len = g.steering_to_wheel - g.wheel_radius;
+    let ankle = PartBox {
+        center: f.steering.position + f.steering.z_axis() * (0.5 * ankle_len),
+        rotation: &f.steering.rotation,
+        shape: Cuboid::new(Vector::new(ANKLE_RADIUS, ANKLE_RADIUS, 0.5 * ankle_len)),
+    };
+    let thigh = PartBox {
+        center: f.upper_thigh.position + f.upper_thigh.x_axis() * (0.5 * g.thigh_length),
+        rotation: &f.upper_thigh.rotation,
+        shape: Cuboid::new(Vector::new(
             0.5 * g.thigh_length,
             0.5 * THIGH_SECTION[0],
             0.5 * THIGH_SECTION[1],
-        ));
-        let thigh_center = f.upper_thigh.position + f.upper_thigh.x_axis() * (0.5 * g.thigh_length);
-        self.box_hits(&thigh_center, &f.upper_thigh.rotation, &thigh)
-    }
+        )),
+    };
+    [wheel, ankle, thigh]
 }
 
 #[cfg(test)]
