@@ -441,8 +441,10 @@ impl RoverProblem {
 
     /// Collisions and stability of `x` with thighs `thighs` and leg `raised` (if any) in the
     /// air. `cheap_first` tests the wheel clearance and beta before the collision shapes (for
-    /// motions, where only the verdict counts); otherwise collisions come first so that the
-    /// reason is a leg collision whenever there is one (feedback sampling needs it).
+    /// lifting a leg in place, where the three legs left must hold beta);
+    /// otherwise collisions come first: feedback sampling needs the reason to be a leg collision
+    /// whenever there is one, and the states along a motion fail on collisions nearly every
+    /// time (97 % of the failures in Mars Lab Boxes).
     fn check_configuration(
         &self,
         x: &[f64],
@@ -655,7 +657,7 @@ impl Problem for RoverProblem {
                 thighs[leg] = self.geometry.limits.thigh_min;
             }
             if self
-                .check_configuration(&x, &stance, &thighs, lifted, true)
+                .check_configuration(&x, &stance, &thighs, lifted, false)
                 .is_err()
             {
                 return false;
