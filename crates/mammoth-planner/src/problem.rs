@@ -51,6 +51,17 @@ pub trait Problem: Sync {
     /// Arc cost J(a, b) of the straight motion between two complete states.
     fn cost(&self, a: &[f64], b: &[f64]) -> f64;
 
+    /// `cost(a, b)` into `out[j]` for each `b`, state `nodes[j]` of the flat `states`
+    /// (`state_len()` values each): one call for a whole neighbourhood, which a problem may
+    /// answer with a loop that inlines its cost. The same values as `cost`, to the bit.
+    fn costs_to(&self, a: &[f64], states: &[f64], nodes: &[u32], out: &mut [f64]) {
+        let stride = self.state_len();
+        for (o, &b) in out.iter_mut().zip(nodes) {
+            let b = b as usize * stride;
+            *o = self.cost(a, &states[b..b + stride]);
+        }
+    }
+
     /// Whether the straight motion from `a` to `b` (both complete and valid) is valid, checked
     /// at the problem's resolution.
     fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool;

@@ -100,14 +100,19 @@ impl<'p> Roadmap<'p> {
                 .tree
                 .nearest_unordered(space, space.metric(), x, m, Some(i));
             debug_assert_eq!(found.len(), m);
+            for (node, &(_, y)) in nodes.iter_mut().zip(&found) {
+                *node = y as u32;
+            }
+            this.problem.costs_to(x, &this.states, nodes, costs);
             // Arc costs are never negative, so their bits (above the index) order as
             // (cost, index) do; + 0.0 turns a -0.0 into 0.0.
-            let mut keys: Vec<u128> = found
+            let mut keys: Vec<u128> = nodes
                 .iter()
-                .map(|&(_, y)| {
-                    let cost = this.problem.cost(x, this.state(y)) + 0.0;
+                .zip(costs.iter())
+                .map(|(&y, &cost)| {
+                    let cost = cost + 0.0;
                     debug_assert!(cost >= 0.0);
-                    (u128::from(cost.to_bits()) << 32) | y as u128
+                    (u128::from(cost.to_bits()) << 32) | u128::from(y)
                 })
                 .collect();
             keys.sort_unstable();

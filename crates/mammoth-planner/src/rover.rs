@@ -539,6 +539,20 @@ impl RoverProblem {
         })
     }
 
+    /// Eq. 6.2 (kJ), with M in the yaw term and the thigh term summed over the legs (FACTS
+    /// errata).
+    #[inline(always)]
+    fn work(&self, a: &[f64], b: &[f64]) -> f64 {
+        let mut c = W_XY * planar(a, b)
+            + W_Z * (b[2] - a[2]).abs()
+            + W_YAW * self.space.difference(3, a[3], b[3]).abs();
+        for leg in 0..LEG_COUNT {
+            c +=
+                W_HIP * (b[4 + leg] - a[4 + leg]).abs() + W_THIGH * (b[8 + leg] - a[8 + leg]).abs();
+        }
+        c
+    }
+
     /// The state as a waypoint.
     pub fn waypoint(&self, x: &[f64]) -> Waypoint {
         Waypoint {
@@ -602,17 +616,16 @@ impl Problem for RoverProblem {
             .is_ok()
     }
 
-    /// Eq. 6.2 (kJ), with M in the yaw term and the thigh term summed over the legs (FACTS
-    /// errata).
+    /// Eq. 6.2: [`RoverProblem::work`].
     fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
-        let mut c = W_XY * planar(a, b)
-            + W_Z * (b[2] - a[2]).abs()
-            + W_YAW * self.space.difference(3, a[3], b[3]).abs();
-        for leg in 0..LEG_COUNT {
-            c +=
-                W_HIP * (b[4 + leg] - a[4 + leg]).abs() + W_THIGH * (b[8 + leg] - a[8 + leg]).abs();
+        self.work(a, b)
+    }
+
+    fn costs_to(&self, a: &[f64], states: &[f64], nodes: &[u32], out: &mut [f64]) {
+        for (o, &b) in out.iter_mut().zip(nodes) {
+            let b = b as usize * STATE_LEN;
+            *o = self.work(a, &states[b..b + STATE_LEN]);
         }
-        c
     }
 
     /// A motion is checked at the stated resolution. A leg is raised and lowered in place, as
