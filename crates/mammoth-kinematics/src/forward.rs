@@ -90,14 +90,26 @@ impl RoverGeometry {
     /// H_i and U_i relative to I: the part of the chain that depends on the body and the hip
     /// only (not on q_U, the steering or the contact angle).
     pub fn hip_frames(&self, body: &Frame, leg: usize, hip: f64) -> [Frame; 2] {
-        let joints = LegJoints {
-            hip,
-            thigh: 0.0,
-            steer: 0.0,
-            contact_angle: 0.0,
-        };
-        let [h, u, ..] = self.dh_rows(leg, &joints);
-        let hip = body.then(&h.frame());
+        self.hip_frames_from_mount(body, &self.mount_frame(leg), leg, hip)
+    }
+
+    /// H_i relative to B (Table 4.1, k = 6): where leg `leg` is mounted, fixed by the geometry.
+    pub fn mount_frame(&self, leg: usize) -> Frame {
+        self.dh_rows(leg, &LegJoints::default())[0].frame()
+    }
+
+    /// [`RoverGeometry::hip_frames`] given leg `leg`'s [`RoverGeometry::mount_frame`], for
+    /// callers that keep the four mounts rather than build them each time.
+    pub fn hip_frames_from_mount(
+        &self,
+        body: &Frame,
+        mount: &Frame,
+        leg: usize,
+        hip: f64,
+    ) -> [Frame; 2] {
+        let joints = LegJoints::new(hip, 0.0);
+        let u = self.dh_rows(leg, &joints)[1];
+        let hip = body.then(mount);
         let upper_thigh = hip.then(&u.frame());
         [hip, upper_thigh]
     }
@@ -112,15 +124,8 @@ impl RoverGeometry {
         leg: usize,
         joints: &LegJoints,
     ) -> LegFrames {
-        let [_, _, lo, s, a, c] = self.dh_rows(leg, joints);
-        // The parallelogram: S turns by -q_U, so its sine and cosine are Lo's, one negated.
-        debug_assert_eq!(s.theta.to_bits(), (-lo.theta).to_bits());
-        let (sq, cq) = crate::frame::theta_sin_cos(lo.theta);
-        let (lo, s) = (lo.frame_with((sq, cq)), s.frame_with((-sq, cq)));
-        let [a, c] = [a, c].map(|r| r.frame());
-        let lower_thigh = upper_thigh.then(&lo);
-        let steering = lower_thigh.then(&s);
-        let wheel = steering.then(&a);
+        let [lower_thigh, steering, wheel] = self.frames_to_wheel(&upper_thigh, leg, joints);
+        let c = self.dh_rows(leg, joints)[5].frame();
         let contact = wheel.then(&c);
         LegFrames {
             hip,
@@ -130,6 +135,25 @@ impl RoverGeometry {
             wheel,
             contact,
         }
+    }
+
+    /// Lo_i, S_i and A_i relative to I, from U_i: the chain of
+    /// [`RoverGeometry::leg_frames_below`] short of the contact frame.
+    pub fn frames_to_wheel(
+        &self,
+        upper_thigh: &Frame,
+        leg: usize,
+        joints: &LegJoints,
+    ) -> [Frame; 3] {
+        let [_, _, lo, s, a, _] = self.dh_rows(leg, joints);
+        // The parallelogram: S turns by -q_U, so its sine and cosine are Lo's, one negated.
+        debug_assert_eq!(s.theta.to_bits(), (-lo.theta).to_bits());
+        let (sq, cq) = crate::frame::theta_sin_cos(lo.theta);
+        let (lo, s) = (lo.frame_with((sq, cq)), s.frame_with((-sq, cq)));
+        let lower_thigh = upper_thigh.then(&lo);
+        let steering = lower_thigh.then(&s);
+        let wheel = steering.then(&a.frame());
+        [lower_thigh, steering, wheel]
     }
 
     /// The body frame B relative to I for a pose (Table 4.1, k = 1..5; eq. A.16).

@@ -96,30 +96,42 @@ impl RoverGeometry {
 
     /// [`RoverGeometry::thigh_sweep`] given the body frame B (so that four legs share one).
     pub fn thigh_sweep_from(&self, body: &Frame, leg: usize, hip: f64, steer: f64) -> ThighSweep {
+        let [hip, upper_thigh] = self.hip_frames(body, leg, hip);
+        self.thigh_sweep_below(hip, upper_thigh, leg, steer)
+    }
+
+    /// [`RoverGeometry::thigh_sweep`] given leg `leg`'s H_i and U_i (from
+    /// [`RoverGeometry::hip_frames`] or [`RoverGeometry::hip_frames_from_mount`]).
+    pub fn thigh_sweep_below(
+        &self,
+        hip: Frame,
+        upper_thigh: Frame,
+        leg: usize,
+        steer: f64,
+    ) -> ThighSweep {
         let joints = LegJoints {
-            hip,
+            hip: 0.0,
             thigh: 0.0,
             steer,
             contact_angle: 0.0,
         };
-        let frames = self.leg_frames(body, leg, &joints);
         // The wheel's orientation does not depend on q_U (the parallelogram), so one pass of the
         // chain gives the contact angle and, by C = A + L7 (-sin delta x_A + cos delta y_A)
         // (the last DH row), the contact point at q_U = 0.
-        let contact_angle = self.lowest_point_contact_angle(&frames.wheel);
-        let w = &frames.wheel;
+        let [_, _, w] = self.frames_to_wheel(&upper_thigh, leg, &joints);
+        let contact_angle = self.lowest_point_contact_angle(&w);
         let (s, c) = crate::frame::theta_sin_cos(contact_angle);
         let contact = w.position + (w.x_axis() * -s + w.y_axis() * c) * self.wheel_radius;
-        let x_u = frames.upper_thigh.x_axis();
+        let x_u = upper_thigh.x_axis();
         ThighSweep {
             leg,
             base: contact - x_u * self.thigh_length,
             x_u,
-            y_u: frames.upper_thigh.y_axis(),
+            y_u: upper_thigh.y_axis(),
             thigh_length: self.thigh_length,
             contact_angle,
-            hip: frames.hip,
-            upper_thigh: frames.upper_thigh,
+            hip,
+            upper_thigh,
         }
     }
 

@@ -208,6 +208,8 @@ impl Problem for BodySubspace {
 /// MAMMOTH in a world.
 pub struct RoverProblem {
     geometry: RoverGeometry,
+    /// Each leg's [`RoverGeometry::mount_frame`], kept.
+    mounts: [Frame; LEG_COUNT],
     world: World,
     flat: bool,
     map: std::sync::Arc<CollisionMap>,
@@ -350,6 +352,7 @@ impl RoverProblem {
                 body_height: geometry.body_box[2],
                 resolution: options.translation_resolution,
             },
+            mounts: std::array::from_fn(|leg| geometry.mount_frame(leg)),
             geometry,
             world: world.clone(),
             flat,
@@ -418,7 +421,12 @@ impl RoverProblem {
     /// The body frame and the legs' thigh sweeps at `x` (straight steering).
     fn stance(&self, x: &[f64]) -> Stance {
         let body = self.geometry.body_frame(&Self::pose(x));
-        let sweep = |leg: usize| self.geometry.thigh_sweep_from(&body, leg, x[4 + leg], 0.0);
+        let sweep = |leg: usize| {
+            let g = &self.geometry;
+            let [hip, upper_thigh] =
+                g.hip_frames_from_mount(&body, &self.mounts[leg], leg, x[4 + leg]);
+            g.thigh_sweep_below(hip, upper_thigh, leg, 0.0)
+        };
         // An array literal, not `array::from_fn`, which moves each element through a buffer.
         let sweeps = [sweep(0), sweep(1), sweep(2), sweep(3)];
         Stance { body, sweeps }
