@@ -7,6 +7,9 @@ use std::collections::{BinaryHeap, VecDeque};
 use crate::ranked::Ranked;
 use crate::{Counters, Metric, Roadmap};
 
+/// Neighbours scanned between two tests of whether the cheapest-parent scan can stop.
+const SCAN_CHUNK: usize = 8;
+
 /// Where a node stands in one tree.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
@@ -143,13 +146,22 @@ impl FmtTree {
             let near = shared.neighbours(x);
             // A node that is not open costs infinity here, so it never becomes the best.
             let (mut cost, mut parent) = (f64::INFINITY, u32::MAX);
-            for (&y, &arc) in near.nodes.iter().zip(near.costs) {
-                if floor + arc >= cost {
+            // In chunks, with the stop tested on each chunk's cheapest arc: within a chunk the
+            // neighbours past the point where the scan would have stopped cost at least the best
+            // so far, so they change nothing.
+            for (ys, arcs) in near
+                .nodes
+                .chunks(SCAN_CHUNK)
+                .zip(near.costs.chunks(SCAN_CHUNK))
+            {
+                if floor + arcs[0] >= cost {
                     break;
                 }
-                let c = this.open_cost[y as usize] + arc;
-                if c < cost {
-                    (cost, parent) = (c, y);
+                for (&y, &arc) in ys.iter().zip(arcs) {
+                    let c = this.open_cost[y as usize] + arc;
+                    if c < cost {
+                        (cost, parent) = (c, y);
+                    }
                 }
             }
             if parent == u32::MAX {
