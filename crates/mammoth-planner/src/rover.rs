@@ -451,8 +451,8 @@ impl RoverProblem {
     /// air. `cheap_first` tests the wheel clearance and beta before the collision shapes (for
     /// lifting a leg in place, where the three legs left must hold beta);
     /// otherwise collisions come first: feedback sampling needs the reason to be a leg collision
-    /// whenever there is one, and the states along a motion fail on collisions nearly every
-    /// time (97 % of the failures in Mars Lab Boxes).
+    /// whenever there is one, and the states that fail along a motion nearly all fail on a
+    /// collision (93 % in Mars Lab Boxes at trial 56's settings, 85 % on a leg).
     fn check_configuration(
         &self,
         x: &[f64],
