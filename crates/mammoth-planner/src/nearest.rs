@@ -11,7 +11,11 @@
 use crate::space::FlatMetric;
 use crate::{Metric, StateSpace};
 
-const LEAF_SIZE: usize = 48;
+/// Points a leaf holds before it splits. In the 8-D rover space a k-nearest query (k = 662 of
+/// 10,000) reads a large share of the points (38 % with leaves of 48), so fewer, larger leaves
+/// cost less to walk: trial 56 takes 2 % fewer instructions with 96 than with 48, and no fewer
+/// with 128 or 192.
+const LEAF_SIZE: usize = 96;
 
 /// The k smallest candidates offered so far (by distance, then index). Candidates are buffered
 /// and cut back to the k smallest when the first k have gathered (so that pruning starts) and
