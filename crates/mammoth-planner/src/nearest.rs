@@ -472,7 +472,10 @@ mod tests {
             brute.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             brute.truncate(k);
             let found = tree.nearest(&s, s.metric(), &q, k, None);
-            prop_assert_eq!(found, brute);
+            let mut unordered = tree.nearest_unordered(&s, s.metric(), &q, k, None);
+            unordered.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            prop_assert_eq!(&found, &brute);
+            prop_assert_eq!(unordered, brute);
             let euclid = Metric::euclidean_over(vec![0, 1]);
             let near = tree.within(&s, &euclid, &q, radius);
             let expect: Vec<usize> = points
