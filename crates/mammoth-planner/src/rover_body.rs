@@ -140,12 +140,11 @@ impl CollisionMap {
 
 /// Whether `shape` at `pose` hits any of `shapes`.
 fn hits_among<'m>(
-    shapes: impl Iterator<Item = &'m MapShape>,
+    mut shapes: impl Iterator<Item = &'m MapShape>,
     pose: &Pose,
     shape: &dyn Shape,
 ) -> bool {
     let aabb = shape.compute_aabb(pose);
-    let mut shapes = shapes;
     shapes.any(|m| {
         m.aabb.intersects(&aabb)
             && intersection_test(pose, shape, &m.pose, m.shape.as_ref())
