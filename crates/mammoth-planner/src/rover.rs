@@ -225,6 +225,8 @@ pub struct RoverProblem {
 struct Stance {
     body: Frame,
     sweeps: [ThighSweep; LEG_COUNT],
+    /// The body is known to hit nothing (it was tested before the legs were posed).
+    body_clear: bool,
 }
 
 /// Why one configuration is not valid.
@@ -420,7 +422,23 @@ impl RoverProblem {
 
     /// The body frame and the legs' thigh sweeps at `x` (straight steering).
     fn stance(&self, x: &[f64]) -> Stance {
+        self.stance_from(x, self.geometry.body_frame(&Self::pose(x)), false)
+    }
+
+    /// [`RoverProblem::stance`] if the body hits nothing. The body is tested first, as it needs
+    /// no leg posed: most full-space samples that fail, fail on it (56 % of the candidates in
+    /// Mars Lab Boxes at trial 56's settings).
+    fn stance_if_body_clear(&self, x: &[f64]) -> Result<Stance, Invalid> {
         let body = self.geometry.body_frame(&Self::pose(x));
+        if self.map.body_hits(&self.geometry, &body) {
+            return Err(Invalid::Body);
+        }
+        Ok(self.stance_from(x, body, true))
+    }
+
+    /// [`RoverProblem::stance`] from body frame `body`, of which `body_clear` says whether it
+    /// is known to hit nothing.
+    fn stance_from(&self, x: &[f64], body: Frame, body_clear: bool) -> Stance {
         let sweep = |leg: usize| {
             let g = &self.geometry;
             let [hip, upper_thigh] =
@@ -429,7 +447,11 @@ impl RoverProblem {
         };
         // An array literal, not `array::from_fn`, which moves each element through a buffer.
         let sweeps = [sweep(0), sweep(1), sweep(2), sweep(3)];
-        Stance { body, sweeps }
+        Stance {
+            body,
+            sweeps,
+            body_clear,
+        }
     }
 
     /// Forward kinematics at `x` with thighs `thighs`, finishing each leg's chain from the hip
@@ -463,7 +485,9 @@ impl RoverProblem {
     ) -> Result<(), Invalid> {
         let frames = self.frames(x, stance, thighs);
         let collisions = || {
-            let hits = self.map.rover_hits(&self.geometry, &frames);
+            let hits = self
+                .map
+                .rover_hits(&self.geometry, &frames, !stance.body_clear);
             if hits.body {
                 Err(Invalid::Body)
             } else if hits.legs != 0 {
@@ -506,7 +530,7 @@ impl RoverProblem {
         feedback: bool,
     ) -> Result<(), Invalid> {
         counters.collision_checks += 1;
-        let stance = self.stance(x);
+        let stance = self.stance_if_body_clear(x)?;
         let thighs = self
             .thighs_on_ground(&stance)
             .map_err(Invalid::Unreachable)?;
@@ -670,7 +694,9 @@ impl Problem for RoverProblem {
             self.space
                 .interpolate(&a[..SAMPLED], &b[..SAMPLED], t, &mut x[..SAMPLED]);
             counters.collision_checks += 1;
-            let stance = self.stance(&x);
+            let Ok(stance) = self.stance_if_body_clear(&x) else {
+                return false;
+            };
             let Ok(mut thighs) = self.thighs_on_ground(&stance) else {
                 return false;
             };

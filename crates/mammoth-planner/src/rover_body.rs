@@ -4,7 +4,7 @@
 //! forward kinematics and tested with parry3d against the world's obstacles and walls, inflated
 //! by the map margin.
 
-use mammoth_kinematics::{LEG_COUNT, RoverFrames, RoverGeometry};
+use mammoth_kinematics::{Frame, LEG_COUNT, RoverFrames, RoverGeometry};
 use mammoth_world::World;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
@@ -87,7 +87,7 @@ impl CollisionMap {
             rotation,
             shape: *shape,
         };
-        part.hits_among(&self.shapes.iter().collect::<Vec<_>>())
+        part.hits_among(self.shapes.iter())
     }
 
     /// Whether an upright cylinder (the body without legs, Fig. 6.1a) at `center` hits
@@ -100,23 +100,29 @@ impl CollisionMap {
         self.hits(&pose, &Cylinder::new(0.5 * height, radius))
     }
 
-    /// Which parts of the rover at `frames` hit something: the body, and the thigh, ankle or
-    /// wheel of each leg.
+    /// Whether the body box at body frame `body` hits anything: the same verdict as
+    /// [`CollisionMap::rover_hits`] gives for the body, before any leg is posed.
+    pub fn body_hits(&self, g: &RoverGeometry, body: &Frame) -> bool {
+        body_box(g, body).hits_among(self.shapes.iter())
+    }
+
+    /// Which parts of the rover at `frames` hit something: the body (unless `with_body` is
+    /// false, when it counts as clear), and the thigh, ankle or wheel of each leg.
     ///
     /// Only the obstacles whose bounding boxes meet the bounding box of all the parts' cubes
     /// (see [`PartBox::cube`]) can touch a part, so each part is tested against those alone:
     /// the same verdicts as testing every obstacle, with a fraction of the box tests.
-    pub fn rover_hits(&self, g: &RoverGeometry, frames: &RoverFrames) -> Collisions {
-        let half = g.body_box.map(|s| 0.5 * s);
-        let body = PartBox {
-            center: frames.body.position,
-            rotation: &frames.body.rotation,
-            shape: Cuboid::new(Vector::new(half[0], half[1], half[2])),
-        };
+    pub fn rover_hits(
+        &self,
+        g: &RoverGeometry,
+        frames: &RoverFrames,
+        with_body: bool,
+    ) -> Collisions {
+        let body = with_body.then(|| body_box(g, &frames.body));
         let leg = |leg| leg_boxes(g, frames, leg);
         let legs: [[PartBox<'_>; 3]; LEG_COUNT] = [leg(0), leg(1), leg(2), leg(3)];
-        let mut bound = body.cube();
-        for part in legs.iter().flatten() {
+        let mut bound = legs[0][0].cube();
+        for part in body.iter().chain(legs.iter().flatten().skip(1)) {
             bound.merge(&part.cube());
         }
         let near: Vec<&MapShape> = self
@@ -128,9 +134,9 @@ impl CollisionMap {
         if near.is_empty() {
             return out;
         }
-        out.body = body.hits_among(&near);
+        out.body = body.is_some_and(|b| b.hits_among(near.iter().copied()));
         for (leg, parts) in legs.iter().enumerate() {
-            if parts.iter().any(|p| p.hits_among(&near)) {
+            if parts.iter().any(|p| p.hits_among(near.iter().copied())) {
                 out.legs |= 1 << leg;
             }
         }
@@ -176,14 +182,20 @@ impl PartBox<'_> {
     /// Whether the box hits any of `shapes`. When its cube meets none of their bounding boxes,
     /// neither does the box's, and the box is clear without being posed (the same verdict,
     /// cheaper).
-    fn hits_among(&self, shapes: &[&MapShape]) -> bool {
+    fn hits_among<'m>(&self, shapes: impl Iterator<Item = &'m MapShape> + Clone) -> bool {
         let cube = self.cube();
-        shapes.iter().any(|m| m.aabb.intersects(&cube))
-            && hits_among(
-                shapes.iter().copied(),
-                &pose_of(&self.center, self.rotation),
-                &self.shape,
-            )
+        shapes.clone().any(|m| m.aabb.intersects(&cube))
+            && hits_among(shapes, &pose_of(&self.center, self.rotation), &self.shape)
+    }
+}
+
+/// The body box at body frame `body`.
+fn body_box<'f>(g: &RoverGeometry, body: &'f Frame) -> PartBox<'f> {
+    let half = g.body_box.map(|s| 0.5 * s);
+    PartBox {
+        center: body.position,
+        rotation: &body.rotation,
+        shape: Cuboid::new(Vector::new(half[0], half[1], half[2])),
     }
 }
 
@@ -268,5 +280,42 @@ mod tests {
         // Both verdicts and boxes that pass the bounding-box test but miss were exercised.
         assert!(hits > 1000, "{hits} hits");
         assert!(near_misses > 100, "{near_misses} near misses");
+    }
+
+    /// Testing the body alone first changes no verdict: at random rover configurations in
+    /// Mars Lab Boxes, `body_hits` agrees with `rover_hits`' body, and the legs' verdicts do
+    /// not depend on whether the body is tested with them.
+    #[test]
+    fn the_body_alone_gets_the_whole_rover_test_s_verdicts() {
+        use mammoth_kinematics::{BodyPose, LegJoints, RoverState};
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../worlds/mars_lab_boxes.toml"
+        );
+        let world = World::load(path).expect("the Boxes world loads");
+        let map = CollisionMap::new(&world, 0.1);
+        let g = RoverGeometry::mammoth();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let (mut body_hits, mut leg_hits) = (0, 0);
+        for _ in 0..5_000 {
+            let pose = BodyPose::new(
+                rng.random_range(0.0..17.0),
+                rng.random_range(0.0..7.0),
+                rng.random_range(0.3..1.0),
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-3.2..3.2),
+            );
+            let legs = [0; LEG_COUNT]
+                .map(|_| LegJoints::new(rng.random_range(-1.5..1.5), rng.random_range(-0.8..0.8)));
+            let frames = g.forward_kinematics(&RoverState { pose, legs });
+            let whole = map.rover_hits(&g, &frames, true);
+            assert_eq!(map.body_hits(&g, &frames.body), whole.body);
+            assert_eq!(map.rover_hits(&g, &frames, false).legs, whole.legs);
+            body_hits += usize::from(whole.body);
+            leg_hits += usize::from(whole.legs != 0);
+        }
+        assert!(body_hits > 200, "{body_hits} body hits");
+        assert!(leg_hits > 200, "{leg_hits} configurations with a leg hit");
     }
 }
