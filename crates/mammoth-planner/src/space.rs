@@ -175,7 +175,11 @@ impl FlatMetric {
             match t {
                 Term::One { i, circular, w } => {
                     let (qi, col) = (q[*i], &columns[*i][range.clone()]);
-                    if *circular {
+                    if *circular && angle_differences_near(qi, col) {
+                        for (o, &v) in out.iter_mut().zip(col) {
+                            *o += w * abs_wrap_near(v - qi);
+                        }
+                    } else if *circular {
                         for (o, &v) in out.iter_mut().zip(col) {
                             *o += w * delta(v, qi, true);
                         }
@@ -183,6 +187,15 @@ impl FlatMetric {
                         for (o, &v) in out.iter_mut().zip(col) {
                             *o += w * (v - qi).abs();
                         }
+                    }
+                }
+                Term::Two { i, j, ci, cj, w } if !*ci && !*cj => {
+                    let (qi, qj) = (q[*i], q[*j]);
+                    let (col_i, col_j) = (&columns[*i][range.clone()], &columns[*j][range.clone()]);
+                    // |d|² is d², to the bit.
+                    for ((o, &vi), &vj) in out.iter_mut().zip(col_i).zip(col_j) {
+                        let (a, b) = (vi - qi, vj - qj);
+                        *o += w * (a * a + b * b).sqrt();
                     }
                 }
                 Term::Two { i, j, ci, cj, w } => {
@@ -271,6 +284,29 @@ pub enum SpaceError {
         /// Its upper bound.
         hi: f64,
     },
+}
+
+/// Whether every difference `v - q` over `col` lies in (-2 pi, 2 pi), where
+/// [`abs_wrap_near`] applies (always, for angles in [-pi, pi)).
+#[inline]
+fn angle_differences_near(q: f64, col: &[f64]) -> bool {
+    use std::f64::consts::TAU;
+    col.iter().fold(true, |ok, &v| ok & ((v - q).abs() < TAU))
+}
+
+/// |[`wrap_pi`]`(d)`| for d in (-2 pi, 2 pi), without branches (so that a loop of them
+/// vectorises): the same operations as `wrap_pi`'s, chosen by selects, and so the same bits.
+#[inline]
+fn abs_wrap_near(d: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let t = d + PI;
+    // d >= pi makes t >= 2 pi, and d < -pi makes t < 0 (rounding is monotone, and t is exact
+    // near 0 by Sterbenz's lemma); |d| < 2 pi keeps t in wrap_pi's two exact cases.
+    let down = (t - TAU) - PI;
+    let up = (t + TAU) - PI;
+    let w = if d >= PI { down } else { d };
+    let w = if d < -PI { up } else { w };
+    w.abs()
 }
 
 /// `a` wrapped into [-pi, pi).
@@ -520,6 +556,109 @@ mod tests {
                 reference(a)
             };
             assert_eq!(wrap_pi(a).to_bits(), expected.to_bits(), "{a}");
+        }
+    }
+
+    #[test]
+    fn the_branch_free_wrap_gives_wrap_pi_s_bits() {
+        let below = |v: f64| f64::from_bits(v.to_bits() - 1);
+        let edges = [
+            0.0,
+            -0.0,
+            PI,
+            -PI,
+            below(PI),
+            -below(PI),
+            below(2.0 * PI),
+            -below(2.0 * PI),
+            1e-300,
+        ];
+        let mut r = crate::rng(6);
+        // Differences of two angles in [-pi, pi), as the kernel meets them.
+        let draws = (0..100_000)
+            .map(|_| (r.random::<f64>() - 0.5) * 2.0 * PI - (r.random::<f64>() - 0.5) * 2.0 * PI);
+        for d in edges.into_iter().chain(draws) {
+            assert_eq!(
+                abs_wrap_near(d).to_bits(),
+                wrap_pi(d).abs().to_bits(),
+                "{d}"
+            );
+        }
+    }
+
+    /// The block kernel's distances are [`StateSpace::distance`]'s to the bit, for the rover's
+    /// kind of metric (an (x, y) pair, z, a yaw and four light hips), yaws that wrap included,
+    /// and for yaws outside [-pi, pi) (the branch-free wrap does not apply there).
+    #[test]
+    fn block_distances_are_point_distances_to_the_bit() {
+        let lin = |name: &str| Dimension {
+            name: name.into(),
+            lo: -5.0,
+            hi: 5.0,
+            topology: Topology::Linear,
+        };
+        let yaw = Dimension {
+            name: "yaw".into(),
+            lo: -PI,
+            hi: PI,
+            topology: Topology::Circular,
+        };
+        let dims = vec![
+            lin("x"),
+            lin("y"),
+            lin("z"),
+            yaw,
+            lin("h1"),
+            lin("h2"),
+            lin("h3"),
+            lin("h4"),
+        ];
+        let group = |dims: Vec<usize>, weight: f64| MetricGroup { dims, weight };
+        let metric = Metric {
+            groups: vec![
+                group(vec![0, 1], 73.6),
+                group(vec![2], 539.6),
+                group(vec![3], 51.5),
+                group(vec![4], 6.9),
+                group(vec![5], 6.9),
+                group(vec![6], 6.9),
+                group(vec![7], 6.9),
+            ],
+        };
+        let space = StateSpace::new(dims, metric.clone()).unwrap();
+        let flat = FlatMetric::new(&space, &metric);
+        let mut r = crate::rng(8);
+        for spread in [1.0, 3.0] {
+            let mut point = || -> Vec<f64> {
+                (0..8)
+                    .map(|i| {
+                        let u = r.random::<f64>() - 0.5;
+                        if i == 3 {
+                            u * 2.0 * PI * spread
+                        } else {
+                            u * 10.0
+                        }
+                    })
+                    .collect()
+            };
+            let points: Vec<Vec<f64>> = (0..64).map(|_| point()).collect();
+            let columns: Vec<Vec<f64>> = (0..8)
+                .map(|i| points.iter().map(|p| p[i]).collect())
+                .collect();
+            for _ in 0..50 {
+                let q = point();
+                let mut out = vec![0.0; 48];
+                flat.block_distances(&q, &columns, 8..56, &mut out);
+                for (k, o) in out.iter().enumerate() {
+                    let expected = space.distance(&q, &points[8 + k]);
+                    assert_eq!(
+                        o.to_bits(),
+                        expected.to_bits(),
+                        "spread {spread}, point {}",
+                        8 + k
+                    );
+                }
+            }
         }
     }
 
