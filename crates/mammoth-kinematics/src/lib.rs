@@ -71,7 +71,7 @@ pub use odometry::{ContactRows, body_rates_from_contacts};
 pub use pose::{
     BodyPose, euler_rate_matrix, euler_rates_from_angular_velocity, rot_x, rot_y, rot_z,
 };
-pub use stability::{Stability, TipOverEdge, force_angle_stability};
+pub use stability::{Stability, TipOverEdge, force_angle_holds, force_angle_stability};
 pub use state::{LegJoints, RoverState};
 pub use steering::SteerDrive;
 pub use terrain_solve::{ThighSolution, ThighSweep};

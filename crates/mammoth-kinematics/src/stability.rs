@@ -81,6 +81,74 @@ pub fn force_angle_stability(
     })
 }
 
+/// Whether beta >= `beta_min` for `contacts` and `com`: the verdict of
+/// [`force_angle_stability`]`(..).beta >= beta_min`, to the bit, but without an arccosine
+/// wherever the cosine of an edge's angle is clearly on one side of cos(beta_min), and stopping
+/// at the first edge that fails.
+pub fn force_angle_holds(
+    contacts: &[(usize, Vector3<f64>)],
+    com: &Vector3<f64>,
+    beta_min: f64,
+) -> Result<bool, KinematicsError> {
+    if contacts.len() < 2 || contacts.len() > LEG_COUNT {
+        return Err(KinematicsError::TooFewContacts {
+            count: contacts.len(),
+            needed: 2,
+        });
+    }
+    // acos falls on [-1, 1], and by at least as much as its argument rises, so a cosine more
+    // than BAND below cos(beta_min) has an angle above beta_min by far more than the
+    // arccosine's and the cosine's rounding errors (under an ulp each): the shortcut never
+    // decides a case that the arccosine would decide the other way. It applies to margins in
+    // (0, pi), the angles acos can give.
+    const BAND: f64 = 1e-9;
+    let cos_min = beta_min.cos();
+    let shortcut = beta_min > 0.0 && beta_min < std::f64::consts::PI;
+    let mut hull = [(0usize, Vector3::zeros()); LEG_COUNT];
+    let n = support_polygon(contacts, &mut hull);
+    let f_g = -Vector3::z();
+    for i in 0..n {
+        let (p_a, p_b) = (hull[i].1, hull[(i + 1) % n].1);
+        let holds = match edge_cosine(&p_a, &p_b, com, &f_g) {
+            None => 0.0 >= beta_min,
+            // beta is a min that passes over a NaN angle.
+            Some((c, _)) if c.is_nan() => true,
+            Some((c, false)) => -c.acos() >= beta_min,
+            Some((c, true)) if shortcut && c <= cos_min - BAND => true,
+            Some((c, true)) if shortcut && c >= cos_min + BAND => false,
+            Some((c, true)) => c.acos() >= beta_min,
+        };
+        if !holds {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+/// The clamped cosine of one edge's force angle and the sign mu (true for +1), or `None` when
+/// the centre of mass lies on the tip-over axis (eta = 0): eqs (4.8)-(4.11) up to the
+/// arccosine.
+fn edge_cosine(
+    p_a: &Vector3<f64>,
+    p_b: &Vector3<f64>,
+    com: &Vector3<f64>,
+    f_g: &Vector3<f64>,
+) -> Option<(f64, bool)> {
+    let a_hat = (p_b - p_a).normalize();
+    // (4.9): the part of CoM -> contact orthogonal to the edge.
+    let r = p_a - com;
+    let l = r - a_hat * a_hat.dot(&r);
+    let l_norm = l.norm();
+    if l_norm < 1e-12 {
+        return None;
+    }
+    let l_hat = l / l_norm;
+    Some((
+        l_hat.dot(f_g).clamp(-1.0, 1.0),
+        l_hat.cross(f_g).dot(&a_hat) > 0.0,
+    ))
+}
+
 /// eta of one edge from `p_a` to `p_b`: eqs (4.8)-(4.11).
 fn edge_force_angle(
     p_a: &Vector3<f64>,
@@ -88,22 +156,13 @@ fn edge_force_angle(
     com: &Vector3<f64>,
     f_g: &Vector3<f64>,
 ) -> f64 {
-    let a_hat = (p_b - p_a).normalize();
-    // (4.9): the part of CoM -> contact orthogonal to the edge.
-    let r = p_a - com;
-    let l = r - a_hat * a_hat.dot(&r);
-    let l_norm = l.norm();
-    if l_norm < 1e-12 {
-        return 0.0; // the centre of mass lies on the tip-over axis
+    match edge_cosine(p_a, p_b, com, f_g) {
+        // The centre of mass lies on the tip-over axis.
+        None => 0.0,
+        // (4.10) and the sign of (4.11).
+        Some((c, true)) => c.acos(),
+        Some((c, false)) => -c.acos(),
     }
-    let l_hat = l / l_norm;
-    let eta = l_hat.dot(f_g).clamp(-1.0, 1.0).acos(); // (4.10)
-    let mu = if l_hat.cross(f_g).dot(&a_hat) > 0.0 {
-        1.0
-    } else {
-        -1.0
-    }; // (4.11)
-    mu * eta
 }
 
 /// Writes the convex hull of `points` (projected on xy) counter-clockwise into `out`; returns its
@@ -160,6 +219,19 @@ impl RoverGeometry {
         self.stability_with_com(frames, contacts, &self.centre_of_mass(frames))
     }
 
+    /// Whether beta >= `beta_min` for the legs in `contacts`: the verdict of
+    /// [`RoverGeometry::stability`]`(..).beta >= beta_min`, found faster
+    /// ([`force_angle_holds`]).
+    pub fn stability_holds(
+        &self,
+        frames: &RoverFrames,
+        contacts: ContactSet,
+        beta_min: f64,
+    ) -> Result<bool, KinematicsError> {
+        let (points, n) = contact_points(frames, contacts);
+        force_angle_holds(&points[..n], &self.centre_of_mass(frames), beta_min)
+    }
+
     /// As [`RoverGeometry::stability`] with a given centre of mass.
     pub fn stability_with_com(
         &self,
@@ -167,14 +239,23 @@ impl RoverGeometry {
         contacts: ContactSet,
         com: &Vector3<f64>,
     ) -> Result<Stability, KinematicsError> {
-        let mut points = [(0usize, Vector3::zeros()); LEG_COUNT];
-        let mut n = 0;
-        for leg in contacts.iter() {
-            points[n] = (leg, frames.legs[leg].contact.position);
-            n += 1;
-        }
+        let (points, n) = contact_points(frames, contacts);
         force_angle_stability(&points[..n], com)
     }
+}
+
+/// The contact points of the legs in `contacts` (leg index, position in I), and how many.
+fn contact_points(
+    frames: &RoverFrames,
+    contacts: ContactSet,
+) -> ([(usize, Vector3<f64>); LEG_COUNT], usize) {
+    let mut points = [(0usize, Vector3::zeros()); LEG_COUNT];
+    let mut n = 0;
+    for leg in contacts.iter() {
+        points[n] = (leg, frames.legs[leg].contact.position);
+        n += 1;
+    }
+    (points, n)
 }
 
 #[cfg(test)]
@@ -215,6 +296,36 @@ mod tests {
         pts[3].1 = Vector3::new(-0.2, 0.1, 0.0); // inside the triangle of the others
         let s = force_angle_stability(&pts, &Vector3::new(-0.1, 0.1, 1.0)).unwrap();
         assert_eq!(s.edges().len(), 3);
+    }
+
+    use proptest::prelude::*;
+
+    fn contact_sets() -> impl Strategy<Value = Vec<(usize, Vector3<f64>)>> {
+        prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0, -0.2f64..0.2), 2..=LEG_COUNT).prop_map(
+            |ps| {
+                ps.into_iter()
+                    .enumerate()
+                    .map(|(i, (x, y, z))| (i, Vector3::new(x, y, z)))
+                    .collect()
+            },
+        )
+    }
+
+    proptest! {
+        /// The shortcut gives the full measure's verdict, margins at beta itself and an ulp
+        /// either side included, and for margins of either sign.
+        #[test]
+        fn force_angle_holds_is_the_full_measure_s_verdict(
+            contacts in contact_sets(),
+            com in (-1.2f64..1.2, -1.2f64..1.2, 0.1f64..1.5),
+            beta_min in -1.6f64..1.6,
+        ) {
+            let com = Vector3::new(com.0, com.1, com.2);
+            let beta = force_angle_stability(&contacts, &com).unwrap().beta;
+            for m in [beta_min, beta, beta.next_up(), beta.next_down(), beta + 1e-9, beta - 1e-9] {
+                prop_assert_eq!(force_angle_holds(&contacts, &com, m).unwrap(), beta >= m, "margin {}", m);
+            }
+        }
     }
 
     #[test]

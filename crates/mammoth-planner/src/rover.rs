@@ -509,8 +509,11 @@ impl RoverProblem {
                 }
             }
             let contacts = raised.map_or(ContactSet::ALL, ContactSet::all_but);
-            match self.geometry.stability(&frames, contacts) {
-                Ok(s) if s.beta >= self.options.beta_min => Ok(()),
+            match self
+                .geometry
+                .stability_holds(&frames, contacts, self.options.beta_min)
+            {
+                Ok(true) => Ok(()),
                 _ => Err(Invalid::Unstable),
             }
         };
