@@ -425,15 +425,13 @@ impl RoverProblem {
         self.stance_from(x, self.geometry.body_frame(&Self::pose(x)), false)
     }
 
-    /// [`RoverProblem::stance`] if the body hits nothing. The body is tested first, as it needs
-    /// no leg posed: most full-space samples that fail, fail on it (56 % of the candidates in
-    /// Mars Lab Boxes at trial 56's settings).
-    fn stance_if_body_clear(&self, x: &[f64]) -> Result<Stance, Invalid> {
+    /// The body frame at `x` if the body hits nothing. The body is tested before the legs are
+    /// posed, as it needs none of them: most full-space samples that fail, fail on it (56 % of
+    /// the candidates in Mars Lab Boxes at trial 56's settings). [`RoverProblem::stance_from`]
+    /// (with `body_clear`) then finishes the stance.
+    fn clear_body(&self, x: &[f64]) -> Option<Frame> {
         let body = self.geometry.body_frame(&Self::pose(x));
-        if self.map.body_hits(&self.geometry, &body) {
-            return Err(Invalid::Body);
-        }
-        Ok(self.stance_from(x, body, true))
+        (!self.map.body_hits(&self.geometry, &body)).then_some(body)
     }
 
     /// [`RoverProblem::stance`] from body frame `body`, of which `body_clear` says whether it
@@ -533,7 +531,8 @@ impl RoverProblem {
         feedback: bool,
     ) -> Result<(), Invalid> {
         counters.collision_checks += 1;
-        let stance = self.stance_if_body_clear(x)?;
+        let body = self.clear_body(x).ok_or(Invalid::Body)?;
+        let stance = self.stance_from(x, body, true);
         let thighs = self
             .thighs_on_ground(&stance)
             .map_err(Invalid::Unreachable)?;
@@ -697,9 +696,10 @@ impl Problem for RoverProblem {
             self.space
                 .interpolate(&a[..SAMPLED], &b[..SAMPLED], t, &mut x[..SAMPLED]);
             counters.collision_checks += 1;
-            let Ok(stance) = self.stance_if_body_clear(&x) else {
+            let Some(body) = self.clear_body(&x) else {
                 return false;
             };
+            let stance = self.stance_from(&x, body, true);
             let Ok(mut thighs) = self.thighs_on_ground(&stance) else {
                 return false;
             };
