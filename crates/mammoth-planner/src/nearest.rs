@@ -109,8 +109,10 @@ impl Leaf {
     }
 }
 
-/// Distances are computed for this many leaf points at a time.
-const BLOCK: usize = 16;
+/// Distances are computed for this many leaf points at a time: a whole leaf, so that each
+/// axis's loop runs long (4 % faster on trial 56 than blocks of 16; the distances do not
+/// depend on the bound, so the offers are the same).
+const BLOCK: usize = LEAF_SIZE;
 
 #[derive(Clone, Debug)]
 enum Kind {
