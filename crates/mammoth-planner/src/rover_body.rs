@@ -234,16 +234,20 @@ mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
 
-    /// The cube prefilter never changes a verdict: boxes of the rover's part sizes, posed at
-    /// random around and into Mars Lab Boxes' obstacles, get the same answer with and without it.
-    #[test]
-    fn the_cube_prefilter_gives_the_posed_test_s_verdict() {
+    /// Mars Lab Boxes' obstacles and walls, inflated by 10 cm as the planner has them.
+    fn boxes_map() -> CollisionMap {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/../../worlds/mars_lab_boxes.toml"
         );
-        let world = World::load(path).expect("the Boxes world loads");
-        let map = CollisionMap::new(&world, 0.1);
+        CollisionMap::new(&World::load(path).expect("the Boxes world loads"), 0.1)
+    }
+
+    /// The cube prefilter never changes a verdict: boxes of the rover's part sizes, posed at
+    /// random around and into Mars Lab Boxes' obstacles, get the same answer with and without it.
+    #[test]
+    fn the_cube_prefilter_gives_the_posed_test_s_verdict() {
+        let map = boxes_map();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let shapes = [
             Cuboid::new(Vector::new(0.1, 0.1, 0.04)),
@@ -288,12 +292,7 @@ mod tests {
     #[test]
     fn the_body_alone_gets_the_whole_rover_test_s_verdicts() {
         use mammoth_kinematics::{BodyPose, LegJoints, RoverState};
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../worlds/mars_lab_boxes.toml"
-        );
-        let world = World::load(path).expect("the Boxes world loads");
-        let map = CollisionMap::new(&world, 0.1);
+        let map = boxes_map();
         let g = RoverGeometry::mammoth();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
         let (mut body_hits, mut leg_hits) = (0, 0);
