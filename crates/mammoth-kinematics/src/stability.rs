@@ -48,14 +48,7 @@ pub fn force_angle_stability(
     contacts: &[(usize, Vector3<f64>)],
     com: &Vector3<f64>,
 ) -> Result<Stability, KinematicsError> {
-    if contacts.len() < 2 || contacts.len() > LEG_COUNT {
-        return Err(KinematicsError::TooFewContacts {
-            count: contacts.len(),
-            needed: 2,
-        });
-    }
-    let mut hull = [(0usize, Vector3::zeros()); LEG_COUNT];
-    let n = support_polygon(contacts, &mut hull);
+    let (hull, n) = support_hull(contacts)?;
     let f_g = -Vector3::z();
     let mut edges = [TipOverEdge {
         from_leg: 0,
@@ -90,12 +83,7 @@ pub fn force_angle_holds(
     com: &Vector3<f64>,
     beta_min: f64,
 ) -> Result<bool, KinematicsError> {
-    if contacts.len() < 2 || contacts.len() > LEG_COUNT {
-        return Err(KinematicsError::TooFewContacts {
-            count: contacts.len(),
-            needed: 2,
-        });
-    }
+    let (hull, n) = support_hull(contacts)?;
     // acos falls on [-1, 1], and by at least as much as its argument rises, so a cosine more
     // than BAND below cos(beta_min) has an angle above beta_min by far more than the
     // arccosine's and the cosine's rounding errors (under an ulp each): the shortcut never
@@ -104,8 +92,6 @@ pub fn force_angle_holds(
     const BAND: f64 = 1e-9;
     let cos_min = beta_min.cos();
     let shortcut = beta_min > 0.0 && beta_min < std::f64::consts::PI;
-    let mut hull = [(0usize, Vector3::zeros()); LEG_COUNT];
-    let n = support_polygon(contacts, &mut hull);
     let f_g = -Vector3::z();
     for i in 0..n {
         let (p_a, p_b) = (hull[i].1, hull[(i + 1) % n].1);
@@ -163,6 +149,22 @@ fn edge_force_angle(
         Some((c, true)) => c.acos(),
         Some((c, false)) => -c.acos(),
     }
+}
+
+/// Up to one point per leg (leg index, position in I), the first few of them in use.
+type LegPoints = [(usize, Vector3<f64>); LEG_COUNT];
+
+/// The support polygon of 2 to 4 contacts ([`support_polygon`]) and its vertex count.
+fn support_hull(contacts: &[(usize, Vector3<f64>)]) -> Result<(LegPoints, usize), KinematicsError> {
+    if contacts.len() < 2 || contacts.len() > LEG_COUNT {
+        return Err(KinematicsError::TooFewContacts {
+            count: contacts.len(),
+            needed: 2,
+        });
+    }
+    let mut hull = [(0usize, Vector3::zeros()); LEG_COUNT];
+    let n = support_polygon(contacts, &mut hull);
+    Ok((hull, n))
 }
 
 /// Writes the convex hull of `points` (projected on xy) counter-clockwise into `out`; returns its
@@ -245,10 +247,7 @@ impl RoverGeometry {
 }
 
 /// The contact points of the legs in `contacts` (leg index, position in I), and how many.
-fn contact_points(
-    frames: &RoverFrames,
-    contacts: ContactSet,
-) -> ([(usize, Vector3<f64>); LEG_COUNT], usize) {
+fn contact_points(frames: &RoverFrames, contacts: ContactSet) -> (LegPoints, usize) {
     let mut points = [(0usize, Vector3::zeros()); LEG_COUNT];
     let mut n = 0;
     for leg in contacts.iter() {
@@ -261,6 +260,7 @@ fn contact_points(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     fn square(half: f64) -> Vec<(usize, Vector3<f64>)> {
         vec![
@@ -297,8 +297,6 @@ mod tests {
         let s = force_angle_stability(&pts, &Vector3::new(-0.1, 0.1, 1.0)).unwrap();
         assert_eq!(s.edges().len(), 3);
     }
-
-    use proptest::prelude::*;
 
     fn contact_sets() -> impl Strategy<Value = Vec<(usize, Vector3<f64>)>> {
         prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0, -0.2f64..0.2), 2..=LEG_COUNT).prop_map(
