@@ -121,10 +121,12 @@ impl CollisionMap {
         let body = with_body.then(|| body_box(g, &frames.body));
         let leg = |leg| leg_boxes(g, frames, leg);
         let legs: [[PartBox<'_>; 3]; LEG_COUNT] = [leg(0), leg(1), leg(2), leg(3)];
-        let mut bound = legs[0][0].cube();
-        for part in body.iter().chain(legs.iter().flatten().skip(1)) {
-            bound.merge(&part.cube());
-        }
+        let bound = body
+            .iter()
+            .chain(legs.iter().flatten())
+            .map(PartBox::cube)
+            .reduce(|a, b| a.merged(&b))
+            .expect("the legs have parts");
         let near: Vec<&MapShape> = self
             .shapes
             .iter()

@@ -561,16 +561,15 @@ mod tests {
 
     #[test]
     fn the_branch_free_wrap_gives_wrap_pi_s_bits() {
-        let below = |v: f64| f64::from_bits(v.to_bits() - 1);
         let edges = [
             0.0,
             -0.0,
             PI,
             -PI,
-            below(PI),
-            -below(PI),
-            below(2.0 * PI),
-            -below(2.0 * PI),
+            PI.next_down(),
+            -PI.next_down(),
+            (2.0 * PI).next_down(),
+            -(2.0 * PI).next_down(),
             1e-300,
         ];
         let mut r = crate::rng(6);
