@@ -138,6 +138,14 @@ fn bench_planners_writes_an_ompl_log_a_csv_and_two_plots() {
     assert_eq!(log.matches("\n.\n").count(), 3);
     let csv = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 6);
+    // The runs-as-they-finish file goes once the CSV is whole.
+    assert!(!dir.join("runs.partial.csv").exists());
+    // Without a terminal, progress comes as lines on standard error, the last at 6 of 6.
+    assert!(
+        stderr(&out).contains("bench: 6/6 runs (100 %)"),
+        "{}",
+        stderr(&out)
+    );
     for png in ["cost_vs_time.png", "success_vs_time.png"] {
         let bytes = std::fs::read(dir.join(png)).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png}");
@@ -163,5 +171,62 @@ fn bench_planners_writes_an_ompl_log_a_csv_and_two_plots() {
     let csv = std::fs::read_to_string(dir.join("runs-shard-2-of-3.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 1);
     assert!(csv.lines().nth(1).unwrap().starts_with("fmt,300,1,"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_interrupted_bench_keeps_every_run_it_finished() {
+    let dir = std::env::temp_dir().join(format!("mammoth-bench-kill-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let partial = dir.join("runs.partial.csv");
+    // 2,000 runs of about 10 ms: far more than the few this test waits for.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args([
+            "bench",
+            "planners",
+            "--world",
+            "worlds/gauntlet.toml",
+            "--planners",
+            "fmt",
+            "--trials",
+            "2000",
+            "--samples",
+            "200",
+            "--jobs",
+            "1",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("the mammoth binary runs");
+    let rows = |text: &str| text.lines().count().saturating_sub(1);
+    let waited = std::time::Instant::now();
+    while rows(&std::fs::read_to_string(&partial).unwrap_or_default()) < 3 {
+        assert!(
+            waited.elapsed().as_secs() < 120,
+            "no runs written to {}",
+            partial.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let text = std::fs::read_to_string(&partial).unwrap();
+    assert!(
+        !dir.join("runs.csv").exists(),
+        "the sweep was not meant to finish"
+    );
+    assert!(text.starts_with("planner,samples,seed,success,"));
+    assert!(text.ends_with('\n'), "a row was cut: {text:?}");
+    let n = rows(&text);
+    assert!(n >= 3);
+    // Whole rows, one per finished run (seeds in order with one job).
+    for (i, line) in text.lines().skip(1).enumerate() {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(fields.len(), 10, "{line}");
+        assert_eq!(&fields[..3], ["fmt", "200", &i.to_string()], "{line}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

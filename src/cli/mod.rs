@@ -2,8 +2,10 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod bench_progress;
 pub mod kin;
 pub mod list_arg;
+pub mod partial_csv;
 pub mod plan;
 pub mod planner_bench;
 pub mod planner_plots;

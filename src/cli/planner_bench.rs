@@ -1,7 +1,9 @@
 //! `mammoth bench planners`: the thesis's planner experiment (sec. 6.5.2, Table 6.1) on one
 //! world: batches of trials per planner and sample count, an OMPL benchmark log (readable by
 //! `ompl_benchmark_statistics.py` and Planner Arena), a CSV of every run, and PNG plots of cost
-//! and success rate against computation time in the style of Fig. 6.6.
+//! and success rate against computation time in the style of Fig. 6.6. Each run is also
+//! appended to `runs.partial.csv` as it finishes, so an interrupted sweep keeps what it ran; the
+//! file goes once the complete CSV is written.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -11,6 +13,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use anyhow::{Context, Result};
 use mammoth_planner::{PlanOutcome, PlannerConfig, PlannerKind, plan};
 
+use super::bench_progress::Progress;
+use super::partial_csv::PartialCsv;
 use super::plan::{ProblemArgs, problem_and_config};
 
 /// `mammoth bench ...`.
@@ -156,20 +160,21 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
         .min(runs.len().max(1));
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let bar = indicatif::ProgressBar::new(runs.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} runs, {elapsed} [{eta} left]",
-        )
-        .expect("a valid template"),
-    );
+    let suffix = args
+        .shard
+        .map_or(String::new(), |(k, n)| format!("-shard-{k}-of-{n}"));
+    let partial = PartialCsv::create(
+        &args.out.join(format!("runs{suffix}.partial.csv")),
+        CSV_HEADER,
+    )?;
+    let progress = Progress::new(runs.len());
     let started = std::time::Instant::now();
     let next = AtomicUsize::new(0);
     let results: Vec<Mutex<Option<PlanOutcome>>> = runs.iter().map(|_| Mutex::new(None)).collect();
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| {
-                loop {
+                while !partial.failed() {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(r) = runs.get(i) else { break };
                     let config = PlannerConfig {
@@ -179,21 +184,20 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
                         ..base.clone()
                     };
                     let o = plan(&problem, r.planner, &config);
+                    partial.append(&csv_row(r, &o));
                     *results[i].lock().expect("no panic holding it") = Some(o);
-                    bar.inc(1);
+                    progress.finished_one();
                 }
             });
         }
     });
-    bar.finish_and_clear();
+    progress.finish();
+    partial.check()?;
     let total_s = started.elapsed().as_secs_f64();
     let outcomes: Vec<PlanOutcome> = results
         .into_iter()
         .map(|m| m.into_inner().expect("no panic").expect("every run ran"))
         .collect();
-    let suffix = args
-        .shard
-        .map_or(String::new(), |(k, n)| format!("-shard-{k}-of-{n}"));
     let time_limit = base.time_limit_s.unwrap_or(f64::INFINITY);
     let log = ompl_log(
         &world.name,
@@ -210,6 +214,7 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
         &args.out.join(format!("runs{suffix}.csv")),
         &csv(&runs, &outcomes),
     )?;
+    partial.remove()?;
     let batches = summarise(&runs, &outcomes);
     let by_planner = runs_by_planner(&runs, &outcomes);
     super::planner_plots::cost_vs_time(
@@ -333,28 +338,35 @@ fn table(world: &str, batches: &[Batch], total_s: f64) -> String {
     s
 }
 
+/// The CSV's header; [`csv_row`] gives its rows.
+const CSV_HEADER: &str = "planner,samples,seed,success,cost_kj,time_s,graph_states,collision_checks,nearest_queries,subspace_paths\n";
+
+/// One run as a row of the CSV.
+fn csv_row(r: &Run, o: &PlanOutcome) -> String {
+    format!(
+        "{},{},{},{},{},{},{},{},{},{}\n",
+        r.planner.name(),
+        r.samples.map_or(String::new(), |n| n.to_string()),
+        r.seed,
+        o.success,
+        if o.success {
+            o.cost.to_string()
+        } else {
+            String::new()
+        },
+        o.time_s,
+        o.samples,
+        o.counters.collision_checks,
+        o.counters.nearest_queries,
+        o.subspace_paths
+    )
+}
+
+/// Every run, in the order of `runs`.
 fn csv(runs: &[Run], outcomes: &[PlanOutcome]) -> String {
-    let mut s = String::from(
-        "planner,samples,seed,success,cost_kj,time_s,graph_states,collision_checks,nearest_queries,subspace_paths\n",
-    );
+    let mut s = String::from(CSV_HEADER);
     for (r, o) in runs.iter().zip(outcomes) {
-        s += &format!(
-            "{},{},{},{},{},{},{},{},{},{}\n",
-            r.planner.name(),
-            r.samples.map_or(String::new(), |n| n.to_string()),
-            r.seed,
-            o.success,
-            if o.success {
-                o.cost.to_string()
-            } else {
-                String::new()
-            },
-            o.time_s,
-            o.samples,
-            o.counters.collision_checks,
-            o.counters.nearest_queries,
-            o.subspace_paths
-        );
+        s += &csv_row(r, o);
     }
     s
 }
