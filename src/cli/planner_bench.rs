@@ -1,7 +1,8 @@
 //! `mammoth bench planners`: the thesis's planner experiment (sec. 6.5.2, Table 6.1) on one
 //! world: batches of trials per planner and sample count, an OMPL benchmark log (readable by
 //! `ompl_benchmark_statistics.py` and Planner Arena), a CSV of every run, and PNG plots of cost
-//! and success rate against computation time in the style of Fig. 6.6. Each run is also
+//! and success rate against computation time in the style of Fig. 6.6. Runs go seed by seed
+//! through every batch, so that the batches' times are comparable. Each run is also
 //! appended to `runs.partial.csv` as it finishes, so an interrupted sweep keeps what it ran; the
 //! file goes once the complete CSV is written.
 
@@ -119,6 +120,15 @@ struct Run {
     seed: u64,
 }
 
+/// The order in which to run `runs`: seed by seed, each seed through every batch. A machine's
+/// slow spell (a shared VM, thermal throttling) then falls on every planner and sample count
+/// alike, and the times of different batches can be compared.
+fn seed_by_seed(runs: &[Run]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by_key(|&i| runs[i].seed);
+    order
+}
+
 /// Run `mammoth bench`.
 pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     match &args.what {
@@ -169,14 +179,17 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
     )?;
     let progress = Progress::new(runs.len());
     let started = std::time::Instant::now();
+    let order = seed_by_seed(&runs);
     let next = AtomicUsize::new(0);
     let results: Vec<Mutex<Option<PlanOutcome>>> = runs.iter().map(|_| Mutex::new(None)).collect();
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| {
                 while !partial.failed() {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(r) = runs.get(i) else { break };
+                    let Some(&i) = order.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                        break;
+                    };
+                    let r = &runs[i];
                     let config = PlannerConfig {
                         samples: r.samples.unwrap_or(usize::MAX),
                         seed: r.seed,
@@ -523,6 +536,28 @@ fn ompl_log(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn runs_go_seed_by_seed_through_every_batch() {
+        let mut runs = Vec::new();
+        for planner in [PlannerKind::Hbfmt, PlannerKind::Fmt] {
+            for samples in [Some(1000), Some(2000)] {
+                runs.extend((0..3).map(|seed| Run {
+                    planner,
+                    samples,
+                    seed,
+                }));
+            }
+        }
+        let order = seed_by_seed(&runs);
+        let seeds: Vec<u64> = order.iter().map(|&i| runs[i].seed).collect();
+        assert_eq!(seeds, [0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2]);
+        // Within a seed, the batches in the order given; every run exactly once.
+        assert_eq!(&order[..4], [0, 3, 6, 9]);
+        let mut all = order.clone();
+        all.sort_unstable();
+        assert_eq!(all, (0..12).collect::<Vec<_>>());
+    }
 
     #[test]
     fn sample_ranges_follow_table_6_1() {
