@@ -146,8 +146,11 @@ pub fn sample_free(
         let quota = if biased { n - m } else { uniform - m };
         // Draw a batch (in bounds; biased draws off the bounds are counted and dropped).
         let mut batch: Vec<Vec<f64>> = Vec::with_capacity(BATCH);
+        // A dropped draw's buffer is drawn into again: with a wide tunnel most biased draws
+        // fall off the bounds (over a hundred draws per kept sample in Alternatives), and this
+        // loop is serial.
+        let mut x = vec![0.0; stride];
         while batch.len() < BATCH {
-            let mut x = vec![0.0; stride];
             space.sample_uniform(rng, &mut x);
             counters.sample_attempts += 1;
             if biased && let Some(b) = bias {
@@ -158,7 +161,7 @@ pub fn sample_free(
                     continue;
                 }
             }
-            batch.push(x);
+            batch.push(std::mem::replace(&mut x, vec![0.0; stride]));
         }
         let check = |mut x: Vec<f64>| {
             let mut c = Counters::default();
