@@ -5,7 +5,6 @@ use std::fs::File;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result};
 
@@ -15,7 +14,6 @@ pub struct PartialCsv {
     file: Mutex<File>,
     /// The first write error, reported by [`PartialCsv::check`].
     error: Mutex<Option<std::io::Error>>,
-    failed: AtomicBool,
 }
 
 impl PartialCsv {
@@ -30,7 +28,6 @@ impl PartialCsv {
             path: path.to_path_buf(),
             file: Mutex::new(file),
             error: Mutex::new(None),
-            failed: AtomicBool::new(false),
         })
     }
 
@@ -43,7 +40,6 @@ impl PartialCsv {
             .expect("no panic holding it")
             .write_all(row.as_bytes());
         if let Err(e) = written {
-            self.failed.store(true, Ordering::Relaxed);
             self.error
                 .lock()
                 .expect("no panic holding it")
@@ -53,7 +49,7 @@ impl PartialCsv {
 
     /// Whether a write has failed (the callers then stop starting runs).
     pub fn failed(&self) -> bool {
-        self.failed.load(Ordering::Relaxed)
+        self.error.lock().expect("no panic holding it").is_some()
     }
 
     /// The first write error, naming the file.
