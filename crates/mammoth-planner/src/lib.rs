@@ -33,6 +33,7 @@ mod fmt;
 mod fmt_tree;
 mod hbfmt;
 mod incremental;
+mod motion_order;
 mod nearest;
 mod outcome;
 mod plane;

@@ -2,6 +2,7 @@
 //! and goal, validity of states and motions, the arc cost, and optionally the sub-space of a
 //! hierarchy (sec. 6.2).
 
+use crate::motion_order::coarse_to_fine;
 use crate::{Metric, StateSpace};
 
 /// Work counters every planner reports.
@@ -88,7 +89,8 @@ pub struct Hierarchy<'a> {
 }
 
 /// Whether the interior points of the straight motion from `a` to `b` (`length` long, checked
-/// every `resolution` at most) all satisfy `free`; each point counts as a collision check.
+/// every `resolution` at most, coarse to fine) all satisfy `free`; each point counts as a
+/// collision check.
 pub(crate) fn straight_line_free(
     space: &StateSpace,
     a: &[f64],
@@ -100,7 +102,7 @@ pub(crate) fn straight_line_free(
 ) -> bool {
     let steps = (length / resolution).ceil().max(1.0) as usize;
     let mut p = vec![0.0; space.dim()];
-    (1..steps).all(|s| {
+    coarse_to_fine(steps).all(|s| {
         space.interpolate(a, b, s as f64 / steps as f64, &mut p);
         counters.collision_checks += 1;
         free(&p)

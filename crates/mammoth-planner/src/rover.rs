@@ -13,6 +13,7 @@ use mammoth_kinematics::{
 };
 use mammoth_world::{PlanningPose, World};
 
+use crate::motion_order::coarse_to_fine;
 use crate::problem::straight_line_free;
 use crate::rover_body::CollisionMap;
 use crate::{
@@ -691,7 +692,7 @@ impl Problem for RoverProblem {
         }
         let steps = steps.ceil() as usize;
         let mut x = [0.0; STATE_LEN];
-        for s in 1..steps {
+        for s in coarse_to_fine(steps) {
             let t = s as f64 / steps as f64;
             self.space
                 .interpolate(&a[..SAMPLED], &b[..SAMPLED], t, &mut x[..SAMPLED]);
