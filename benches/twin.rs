@@ -6,9 +6,9 @@
 use std::f64::consts::TAU;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mammoth::actuators::dxl_pro::DxlCommand;
-use mammoth::rover_build::RoverBuild;
-use mammoth::twin::{ActuatorId, JointRole, StartState, Twin};
+use mammoth::twin::actuators::dxl_pro::DxlCommand;
+use mammoth::twin::rover_build::RoverBuild;
+use mammoth::twin::{ActuatorId, ActuatorRole, StartState, Twin};
 
 fn twin(drive: bool) -> Twin {
     let mut start = StartState::table_7_1();
@@ -28,7 +28,7 @@ fn twin(drive: bool) -> Twin {
         for leg in 0..4 {
             let id = ActuatorId {
                 leg,
-                role: JointRole::Wheel,
+                role: ActuatorRole::Wheel,
             };
             t.command_rotary(
                 id,

@@ -1,20 +1,17 @@
 //! The MAMMOTH digital twin: the rover of `urdf/mammoth.urdf` in a rapier3d world, driven by
 //! models of its DXL-Pro servos and ballscrew linear actuators, and everything that runs the
-//! on-board controller against it.
+//! on-board controller (`mammoth-control`) against it.
 //!
-//! - [`rover_build::RoverBuild`]: the physical rover (masses, solids, actuator limits) beyond the
-//!   kinematic model; [`urdf_writer::urdf`] writes the URDF from it.
-//! - [`robot_description::RobotDescription`]: a URDF read with urdf-rs and checked.
-//! - [`twin::Twin`]: the URDF as one rapier3d multibody on a [`mammoth_world::World`], with the
-//!   [`actuators`] and the E-STOP, stepped at 500 Hz.
-//! - [`hardware_bus::HardwareBus`] and [`sensors`]: the embedded managers' bus timing and the
-//!   IMU and localisation; [`inprocess_link::InProcessLink`] and [`hardware_server`] put them
-//!   behind the controller's `Transport`, in-process or over UDP.
-//! - [`scenario::Scenario`], [`runner::run`] and [`recording::Recorder`]: scenario files, the
-//!   closed-loop run with its metrics and criteria, and rerun recordings.
+//! - [`twin`]: the physical rover ([`twin::RoverBuild`], the URDF), the rapier world, the
+//!   actuator and sensor models, and [`twin::Twin`], stepped at 500 Hz.
+//! - [`hardware`]: the embedded managers on their bus schedule around the twin, the in-process
+//!   link, `mammoth serve` on UDP, the lossy channel and the timed faults.
+//! - [`scenario`]: scenario files, the one closed-loop run over any link with its metrics and
+//!   criteria.
+//! - [`recording`]: rerun recordings of a run, with their default viewer layout.
 //!
 //! ```
-//! use mammoth::runner::{RunOptions, run};
+//! use mammoth::scenario::{RunOptions, run};
 //! use mammoth::scenario::Scenario;
 //!
 //! let scenario = Scenario::from_toml(
@@ -35,25 +32,11 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod actuators;
-pub mod closed_loop;
-pub mod faults;
-pub mod hardware_bus;
-pub mod hardware_server;
-pub mod inprocess_link;
-pub mod lossy_channel;
+pub mod hardware;
 pub mod output_file;
-pub mod physics_world;
-pub mod rapier_rover;
 pub mod recording;
-pub mod robot_description;
-pub mod rover_build;
-pub mod runner;
 pub mod scenario;
-pub mod sensors;
-pub mod setup;
 pub mod twin;
-pub mod urdf_writer;
 
 /// The Mars Lab world file, embedded so that the binary runs from anywhere.
 pub const DEFAULT_WORLD_TOML: &str = include_str!("../worlds/mars_lab.toml");
@@ -68,7 +51,7 @@ pub fn default_world() -> mammoth_world::World {
 }
 
 /// The embedded URDF.
-pub fn default_robot() -> robot_description::RobotDescription {
-    robot_description::RobotDescription::from_str(DEFAULT_URDF, "urdf/mammoth.urdf")
+pub fn default_robot() -> twin::RobotDescription {
+    twin::RobotDescription::from_str(DEFAULT_URDF, "urdf/mammoth.urdf")
         .expect("the embedded URDF is checked by the tests")
 }

@@ -7,10 +7,10 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
-use mammoth::runner::{CycleView, Observer, RunOptions, run};
+use mammoth::scenario::{CycleView, Observer, RunOptions, run};
 use mammoth::scenario::{Fault, FaultKind, LinkSpec, Scenario};
 use mammoth_control::StopReason;
-use mammoth_control::messages::{RotaryRole, rotary_index};
+use mammoth_control::actuators::{ActuatorRole, rotary_index};
 
 fn scenario(name: &str) -> Scenario {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -148,12 +148,12 @@ impl Observer for Watch {
     fn cycle(&mut self, view: &CycleView) {
         let stopped = matches!(
             view.controller.status().stop,
-            Some(StopReason::LinkTimeout(_))
+            Some(StopReason::LinkTimeout { .. })
         );
         let wheels = view.commands.map_or(f64::NAN, |c| {
             (0..4)
                 .map(|leg| {
-                    c.rotary[rotary_index(leg, RotaryRole::Wheel)]
+                    c.rotary[rotary_index(leg, ActuatorRole::Wheel)]
                         .velocity
                         .abs()
                 })
@@ -175,7 +175,7 @@ fn a_link_silent_past_its_timeout_stops_the_rover_within_one_cycle() {
     let mut watch = Watch::default();
     let r = run(&s, &RunOptions::default(), &mut [&mut watch]).unwrap();
     let cycle = 0.05;
-    let timeout = s.link_timeout;
+    let timeout = s.controller.timeouts.rotary;
     let before: Vec<_> = watch.cycles.iter().filter(|c| c.0 < 10.0).collect();
     assert!(before.iter().all(|c| !c.1), "no timeout before the silence");
     assert!(before.last().unwrap().3 > 0.2, "driving before the silence");
@@ -184,10 +184,12 @@ fn a_link_silent_past_its_timeout_stops_the_rover_within_one_cycle() {
         .iter()
         .find(|c| c.1)
         .expect("the controller stops");
-    // The last packets before the silence are at most one IMU period old; the timeout fires on
-    // the first cycle after it expires, and that cycle already commands the stop.
+    // Each stream times out on its own: the oldest stream before the silence is the rotary
+    // mobility read (8 Hz, so at most 125 ms old); the timeout fires on the first cycle after
+    // it expires, and that cycle already commands the stop.
     assert!(
-        first_stop.0 > 10.0 + timeout - 0.02 && first_stop.0 <= 10.0 + timeout + cycle + 1e-9,
+        first_stop.0 > 10.0 + timeout - 0.125 - 1e-9
+            && first_stop.0 <= 10.0 + timeout + cycle + 1e-9,
         "first stop at {} s",
         first_stop.0
     );

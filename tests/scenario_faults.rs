@@ -2,8 +2,8 @@
 //! faults other than the E-STOP and the link's (an actuator stuck or limp, the E-STOP released,
 //! sensor noise and dropout), each with an effect the run must show.
 
-use mammoth::runner::{CycleView, Observer, RunOptions, RunResult, run};
 use mammoth::scenario::Scenario;
+use mammoth::scenario::{CycleView, Observer, RunOptions, RunResult, run};
 
 const DRIVE: &str = r#"
 name = "fault_test"
@@ -44,6 +44,7 @@ height_m = 0.7
 [task]
 kind = "waypoints"
 max_speed_mps = 0.1
+max_yaw_rate_dps = 5.0
 waypoints = [
   { x = 2.4, y = 4.0, height_m = 0.7 },
   { x = 2.4, y = 4.3, yaw_deg = 10, height_m = 0.68 },
@@ -172,4 +173,28 @@ factor = 4.0
     let (before, after) = (rms(0.0, 5.0), rms(10.0, 40.0));
     eprintln!("localisation rms error before {before:.4} m, after x4 noise {after:.4} m");
     assert!(after > 2.5 * before && after < 6.0 * before);
+}
+
+#[test]
+fn beta_min_is_judged_on_the_wheels_in_contact_in_the_physics_not_the_assumed_ones() {
+    // Leg 4's wheel starts 25 cm up (its thigh at the -24 deg stop) while the controller, holding,
+    // assumes all four down. On three wheels the centre of mass sits on the 1-3 diagonal, so the
+    // rover has no margin until wheel 4 comes down; the assumed four-wheel polygon would claim
+    // over 40 deg.
+    let r = run_text(
+        r#"
+name = "tripod_start"
+duration_s = 3.0
+
+[start]
+position = [4.5, 4.0]
+thighs_deg = [43.5, 43.5, 43.5, -24.0]
+
+[task]
+kind = "hold"
+"#,
+        &mut [],
+    );
+    println!("beta min {:.2} deg", r.metrics.beta_min_deg);
+    assert!(r.metrics.beta_min_deg < 10.0, "{}", r.metrics.beta_min_deg);
 }

@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use mammoth::runner::{RunOptions, run};
 use mammoth::scenario::Scenario;
+use mammoth::scenario::{RunOptions, run};
 
 fn scenarios_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
@@ -32,7 +32,7 @@ fn every_shipped_scenario_meets_its_criteria() {
     files.sort();
     assert!(files.len() >= 9, "{files:?}");
     // Two at a time: CI has two cores.
-    let results: Vec<(PathBuf, mammoth::runner::RunResult)> = std::thread::scope(|s| {
+    let results: Vec<(PathBuf, mammoth::scenario::runner::RunResult)> = std::thread::scope(|s| {
         let chunks: Vec<Vec<PathBuf>> = vec![
             files.iter().step_by(2).cloned().collect(),
             files.iter().skip(1).step_by(2).cloned().collect(),
@@ -75,6 +75,23 @@ fn every_shipped_scenario_meets_its_criteria() {
         }
     }
     assert!(failed.is_empty(), "{failed:#?}");
+    // The known limit the trial files state: trials 3 and 4 ride on a diagonal pair of wheels.
+    for (name, beta, attitude) in [
+        ("kinematic_validation_trial3", -11.0, 9.7),
+        ("kinematic_validation_trial4", -11.5, 4.1),
+    ] {
+        let (_, r) = results
+            .iter()
+            .find(|(_, r)| r.scenario == name)
+            .expect("shipped");
+        let m = &r.metrics;
+        assert!(
+            (m.beta_min_deg - beta).abs() < 0.05 && (m.attitude_max_deg - attitude).abs() < 0.05,
+            "{name}: beta min {:.2} deg, attitude max {:.2} deg",
+            m.beta_min_deg,
+            m.attitude_max_deg
+        );
+    }
 }
 
 #[test]

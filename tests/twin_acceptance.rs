@@ -3,10 +3,10 @@
 
 use std::f64::consts::TAU;
 
-use mammoth::actuators::dxl_pro::DxlCommand;
-use mammoth::actuators::linear_actuator::LinearCommand;
-use mammoth::rover_build::RoverBuild;
-use mammoth::twin::{ActuatorId, JointRole, StartState, Twin};
+use mammoth::twin::actuators::dxl_pro::DxlCommand;
+use mammoth::twin::actuators::linear_actuator::LinearCommand;
+use mammoth::twin::rover_build::RoverBuild;
+use mammoth::twin::{ActuatorId, ActuatorRole, StartState, Twin};
 use mammoth::{default_robot, default_world};
 use mammoth_kinematics::{LEG_COUNT, RoverGeometry};
 use nalgebra::{Vector4, Vector6};
@@ -22,7 +22,7 @@ fn twin(start: &StartState) -> Twin {
     .unwrap()
 }
 
-fn id(leg: usize, role: JointRole) -> ActuatorId {
+fn id(leg: usize, role: ActuatorRole) -> ActuatorId {
     ActuatorId { leg, role }
 }
 
@@ -30,7 +30,7 @@ fn id(leg: usize, role: JointRole) -> ActuatorId {
 fn parallelogram_error(t: &Twin) -> f64 {
     (0..LEG_COUNT)
         .map(|leg| {
-            (t.joint_position(id(leg, JointRole::Thigh)) + t.lower_thigh_position(leg)).abs()
+            (t.joint_position(id(leg, ActuatorRole::Thigh)) + t.lower_thigh_position(leg)).abs()
         })
         .fold(0.0, f64::max)
 }
@@ -107,7 +107,7 @@ fn drives_the_highway_at_0_23_m_per_s_with_wheels_at_22_1_rpm() {
     let rate = 22.1 * TAU / 60.0;
     for leg in 0..LEG_COUNT {
         t.command_rotary(
-            id(leg, JointRole::Wheel),
+            id(leg, ActuatorRole::Wheel),
             DxlCommand {
                 position: 0.0,
                 velocity: rate,
@@ -123,7 +123,7 @@ fn drives_the_highway_at_0_23_m_per_s_with_wheels_at_22_1_rpm() {
         t.advance(0.25);
         worst_parallelogram = worst_parallelogram.max(parallelogram_error(&t));
         for (leg, c) in currents.iter_mut().enumerate() {
-            *c += t.servo(id(leg, JointRole::Wheel)).unwrap().current() / samples as f64;
+            *c += t.servo(id(leg, ActuatorRole::Wheel)).unwrap().current() / samples as f64;
         }
     }
     let p = t.body_pose();
@@ -141,7 +141,7 @@ fn drives_the_highway_at_0_23_m_per_s_with_wheels_at_22_1_rpm() {
         p.position.y
     );
     for (leg, c) in currents.iter().enumerate() {
-        let w = t.joint_velocity(id(leg, JointRole::Wheel));
+        let w = t.joint_velocity(id(leg, ActuatorRole::Wheel));
         assert!((w - rate).abs() < 0.05, "wheel {} at {w} rad/s", leg + 1);
         assert!(*c > 0.1 && *c < 5.6, "wheel {} draws {c} A", leg + 1);
     }
@@ -162,7 +162,7 @@ fn spot_turns_on_the_spot_at_the_kinematic_yaw_rate() {
     let w = 1.0;
     for leg in 0..LEG_COUNT {
         t.command_rotary(
-            id(leg, JointRole::Wheel),
+            id(leg, ActuatorRole::Wheel),
             DxlCommand {
                 position: 0.0,
                 velocity: -w,
@@ -198,7 +198,7 @@ fn hip_limits_hold_when_commands_exceed_them() {
     for leg in 0..LEG_COUNT {
         let goal = if leg % 2 == 0 { 4.0 } else { -4.0 };
         t.command_rotary(
-            id(leg, JointRole::Hip),
+            id(leg, ActuatorRole::Hip),
             DxlCommand {
                 position: goal,
                 velocity: 0.3,
@@ -206,19 +206,19 @@ fn hip_limits_hold_when_commands_exceed_them() {
         );
     }
     let lever = g.hip_to_thigh
-        + g.thigh_length * t.joint_position(id(0, JointRole::Thigh)).cos()
+        + g.thigh_length * t.joint_position(id(0, ActuatorRole::Thigh)).cos()
         + g.thigh_to_steering;
     let mut hip_peak: f64 = 0.0;
     for _ in 0..(12.0 / 0.02) as usize {
         for leg in 0..LEG_COUNT {
             // The rate the hip servo is asked for: its P loop towards the clamped goal, capped.
-            let hip = id(leg, JointRole::Hip);
+            let hip = id(leg, ActuatorRole::Hip);
             let goal = t.servo(hip).unwrap().goal().position;
-            let gain = mammoth::twin::default_gains(JointRole::Hip).position_p;
+            let gain = mammoth::twin::default_gains(ActuatorRole::Hip).position_p;
             let rate = (gain * (goal - t.joint_position(hip))).clamp(-0.3, 0.3);
             let w = -rate * lever / g.wheel_radius;
             t.command_rotary(
-                id(leg, JointRole::Wheel),
+                id(leg, ActuatorRole::Wheel),
                 DxlCommand {
                     position: 0.0,
                     velocity: w,
@@ -227,7 +227,7 @@ fn hip_limits_hold_when_commands_exceed_them() {
         }
         t.advance(0.02);
         for leg in 0..LEG_COUNT {
-            hip_peak = hip_peak.max(t.joint_position(id(leg, JointRole::Hip)).abs());
+            hip_peak = hip_peak.max(t.joint_position(id(leg, ActuatorRole::Hip)).abs());
         }
     }
     println!("hip limits: peak {:.3} deg", hip_peak.to_degrees());
@@ -255,7 +255,7 @@ fn thigh_hard_stops_hold_and_the_parallelogram_tracks_at_full_load() {
             t.advance(0.1);
             worst_parallelogram = worst_parallelogram.max(parallelogram_error(&t));
             for leg in 0..LEG_COUNT {
-                let q = t.joint_position(id(leg, JointRole::Thigh));
+                let q = t.joint_position(id(leg, ActuatorRole::Thigh));
                 range = (range.0.min(q), range.1.max(q));
             }
         }
@@ -288,7 +288,7 @@ fn after_an_estop_mid_drive_the_rover_stops_and_stays_standing() {
     t.advance(0.5);
     for leg in 0..LEG_COUNT {
         t.command_rotary(
-            id(leg, JointRole::Wheel),
+            id(leg, ActuatorRole::Wheel),
             DxlCommand {
                 position: 0.0,
                 velocity: 22.1 * TAU / 60.0,
@@ -327,7 +327,7 @@ fn after_an_estop_mid_drive_the_rover_stops_and_stays_standing() {
             "the ballscrews hold"
         );
     }
-    for a in ActuatorId::all() {
+    for a in ActuatorId::ALL {
         if let Some(servo) = t.servo(a) {
             assert_eq!(servo.torque(), 0.0, "{} limp", a.name());
             assert_eq!(servo.current(), 0.0);

@@ -1,9 +1,9 @@
 //! urdf/mammoth.urdf: what it holds, that its frames are the kinematic model's over random
 //! configurations, and that bad URDFs are refused with file and line.
 
-use mammoth::robot_description::RobotDescription;
-use mammoth::rover_build::RoverBuild;
-use mammoth::urdf_writer::urdf;
+use mammoth::twin::robot_description::RobotDescription;
+use mammoth::twin::rover_build::RoverBuild;
+use mammoth::twin::urdf_writer::urdf;
 use mammoth_kinematics::{BodyPose, Frame, LEG_COUNT, LegJoints, RoverGeometry, RoverState, rot_z};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -49,7 +49,7 @@ fn it_has_the_sixteen_actuated_joints_and_the_mimicking_lower_thighs() {
         let wheel = &d.links[d.link(&format!("leg{i}_wheel")).unwrap()];
         assert!(matches!(
             wheel.collisions[0].1,
-            mammoth::robot_description::Solid::Cylinder { radius, .. } if radius == 0.1
+            mammoth::twin::robot_description::Solid::Cylinder { radius, .. } if radius == 0.1
         ));
     }
     let total: f64 = d.links.iter().map(|l| l.mass).sum();

@@ -56,7 +56,7 @@ pub struct UrdfArgs {
 
 /// Run `mammoth urdf`.
 pub fn urdf(args: &UrdfArgs) -> anyhow::Result<std::process::ExitCode> {
-    let text = mammoth::urdf_writer::urdf(&mammoth::rover_build::RoverBuild::default());
+    let text = mammoth::twin::urdf_writer::urdf(&mammoth::twin::rover_build::RoverBuild::default());
     match &args.out {
         Some(path) => write_file(path, &text)?,
         None => print!("{text}"),

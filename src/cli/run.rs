@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use mammoth::runner::{CycleView, Observer, RunOptions, RunResult, run};
+use mammoth::scenario::{CycleView, Observer, RunOptions, RunResult, run};
 use mammoth::scenario::{LinkSpec, Scenario};
 
 /// Arguments of `mammoth run`.
@@ -34,8 +34,8 @@ pub struct RunArgs {
     /// Replace the scenario's link: `in-process` or `udp://HOST:PORT` (a `mammoth serve`).
     #[arg(long, value_name = "URL", value_parser = parse_link)]
     pub link: Option<LinkSpec>,
-    /// Over UDP: the server's speed factor (its `--speed`).
-    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    /// Over UDP: the server's speed factor (its `--speed`), in (0, 100].
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = super::serve::speed)]
     pub speed: f64,
     /// No progress bar and no summary table.
     #[arg(long)]
@@ -61,12 +61,14 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
     if dash(&args.json) && dash(&args.rrd) {
         anyhow::bail!("--json and --rrd cannot both be `-` (standard output)");
     }
-    let scenario = Scenario::load(&args.scenario)?;
     let options = RunOptions {
         seed: args.seed,
         link: args.link.clone(),
         speed: Some(args.speed),
+        ..RunOptions::default()
     };
+    // The scenario as run: the recording and the summary show the seed and link in force.
+    let scenario = options.apply(&Scenario::load(&args.scenario)?);
     let show_progress = !args.quiet && std::io::stderr().is_terminal();
     let bar = if show_progress {
         let bar = ProgressBar::new((scenario.duration * 10.0) as u64);
@@ -101,9 +103,7 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
     if let Some(b) = bar {
         b.0.finish_and_clear();
     }
-    if let Some(r) = recorder {
-        r.finish(&result).context("cannot finish the recording")?;
-    }
+    // The metrics first: a failed recording loses nothing else of the run.
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&result)? + "\n";
         super::write_file(path, &text)?;
@@ -115,6 +115,9 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
         } else {
             print!("{}", summary(&result));
         }
+    }
+    if let Some(r) = recorder {
+        r.finish(&result).context("cannot finish the recording")?;
     }
     Ok(if result.pass {
         ExitCode::SUCCESS

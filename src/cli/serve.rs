@@ -7,12 +7,12 @@ use std::sync::atomic::AtomicBool;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use mammoth::faults::FaultSchedule;
-use mammoth::hardware_bus::HardwareBus;
-use mammoth::hardware_server::HardwareServer;
-use mammoth::rover_build::RoverBuild;
+use mammoth::hardware::bus::HardwareBus;
+use mammoth::hardware::faults::FaultSchedule;
+use mammoth::hardware::server::HardwareServer;
 use mammoth::scenario::Scenario;
-use mammoth::sensors::SensorNoise;
+use mammoth::twin::rover_build::RoverBuild;
+use mammoth::twin::sensors::SensorNoise;
 use mammoth::twin::{StartState, Twin};
 use mammoth_world::World;
 
@@ -29,30 +29,44 @@ pub struct ServeArgs {
     /// Scenario whose world, start state, seed, duration and faults to serve.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
-    /// Run at this many times real time.
-    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = positive)]
+    /// Run at this many times real time, in (0, 100] (the twin runs as fast as it can when it
+    /// cannot keep up).
+    #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = speed)]
     pub speed: f64,
-    /// Stop after this much simulated time (s); default: the scenario's duration, or never.
-    #[arg(long, value_name = "S", value_parser = positive)]
+    /// Stop after this much simulated time (s, at most 1e7); default: the scenario's duration,
+    /// or never.
+    #[arg(long, value_name = "S", value_parser = seconds)]
     pub duration: Option<f64>,
-    /// Exit once no command has arrived for this long (s of simulated time) after the first,
-    /// e.g. when a test's client has finished.
-    #[arg(long, value_name = "S", value_parser = positive)]
+    /// Exit once no command has arrived for this long (s of simulated time, at most 1e7) after
+    /// the first, e.g. when a test's client has finished.
+    #[arg(long, value_name = "S", value_parser = seconds)]
     pub idle_exit: Option<f64>,
     /// Seed of the sensor noise (default: the scenario's, or 1).
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
 }
 
-fn positive(text: &str) -> Result<f64, String> {
+/// A number in `(0, max]`.
+fn bounded(text: &str, max: f64) -> Result<f64, String> {
     let v: f64 = text
+        .trim()
         .parse()
         .map_err(|_| format!("`{text}` is not a number"))?;
-    if v.is_finite() && v > 0.0 {
+    if v.is_finite() && v > 0.0 && v <= max {
         Ok(v)
     } else {
-        Err(format!("{v} must be positive"))
+        Err(format!("{v} is not in (0, {max}]"))
     }
+}
+
+/// A speed factor: in (0, 100].
+pub fn speed(text: &str) -> Result<f64, String> {
+    bounded(text, mammoth::scenario::runner::MAX_SPEED)
+}
+
+/// A span of simulated time (s): in (0, 1e7].
+fn seconds(text: &str) -> Result<f64, String> {
+    bounded(text, 1e7)
 }
 
 /// Run `mammoth serve`.

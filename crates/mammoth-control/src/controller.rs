@@ -2,14 +2,16 @@
 //! joint programs over it), the embedded kinematics and the safety layer. Time comes in as an
 //! argument; the controller never reads a clock.
 //!
-//! Safety, every cycle, in this order: with no sensor data for longer than the link timeout every
-//! joint is commanded to stop where it is; with the stability beta of the estimate below its
+//! Safety, every cycle, in this order: when any sensor stream (rotary, linear, IMU, localisation)
+//! has been silent for longer than its own timeout every joint is commanded to stop where it is
+//! (a live IMU does not hide frozen encoders); with the stability beta of the estimate below its
 //! floor motion stops (the rover holds); and no command ever leaves past a joint limit.
 
 use mammoth_kinematics::{ContactSet, LEG_COUNT, RoverGeometry};
 
+use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, Estimator, EstimatorConfig};
-use crate::messages::{ActuatorCommands, RotaryRole, SensorFrame, rotary_index};
+use crate::messages::{ActuatorCommands, SensorFrame, rotary_index};
 use crate::path_follower::PathFollower;
 use crate::teleop::{HeightMode, HipGoal, TeleopConfig, TeleopInput, hold_commands, teleop};
 use crate::transport::{Transport, TransportError};
@@ -64,11 +66,116 @@ pub enum Task {
     Follow(Box<PathFollower>, Overlay),
 }
 
+/// A sensor stream the controller needs, each watched for silence on its own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stream {
+    /// The DXL-Pro mobility reads (hip, ankle and wheel positions and velocities).
+    Rotary,
+    /// The linear manager's broadcast (thigh strokes).
+    Linear,
+    /// The IMU (attitude, body rates).
+    Imu,
+    /// The localisation fixes.
+    Localisation,
+}
+
+impl Stream {
+    /// All four.
+    pub const ALL: [Stream; 4] = [Self::Rotary, Self::Linear, Self::Imu, Self::Localisation];
+
+    /// Its name: `rotary`, `linear`, `imu`, `localisation`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rotary => "rotary",
+            Self::Linear => "linear",
+            Self::Imu => "imu",
+            Self::Localisation => "localisation",
+        }
+    }
+
+    /// The time of this stream's oldest reading in `frame` (every unit of it must be fresh).
+    pub fn stamp(self, frame: &SensorFrame) -> f64 {
+        match self {
+            Self::Rotary => frame
+                .rotary
+                .iter()
+                .map(|r| r.mobility_stamp)
+                .fold(f64::INFINITY, f64::min),
+            Self::Linear => frame
+                .linear
+                .iter()
+                .map(|l| l.stamp)
+                .fold(f64::INFINITY, f64::min),
+            Self::Imu => frame.imu.stamp,
+            Self::Localisation => frame.localisation.stamp,
+        }
+    }
+}
+
+/// How long each stream may be silent before the controller stops the rover (s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StreamTimeouts {
+    /// DXL-Pro mobility reads (8 Hz): 0.5 s is four missed reads.
+    pub rotary: f64,
+    /// Thigh broadcasts (10 Hz): 0.5 s.
+    pub linear: f64,
+    /// IMU (50 Hz): 0.5 s.
+    pub imu: f64,
+    /// Localisation (10 Hz): 1 s; the estimate coasts on odometry meanwhile.
+    pub localisation: f64,
+}
+
+impl Default for StreamTimeouts {
+    fn default() -> Self {
+        Self {
+            rotary: 0.5,
+            linear: 0.5,
+            imu: 0.5,
+            localisation: 1.0,
+        }
+    }
+}
+
+impl StreamTimeouts {
+    /// The same limit for every stream (s).
+    pub fn all(limit: f64) -> Self {
+        Self {
+            rotary: limit,
+            linear: limit,
+            imu: limit,
+            localisation: limit,
+        }
+    }
+
+    /// The limit of `stream` (s).
+    pub fn of(&self, stream: Stream) -> f64 {
+        match stream {
+            Stream::Rotary => self.rotary,
+            Stream::Linear => self.linear,
+            Stream::Imu => self.imu,
+            Stream::Localisation => self.localisation,
+        }
+    }
+
+    /// The first stream of `frame` silent for longer than its limit at `now`, and for how long.
+    pub fn expired(&self, now: f64, frame: &SensorFrame) -> Option<(Stream, f64)> {
+        Stream::ALL.into_iter().find_map(|s| {
+            let silence = now - s.stamp(frame);
+            (silence > self.of(s)).then_some((s, silence))
+        })
+    }
+}
+
 /// Why the controller is holding the rover against its task.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum StopReason {
-    /// No sensor data for longer than the link timeout (s since the last).
-    LinkTimeout(f64),
+    /// A stream has been silent for longer than its timeout (s since its last reading).
+    LinkTimeout {
+        /// The silent stream.
+        stream: Stream,
+        /// How long it has been silent (s).
+        silence: f64,
+    },
     /// Stability beta (rad) below the floor.
     Stability(f64),
 }
@@ -78,8 +185,8 @@ pub enum StopReason {
 pub struct ControllerConfig {
     /// Control period (s).
     pub cycle: f64,
-    /// Silence after which every joint is stopped (s).
-    pub link_timeout: f64,
+    /// Silence after which every joint is stopped, per stream (s).
+    pub timeouts: StreamTimeouts,
     /// Stability floor (rad).
     pub beta_min: f64,
     /// The estimator's noise figures.
@@ -92,7 +199,7 @@ impl Default for ControllerConfig {
     fn default() -> Self {
         Self {
             cycle: 0.05,
-            link_timeout: 0.5,
+            timeouts: StreamTimeouts::default(),
             beta_min: 3f64.to_radians(),
             estimator: EstimatorConfig::default(),
             teleop: TeleopConfig::default(),
@@ -199,7 +306,6 @@ impl Controller {
         let g = &self.geometry;
         let evaluation = g.evaluate(&estimate.state, contacts);
         let beta = evaluation.stability.map(|s| s.beta);
-        let silence = now - frame.newest();
         self.status = ControllerStatus {
             time: now,
             stop: None,
@@ -208,8 +314,8 @@ impl Controller {
             waypoint: None,
             done: false,
         };
-        if silence > self.config.link_timeout {
-            self.status.stop = Some(StopReason::LinkTimeout(silence));
+        if let Some((stream, silence)) = self.config.timeouts.expired(now, frame) {
+            self.status.stop = Some(StopReason::LinkTimeout { stream, silence });
             return Some(self.clamp(hold_commands(g, &estimate)));
         }
         let mut input = match &mut self.task {
@@ -268,9 +374,9 @@ impl Controller {
         let g = &self.geometry;
         let (s_lo, s_hi) = g.thigh_stroke_range();
         for leg in 0..LEG_COUNT {
-            let hip = &mut c.rotary[rotary_index(leg, RotaryRole::Hip)];
+            let hip = &mut c.rotary[rotary_index(leg, ActuatorRole::Hip)];
             hip.position = hip.position.clamp(g.limits.hip_min, g.limits.hip_max);
-            for role in RotaryRole::ALL {
+            for role in ActuatorRole::ROTARY {
                 let r = &mut c.rotary[rotary_index(leg, role)];
                 r.velocity = r
                     .velocity

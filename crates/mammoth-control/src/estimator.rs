@@ -9,7 +9,8 @@ use mammoth_kinematics::{
 };
 use nalgebra::{Vector3, Vector4, Vector6};
 
-use crate::messages::{RotaryRole, SensorFrame, rotary_index};
+use crate::actuators::ActuatorRole;
+use crate::messages::{SensorFrame, rotary_index};
 
 /// Noise figures the filter trusts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -155,18 +156,18 @@ impl Estimator {
                 self.last_strokes[leg] = (lin.stamp, thigh);
             }
             legs[leg] = LegJoints {
-                hip: r(RotaryRole::Hip).position,
+                hip: r(ActuatorRole::Hip).position,
                 thigh,
-                steer: r(RotaryRole::Steer).position,
+                steer: r(ActuatorRole::Steer).position,
                 contact_angle: 0.0,
             };
             leg_rates[leg] = Vector4::new(
-                r(RotaryRole::Hip).velocity,
+                r(ActuatorRole::Hip).velocity,
                 self.thigh_rates[leg],
-                r(RotaryRole::Steer).velocity,
+                r(ActuatorRole::Steer).velocity,
                 0.0,
             );
-            wheel_rates[leg] = r(RotaryRole::Wheel).velocity;
+            wheel_rates[leg] = r(ActuatorRole::Wheel).velocity;
         }
         // Attitude from the IMU; yaw from the gyro, pulled towards the localisation.
         let imu = &frame.imu;

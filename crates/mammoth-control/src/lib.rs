@@ -23,6 +23,7 @@
 //! assert!(controller.step(0.0, &SensorFrame::default()).is_none());
 //! ```
 
+pub mod actuators;
 pub mod assembler;
 pub mod controller;
 pub mod estimator;
@@ -36,7 +37,8 @@ pub mod udp_link;
 pub mod validation_trials;
 
 pub use controller::{
-    Controller, ControllerConfig, ControllerStatus, Overlay, StopReason, Task, Wave,
+    Controller, ControllerConfig, ControllerStatus, Overlay, StopReason, Stream, StreamTimeouts,
+    Task, Wave,
 };
 pub use link_stats::LinkStats;
 pub use messages::{ActuatorCommands, SensorFrame};

@@ -2,55 +2,10 @@
 //! [`ActuatorCommands`] it writes. SI units and radians; each part carries the time it was
 //! sampled (`f64::NEG_INFINITY` until the first sample arrives).
 
-use mammoth_kinematics::LEG_COUNT;
+pub use crate::actuators::{LINEAR_COUNT, ROTARY_COUNT, rotary_index, rotary_name};
 
-/// The 12 DXL-Pro units: per leg a hip (H54), an ankle and a wheel (L54).
-pub const ROTARY_COUNT: usize = 3 * LEG_COUNT;
-/// The 4 thigh ballscrew actuators.
-pub const LINEAR_COUNT: usize = LEG_COUNT;
 /// A time before anything was received.
 pub const NEVER: f64 = f64::NEG_INFINITY;
-
-/// Which rotary actuator of a leg.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum RotaryRole {
-    /// The hip (H54, extended position mode).
-    Hip = 0,
-    /// The ankle (L54, extended position mode).
-    Steer = 1,
-    /// The wheel (L54, velocity mode).
-    Wheel = 2,
-}
-
-impl RotaryRole {
-    /// All three, in slot order.
-    pub const ALL: [RotaryRole; 3] = [Self::Hip, Self::Steer, Self::Wheel];
-
-    /// The name's suffix: `hip`, `steer`, `wheel`.
-    pub fn suffix(self) -> &'static str {
-        match self {
-            Self::Hip => "hip",
-            Self::Steer => "steer",
-            Self::Wheel => "wheel",
-        }
-    }
-}
-
-/// The slot of a rotary actuator in the arrays of this module: leg-major, then hip, steer, wheel.
-pub fn rotary_index(leg: usize, role: RotaryRole) -> usize {
-    3 * leg + role as usize
-}
-
-/// The leg and role of rotary slot `i`.
-pub fn rotary_slot(i: usize) -> (usize, RotaryRole) {
-    (i / 3, RotaryRole::ALL[i % 3])
-}
-
-/// The name of rotary slot `i`, e.g. `leg2_steer`.
-pub fn rotary_name(i: usize) -> String {
-    let (leg, role) = rotary_slot(i);
-    format!("leg{}_{}", leg + 1, role.suffix())
-}
 
 /// One DXL-Pro's readings: the mobility read (position, velocity) and the status read
 /// (temperature, current, voltage) arrive separately, each with its own time.
@@ -161,7 +116,7 @@ impl Default for PoseSample {
 /// Everything the controller knows of the hardware at one moment: the latest of each reading.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SensorFrame {
-    /// The 12 DXL-Pro units (see [`rotary_index`]).
+    /// The 12 DXL-Pro units (slot order: [`crate::actuators`]).
     pub rotary: [RotarySensor; ROTARY_COUNT],
     /// The 4 thigh actuators.
     pub linear: [LinearSensor; LINEAR_COUNT],
@@ -218,7 +173,7 @@ pub struct LinearActuatorCommand {
 /// Everything the controller writes in one cycle.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ActuatorCommands {
-    /// The 12 DXL-Pro units (see [`rotary_index`]).
+    /// The 12 DXL-Pro units (slot order: [`crate::actuators`]).
     pub rotary: [RotaryCommand; ROTARY_COUNT],
     /// The 4 thigh actuators.
     pub linear: [LinearActuatorCommand; LINEAR_COUNT],
@@ -240,16 +195,6 @@ impl ActuatorCommands {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn slots_and_names_round_trip() {
-        for i in 0..ROTARY_COUNT {
-            let (leg, role) = rotary_slot(i);
-            assert_eq!(rotary_index(leg, role), i);
-        }
-        assert_eq!(rotary_name(4), "leg2_steer");
-        assert_eq!(rotary_name(11), "leg4_wheel");
-    }
 
     #[test]
     fn a_fresh_frame_is_incomplete_and_has_no_time() {

@@ -16,10 +16,9 @@ use std::f64::consts::PI;
 use mammoth_kinematics::{ContactSet, LEG_COUNT, LegPoint, RoverGeometry, point_velocity};
 use nalgebra::{Vector4, Vector6};
 
+use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, wrap};
-use crate::messages::{
-    ActuatorCommands, LinearActuatorCommand, RotaryCommand, RotaryRole, rotary_index,
-};
+use crate::messages::{ActuatorCommands, LinearActuatorCommand, RotaryCommand, rotary_index};
 
 /// A hip's goal.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -130,15 +129,15 @@ pub fn hold_commands(geometry: &RoverGeometry, estimate: &Estimate) -> ActuatorC
     let mut c = ActuatorCommands::default();
     let t = &geometry.thigh_triangle;
     for (leg, j) in estimate.state.legs.iter().enumerate() {
-        c.rotary[rotary_index(leg, RotaryRole::Hip)] = RotaryCommand {
+        c.rotary[rotary_index(leg, ActuatorRole::Hip)] = RotaryCommand {
             position: j.hip,
             velocity: 0.0,
         };
-        c.rotary[rotary_index(leg, RotaryRole::Steer)] = RotaryCommand {
+        c.rotary[rotary_index(leg, ActuatorRole::Steer)] = RotaryCommand {
             position: j.steer,
             velocity: 0.0,
         };
-        c.rotary[rotary_index(leg, RotaryRole::Wheel)] = RotaryCommand::default();
+        c.rotary[rotary_index(leg, ActuatorRole::Wheel)] = RotaryCommand::default();
         c.linear[leg] = LinearActuatorCommand {
             stroke: t.stroke_from_angle(j.thigh),
             speed: 0.0,
@@ -161,9 +160,17 @@ pub fn teleop(
     // Hip rates towards the goals.
     let mut leg_rates = [Vector4::zeros(); LEG_COUNT];
     for (leg, goal) in input.hips.iter().enumerate() {
-        let target = goal.position.clamp(g.limits.hip_min, g.limits.hip_max);
+        // A goal that is not a number holds the hip (scenario files refuse one; a request from
+        // elsewhere may still carry one).
+        let (target, rate) = match (goal.position.is_finite(), goal.max_rate.is_finite()) {
+            (true, true) => (
+                goal.position.clamp(g.limits.hip_min, g.limits.hip_max),
+                goal.max_rate.abs(),
+            ),
+            _ => (state.legs[leg].hip, 0.0),
+        };
         let error = target - state.legs[leg].hip;
-        leg_rates[leg][0] = (error / config.lead).clamp(-goal.max_rate, goal.max_rate);
+        leg_rates[leg][0] = (error / config.lead).clamp(-rate, rate);
     }
     // Body rates: the request, the height mode and levelling.
     let z_rate = match input.height {
@@ -216,7 +223,7 @@ pub fn teleop(
         // Hip: a goal ahead on its path, at its rate.
         let hip_goal =
             (joints.hip + rates[0] * config.lead).clamp(g.limits.hip_min, g.limits.hip_max);
-        commands.rotary[rotary_index(leg, RotaryRole::Hip)] = RotaryCommand {
+        commands.rotary[rotary_index(leg, ActuatorRole::Hip)] = RotaryCommand {
             position: hip_goal,
             velocity: rates[0].abs(),
         };
@@ -259,11 +266,11 @@ pub fn teleop(
             }
         }
         report.steer_targets[leg] = steer_target;
-        commands.rotary[rotary_index(leg, RotaryRole::Steer)] = RotaryCommand {
+        commands.rotary[rotary_index(leg, ActuatorRole::Steer)] = RotaryCommand {
             position: steer_target,
             velocity: config.ankle_rate_limit,
         };
-        commands.rotary[rotary_index(leg, RotaryRole::Wheel)] = RotaryCommand {
+        commands.rotary[rotary_index(leg, ActuatorRole::Wheel)] = RotaryCommand {
             position: 0.0,
             velocity: wheel_rate,
         };

@@ -2,10 +2,9 @@
 //! The controller on synthetic frames: steering and drive, the 45 deg drive hold, the link
 //! timeout, the stability floor and the joint limits.
 
-use mammoth_control::controller::{Controller, ControllerConfig, StopReason, Task};
-use mammoth_control::messages::{
-    LinearSensor, RotaryRole, RotarySensor, SensorFrame, rotary_index,
-};
+use mammoth_control::actuators::ActuatorRole;
+use mammoth_control::controller::{Controller, ControllerConfig, StopReason, Stream, Task};
+use mammoth_control::messages::{LinearSensor, RotarySensor, SensorFrame, rotary_index};
 use mammoth_control::teleop::{HeightMode, HipGoal, TeleopInput};
 use mammoth_kinematics::{BodyPose, LEG_COUNT, RoverGeometry, RoverState};
 
@@ -19,9 +18,9 @@ fn frame(steer: [f64; LEG_COUNT], t: f64) -> SensorFrame {
         .unwrap();
     let mut f = SensorFrame::default();
     for leg in 0..LEG_COUNT {
-        for role in RotaryRole::ALL {
+        for role in ActuatorRole::ROTARY {
             f.rotary[rotary_index(leg, role)] = RotarySensor {
-                position: if role == RotaryRole::Steer {
+                position: if role == ActuatorRole::Steer {
                     steer[leg]
                 } else {
                     0.0
@@ -73,7 +72,7 @@ fn forward_driving_steers_each_ankle_to_its_nearest_heading_and_drives_the_wheel
     c.set_task(drive([0.1, 0.0], 0.0), 0.0);
     let cmd = c.step(0.05, &frame(steer, 0.05)).unwrap();
     for leg in 0..LEG_COUNT {
-        let s = cmd.rotary[rotary_index(leg, RotaryRole::Steer)];
+        let s = cmd.rotary[rotary_index(leg, ActuatorRole::Steer)];
         assert!(
             (s.position - steer[leg]).abs() < deg(1.0),
             "leg {}: {}",
@@ -84,7 +83,7 @@ fn forward_driving_steers_each_ankle_to_its_nearest_heading_and_drives_the_wheel
             (s.velocity - deg(60.0)).abs() < 1e-12,
             "the 60 deg/s ankle limit"
         );
-        let w = cmd.rotary[rotary_index(leg, RotaryRole::Wheel)].velocity;
+        let w = cmd.rotary[rotary_index(leg, ActuatorRole::Wheel)].velocity;
         // 0.1 m/s over L7 = 0.1 m; legs 3-4 steer to the twins and drive backwards.
         let want = if leg < 2 { 1.0 } else { -1.0 };
         assert!((w - want).abs() < 1e-3, "leg {} wheel {w}", leg + 1);
@@ -100,10 +99,10 @@ fn a_wheel_is_not_driven_while_its_ankle_has_45_deg_or_more_to_turn() {
     let cmd = c.step(0.05, &frame(start, 0.05)).unwrap();
     for leg in 0..LEG_COUNT {
         assert_eq!(
-            cmd.rotary[rotary_index(leg, RotaryRole::Wheel)].velocity,
+            cmd.rotary[rotary_index(leg, ActuatorRole::Wheel)].velocity,
             0.0
         );
-        let target = cmd.rotary[rotary_index(leg, RotaryRole::Steer)].position;
+        let target = cmd.rotary[rotary_index(leg, ActuatorRole::Steer)].position;
         assert!(((target - start[leg]).abs() - deg(55.0)).abs() < deg(1.0));
     }
     // With 35 deg to go (the ankles at -10, 10, -10, 10 deg) the wheels are driven.
@@ -111,7 +110,7 @@ fn a_wheel_is_not_driven_while_its_ankle_has_45_deg_or_more_to_turn() {
     let cmd = c.step(0.06, &frame(near, 0.06)).unwrap();
     for leg in 0..LEG_COUNT {
         assert!(
-            cmd.rotary[rotary_index(leg, RotaryRole::Wheel)]
+            cmd.rotary[rotary_index(leg, ActuatorRole::Wheel)]
                 .velocity
                 .abs()
                 > 0.5
@@ -121,7 +120,7 @@ fn a_wheel_is_not_driven_while_its_ankle_has_45_deg_or_more_to_turn() {
     c.set_task(drive([0.0, 0.0], 0.1), 0.1);
     let cmd = c.step(0.1, &frame([0.0; 4], 0.1)).unwrap();
     for leg in 0..LEG_COUNT {
-        let w = cmd.rotary[rotary_index(leg, RotaryRole::Wheel)].velocity;
+        let w = cmd.rotary[rotary_index(leg, ActuatorRole::Wheel)].velocity;
         assert!(w.abs() > 0.5, "leg {} wheel {w}", leg + 1);
     }
 }
@@ -137,16 +136,60 @@ fn silence_longer_than_the_timeout_stops_every_joint_within_one_cycle() {
     assert!(c.status().stop.is_none());
     assert!(c.step(1.45, &f).unwrap().rotary[2].velocity != 0.0);
     let stopped = c.step(1.55, &f).unwrap();
-    assert!(matches!(c.status().stop, Some(StopReason::LinkTimeout(s)) if s > 0.5));
+    assert!(matches!(
+        c.status().stop,
+        Some(StopReason::LinkTimeout { silence, .. }) if silence > 0.5
+    ));
     for leg in 0..LEG_COUNT {
         assert_eq!(
-            stopped.rotary[rotary_index(leg, RotaryRole::Wheel)].velocity,
+            stopped.rotary[rotary_index(leg, ActuatorRole::Wheel)].velocity,
             0.0
         );
-        let steer_cmd = stopped.rotary[rotary_index(leg, RotaryRole::Steer)];
+        let steer_cmd = stopped.rotary[rotary_index(leg, ActuatorRole::Steer)];
         assert!(
             (steer_cmd.position - steer[leg]).abs() < 1e-9,
             "held where it is"
+        );
+    }
+}
+
+#[test]
+fn a_live_imu_does_not_hide_a_dead_rotary_or_linear_stream() {
+    let steer = [deg(-45.0), deg(45.0), deg(-45.0), deg(45.0)];
+    for (dead, stream) in [("rotary", Stream::Rotary), ("linear", Stream::Linear)] {
+        let mut c = Controller::new(RoverGeometry::mammoth(), ControllerConfig::default());
+        c.set_task(drive([0.1, 0.0], 0.0), 0.0);
+        let mut f = frame(steer, 1.0);
+        assert!(c.step(1.0, &f).unwrap().rotary[2].velocity != 0.0);
+        // The IMU and the localisation go on; the encoders (or the thighs) freeze at t = 1 s.
+        let mut stop_at = None;
+        for k in 1..=20 {
+            let t = 1.0 + 0.05 * f64::from(k);
+            f.imu.stamp = t;
+            f.localisation.stamp = t;
+            if dead == "rotary" {
+                f.linear.iter_mut().for_each(|l| l.stamp = t);
+            } else {
+                f.rotary.iter_mut().for_each(|r| {
+                    r.mobility_stamp = t;
+                    r.status_stamp = t;
+                });
+            }
+            let cmd = c.step(t, &f).unwrap();
+            if let Some(StopReason::LinkTimeout { stream: s, .. }) = c.status().stop {
+                assert_eq!(s, stream, "{dead}");
+                assert!(
+                    (0..LEG_COUNT).all(|leg| cmd.rotary[rotary_index(leg, ActuatorRole::Wheel)]
+                        .velocity
+                        == 0.0)
+                );
+                stop_at.get_or_insert(t);
+            }
+        }
+        let at = stop_at.unwrap_or_else(|| panic!("a dead {dead} stream did not stop the rover"));
+        assert!(
+            (1.5..=1.55 + 1e-9).contains(&at),
+            "{dead}: stopped at {at} s"
         );
     }
 }
@@ -166,7 +209,7 @@ fn below_the_stability_floor_motion_stops() {
     );
     for leg in 0..LEG_COUNT {
         assert_eq!(
-            cmd.rotary[rotary_index(leg, RotaryRole::Wheel)].velocity,
+            cmd.rotary[rotary_index(leg, ActuatorRole::Wheel)].velocity,
             0.0
         );
     }
@@ -220,7 +263,7 @@ fn no_command_goes_past_a_joint_limit() {
     let cmd = c.step(0.05, &frame([0.0; 4], 0.05)).unwrap();
     let t = &g.thigh_triangle;
     for leg in 0..LEG_COUNT {
-        let hip = cmd.rotary[rotary_index(leg, RotaryRole::Hip)];
+        let hip = cmd.rotary[rotary_index(leg, ActuatorRole::Hip)];
         assert!(hip.position <= g.limits.hip_max + 1e-12);
         let l = cmd.linear[leg];
         assert!(l.stroke <= t.stroke_from_angle(g.limits.thigh_max) + 1e-12);

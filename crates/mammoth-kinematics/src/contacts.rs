@@ -43,6 +43,15 @@ impl ContactSet {
         Self(Self::ALL.0 & !(1 << leg))
     }
 
+    /// The set with the 0-based `leg` added (a leg past the fourth adds nothing).
+    pub fn with(self, leg: usize) -> Self {
+        if leg < LEG_COUNT {
+            Self(self.0 | (1 << leg))
+        } else {
+            self
+        }
+    }
+
     /// Whether the 0-based `leg` is in the set.
     pub fn contains(&self, leg: usize) -> bool {
         leg < LEG_COUNT && self.0 & (1 << leg) != 0

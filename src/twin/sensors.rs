@@ -8,8 +8,8 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
-use crate::physics_world::GRAVITY;
 use crate::twin::Twin;
+use crate::twin::physics_world::GRAVITY;
 
 /// IMU sample period (s): 50 Hz.
 pub const IMU_PERIOD: f64 = 0.02;

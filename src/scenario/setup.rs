@@ -1,14 +1,12 @@
-//! Building what a scenario describes: the twin behind its managers, the controller, its task.
+//! Building what a scenario describes: the twin behind its managers, the controller and its task.
 
 use mammoth_control::path_follower::{FollowerConfig, PathFollower};
 use mammoth_control::validation_trials::{Targets, trial};
-use mammoth_control::{Controller, ControllerConfig, Overlay, Task};
-use mammoth_kinematics::RoverGeometry;
+use mammoth_control::{Controller, Overlay, Task};
 
-use crate::hardware_bus::HardwareBus;
-use crate::rover_build::RoverBuild;
-use crate::scenario::{Scenario, TaskSpec};
-use crate::sensors::SensorNoise;
+use super::{Scenario, TaskSpec};
+use crate::hardware::HardwareBus;
+use crate::twin::sensors::SensorNoise;
 use crate::twin::{Twin, TwinError};
 
 /// The twin at the scenario's start, behind its managers.
@@ -16,7 +14,7 @@ pub fn hardware(scenario: &Scenario) -> Result<HardwareBus, TwinError> {
     let twin = Twin::new(
         scenario.world.clone(),
         &crate::default_robot(),
-        RoverBuild::default(),
+        scenario.rover.clone(),
         &scenario.start,
         scenario.seed,
     )?;
@@ -27,20 +25,18 @@ pub fn hardware(scenario: &Scenario) -> Result<HardwareBus, TwinError> {
     ))
 }
 
-/// The controller the scenario configures, without a task.
+/// The controller the scenario configures, its task set for time 0.
 pub fn controller(scenario: &Scenario) -> Controller {
-    let config = ControllerConfig {
-        link_timeout: scenario.link_timeout,
-        beta_min: scenario.beta_min,
-        ..ControllerConfig::default()
-    };
-    Controller::new(RoverGeometry::mammoth(), config)
+    let mut c = Controller::new(scenario.rover.geometry.clone(), scenario.controller);
+    if let Some(task) = task_at(scenario, 0.0) {
+        c.set_task(task, 0.0);
+    }
+    c
 }
 
 /// The controller's task at time `now` (s): teleoperation follows its timeline, so it is
-/// re-chosen every cycle; the others are set once.
+/// re-chosen every cycle by the run loop; the others are set once.
 pub fn task_at(scenario: &Scenario, now: f64) -> Option<Task> {
-    let g = RoverGeometry::mammoth();
     match &scenario.task {
         TaskSpec::Hold => Some(Task::Hold),
         TaskSpec::Teleop(_) => None,
@@ -62,7 +58,8 @@ pub fn task_at(scenario: &Scenario, now: f64) -> Option<Task> {
             ))
         }
         TaskSpec::Trial { number, t1, side } => {
-            let t = trial(*number, Targets::square(*t1, *side), now, &g)?;
+            let g = &scenario.rover.geometry;
+            let t = trial(*number, Targets::square(*t1, *side), now, g)?;
             Some(Task::Follow(
                 Box::new(PathFollower::new(t.waypoints, t.follower)),
                 t.overlay,

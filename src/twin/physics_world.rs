@@ -94,6 +94,36 @@ impl PhysicsWorld {
         );
     }
 
+    /// The least distance from the colliders of `body` to the world's fixed colliders, if one
+    /// of them lies within `within` (m): 0 when touching.
+    pub fn clearance(&self, body: RigidBodyHandle, within: f64) -> Option<f64> {
+        let rb = self.bodies.get(body)?;
+        let mut best: Option<f64> = None;
+        for &handle in rb.colliders() {
+            let Some(ours) = self.colliders.get(handle) else {
+                continue;
+            };
+            let reach = ours.compute_aabb().loosened(within);
+            for (_, other) in self.colliders.iter() {
+                if other.parent().is_some() || !reach.intersects(&other.compute_aabb()) {
+                    continue;
+                }
+                let Ok(d) = rapier3d_f64::parry::query::distance(
+                    ours.position(),
+                    ours.shape(),
+                    other.position(),
+                    other.shape(),
+                ) else {
+                    continue;
+                };
+                if d.distance <= within {
+                    best = Some(best.map_or(d.distance, |b: f64| b.min(d.distance)));
+                }
+            }
+        }
+        best
+    }
+
     /// The touching contact points of the colliders of `body` (world frame, m), each with the
     /// normal impulse it took in the last step (N s).
     pub fn contacts_of(&self, body: RigidBodyHandle) -> Vec<(Vector, f64)> {

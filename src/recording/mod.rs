@@ -26,10 +26,10 @@ use rerun::external::re_log_types::{
 use rerun::log::{Chunk, ChunkId, RowId};
 use rerun::{AsComponents, RecordingStream, TimeCell, TimePoint, Timeline};
 
-use crate::robot_description::{RobotDescription, Solid};
-use crate::runner::{CycleView, Observer, RunResult};
 use crate::scenario::Scenario;
-use crate::twin::{ActuatorId, JointRole};
+use crate::scenario::{CycleView, Observer, RunResult};
+use crate::twin::robot_description::{RobotDescription, Solid};
+use crate::twin::{ActuatorId, ActuatorRole};
 
 /// Rows per chunk before it is sealed.
 const ROWS_PER_CHUNK: usize = 256;
@@ -484,7 +484,7 @@ impl Recorder {
             for leg in 0..LEG_COUNT {
                 let id = ActuatorId {
                     leg,
-                    role: JointRole::Thigh,
+                    role: ActuatorRole::Thigh,
                 };
                 let q = twin.joint_position(id);
                 self.scalar(

@@ -14,9 +14,9 @@ use mammoth_control::udp_link::endpoints;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::faults::FaultSchedule;
-use crate::hardware_bus::HardwareBus;
-use crate::lossy_channel::{Channel, LinkFaults};
+use crate::hardware::bus::HardwareBus;
+use crate::hardware::faults::FaultSchedule;
+use crate::hardware::lossy_channel::{Channel, LinkFaults};
 
 /// What a run of the server did.
 #[derive(Clone, Copy, Debug, PartialEq)]

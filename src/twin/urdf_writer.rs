@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 
 use mammoth_kinematics::LEG_COUNT;
 
-use crate::rover_build::{DXL_NO_LOAD_SPEED, LinkSolid, RoverBuild, SolidShape};
+use crate::twin::rover_build::{DXL_NO_LOAD_SPEED, LinkSolid, RoverBuild, SolidShape};
 
 /// DXL-Pro peak torques (N m), sec. 3.2.3.
 const H54_PEAK_TORQUE: f64 = 65.0;

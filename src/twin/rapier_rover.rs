@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::*;
 
-use crate::robot_description::{JointKind, RobotDescription, Solid};
+use crate::twin::robot_description::{JointKind, RobotDescription, Solid};
 
 /// nalgebra vector to rapier vector.
 pub fn to_vector(v: &Vector3<f64>) -> Vector {

@@ -10,9 +10,9 @@ use mammoth_control::transport::{Transport, TransportError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::hardware_bus::HardwareBus;
-use crate::lossy_channel::{Channel, LinkFaults};
-use crate::physics_world::PHYSICS_DT;
+use crate::hardware::bus::HardwareBus;
+use crate::hardware::lossy_channel::{Channel, LinkFaults};
+use crate::twin::physics_world::PHYSICS_DT;
 
 /// A [`Transport`] to the twin in this process.
 pub struct InProcessLink {
@@ -51,7 +51,7 @@ impl InProcessLink {
     }
 
     /// Apply the scheduled faults due by `t`, to the hardware and to this link.
-    pub fn apply_faults(&mut self, schedule: &mut crate::faults::FaultSchedule, t: f64) {
+    pub fn apply_faults(&mut self, schedule: &mut crate::hardware::faults::FaultSchedule, t: f64) {
         schedule.apply_due(t, &mut self.bus, &mut self.faults);
     }
 
@@ -127,5 +127,15 @@ impl Transport for InProcessLink {
 
     fn stats(&self) -> LinkStats {
         self.assembler.stats()
+    }
+}
+
+impl crate::scenario::run_loop::Link for InProcessLink {
+    fn twin(&self) -> Option<&crate::twin::Twin> {
+        Some(self.bus.twin())
+    }
+
+    fn apply_faults(&mut self, schedule: &mut crate::hardware::FaultSchedule, t: f64) {
+        InProcessLink::apply_faults(self, schedule, t);
     }
 }

@@ -16,8 +16,8 @@
 
 use std::f64::consts::TAU;
 
-use crate::actuators::quantise;
-use crate::rover_build::DXL_NO_LOAD_SPEED;
+use crate::twin::actuators::quantise;
+use crate::twin::rover_build::DXL_NO_LOAD_SPEED;
 
 /// Fixed properties of a DXL-Pro model.
 #[derive(Clone, Copy, Debug, PartialEq)]

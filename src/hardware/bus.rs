@@ -12,19 +12,18 @@
 //! and `mammoth serve`.
 
 use mammoth_control::messages::{
-    LINEAR_COUNT, ROTARY_COUNT, RotaryCommand, RotaryRole, rotary_slot,
+    LINEAR_COUNT, LinearActuatorCommand, LinearSensor, ROTARY_COUNT, RotaryCommand,
 };
-use mammoth_control::messages::{LinearActuatorCommand, LinearSensor};
 use mammoth_control::protocol::{Body, Kind, Mobility, Packet, Status};
 use mammoth_kinematics::LEG_COUNT;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::actuators::dxl_pro::DxlCommand;
-use crate::actuators::linear_actuator::LinearCommand;
-use crate::physics_world::PHYSICS_DT;
-use crate::sensors::{BodySensors, IMU_PERIOD, LOCALISATION_PERIOD, SensorNoise};
-use crate::twin::{ActuatorId, JointRole, Twin};
+use crate::twin::actuators::dxl_pro::DxlCommand;
+use crate::twin::actuators::linear_actuator::LinearCommand;
+use crate::twin::physics_world::PHYSICS_DT;
+use crate::twin::sensors::{BodySensors, IMU_PERIOD, LOCALISATION_PERIOD, SensorNoise};
+use crate::twin::{ActuatorId, Twin};
 
 /// Period of one RS-485 transaction (s): 20 Hz.
 pub const ROTARY_SLOT: f64 = 0.05;
@@ -51,13 +50,7 @@ const CYCLE: [Slot; 5] = [
 
 /// The twin's actuator behind slot `i` of the rotary messages.
 fn rotary_actuator(i: usize) -> ActuatorId {
-    let (leg, r) = rotary_slot(i);
-    let role = match r {
-        RotaryRole::Hip => JointRole::Hip,
-        RotaryRole::Steer => JointRole::Steer,
-        RotaryRole::Wheel => JointRole::Wheel,
-    };
-    ActuatorId { leg, role }
+    ActuatorId::from_rotary_slot(i).expect("a rotary slot")
 }
 
 /// The twin behind its embedded managers.

@@ -6,103 +6,38 @@
 //! is the rest angle of a stiff implicit spring on the thigh joint), then steps rapier. The
 //! parallelogram's lower thigh joint is coupled to the thigh (q_Lo = -q_U) inside the multibody.
 
-use mammoth_kinematics::{BodyPose, Frame, LEG_COUNT, LegJoints, RoverState};
+use mammoth_kinematics::{BodyPose, ContactSet, Frame, LEG_COUNT, LegJoints, RoverState};
 use mammoth_world::World;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
-use crate::actuators::PowerBus;
-use crate::actuators::dxl_pro::{DxlCommand, DxlGains, DxlMode, DxlPro, DxlProSpec, DxlReading};
-use crate::actuators::linear_actuator::{
+use crate::twin::actuators::PowerBus;
+use crate::twin::actuators::dxl_pro::{
+    DxlCommand, DxlGains, DxlMode, DxlPro, DxlProSpec, DxlReading,
+};
+use crate::twin::actuators::linear_actuator::{
     LinearActuator, LinearActuatorSpec, LinearCommand, LinearReading,
 };
-use crate::physics_world::{PHYSICS_DT, PhysicsWorld};
-use crate::rapier_rover::{RapierRover, RoverContact, from_vector};
-use crate::robot_description::RobotDescription;
-use crate::rover_build::RoverBuild;
+use crate::twin::physics_world::{PHYSICS_DT, PhysicsWorld};
+use crate::twin::rapier_rover::{RapierRover, RoverContact, from_vector};
+use crate::twin::robot_description::RobotDescription;
+use crate::twin::rover_build::RoverBuild;
+use crate::twin::start_state::StartState;
+use mammoth_control::actuators::{ActuatorId, ActuatorRole};
 
 /// Torsional stiffness of the thigh's actuator, screw and structure at the joint (N m/rad): a
 /// 6e7 N/m axial stiffness through the triangle's ~58 mm/rad lever. Under the standing load
 /// (about 60 N m) the thigh yields 0.3 mrad.
 pub const THIGH_STIFFNESS: f64 = 2.0e5;
+/// A wheel this close to the world (m) supports the rover: statically a stance on four wheels
+/// is over-determined, and the load settles on a diagonal pair with the other two wheels a
+/// fraction of a millimetre up, which catch the rover before it turns by a tenth of a degree. A
+/// lifted wheel is tens of centimetres up.
+pub const WHEEL_ON_GROUND: f64 = 0.01;
 /// Structural damping of the thigh joint (N m s/rad), near critical for the leg's inertia.
 pub const THIGH_DAMPING: f64 = 1.5e3;
-
-/// The four actuators of a leg.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum JointRole {
-    /// The hip, a DXL-Pro H54.
-    Hip,
-    /// The thigh's ballscrew actuator.
-    Thigh,
-    /// The ankle (steering), a DXL-Pro L54.
-    Steer,
-    /// The wheel drive, a DXL-Pro L54.
-    Wheel,
-}
-
-impl JointRole {
-    /// The four, in the order of [`ActuatorId::all`].
-    pub const ALL: [JointRole; 4] = [Self::Hip, Self::Thigh, Self::Steer, Self::Wheel];
-
-    /// The URDF joint name's suffix.
-    pub fn suffix(self) -> &'static str {
-        match self {
-            Self::Hip => "hip",
-            Self::Thigh => "thigh",
-            Self::Steer => "steer",
-            Self::Wheel => "wheel",
-        }
-    }
-}
-
-/// One of the 16 actuators.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct ActuatorId {
-    /// The leg, 0-based.
-    pub leg: usize,
-    /// Which actuator of the leg.
-    pub role: JointRole,
-}
-
-impl ActuatorId {
-    /// All 16, leg by leg: hip, thigh, steer, wheel.
-    pub fn all() -> impl Iterator<Item = ActuatorId> {
-        (0..LEG_COUNT).flat_map(|leg| JointRole::ALL.map(|role| ActuatorId { leg, role }))
-    }
-
-    /// Its name as people see it: `leg1_hip` ... `leg4_wheel`.
-    pub fn name(&self) -> String {
-        format!("leg{}_{}", self.leg + 1, self.role.suffix())
-    }
-}
-
-/// Where the rover starts.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StartState {
-    /// Body pose (m, rad).
-    pub pose: BodyPose,
-    /// Hip angles (rad).
-    pub hips: [f64; LEG_COUNT],
-    /// Thigh angles (rad); `None` solves each so that its wheel touches the terrain.
-    pub thighs: Option<[f64; LEG_COUNT]>,
-    /// Steering angles (rad).
-    pub steer: [f64; LEG_COUNT],
-}
-
-impl StartState {
-    /// Table 7.1's start: (4.5, 4.0, 0.7) m, yaw 0, hips 0, thighs solved for the ground.
-    pub fn table_7_1() -> Self {
-        Self {
-            pose: BodyPose::new(4.5, 4.0, 0.7, 0.0, 0.0, 0.0),
-            hips: [0.0; LEG_COUNT],
-            thighs: None,
-            steer: [0.0; LEG_COUNT],
-        }
-    }
-}
 
 /// Why a twin cannot be built.
 #[derive(Debug, thiserror::Error)]
@@ -155,19 +90,19 @@ pub struct Twin {
 
 /// The gains the operator tuned (sec. 3.2.3: "manually tuned"), chosen here for stiff tracking
 /// that stays stable with the servo loop closed once per physics step.
-pub fn default_gains(role: JointRole) -> DxlGains {
+pub fn default_gains(role: ActuatorRole) -> DxlGains {
     match role {
-        JointRole::Hip => DxlGains {
+        ActuatorRole::Hip => DxlGains {
             position_p: 6.0,
             velocity_p: 40.0,
             velocity_i: 200.0,
         },
-        JointRole::Steer => DxlGains {
+        ActuatorRole::Steer => DxlGains {
             position_p: 10.0,
             velocity_p: 8.0,
             velocity_i: 60.0,
         },
-        JointRole::Wheel | JointRole::Thigh => DxlGains {
+        ActuatorRole::Wheel | ActuatorRole::Thigh => DxlGains {
             position_p: 0.0,
             velocity_p: 10.0,
             velocity_i: 60.0,
@@ -186,8 +121,7 @@ impl Twin {
         seed: u64,
     ) -> Result<Self, TwinError> {
         let g = &build.geometry;
-        let find = |leg: usize, suffix: &str| {
-            let name = format!("leg{}_{suffix}", leg + 1);
+        let find = |name: String| {
             description
                 .joint(&name)
                 .ok_or_else(|| TwinError::MissingJoint {
@@ -197,12 +131,13 @@ impl Twin {
         };
         let mut slots = Vec::with_capacity(LEG_COUNT);
         for leg in 0..LEG_COUNT {
+            let actuated = |role| find(ActuatorId::new(leg, role).name());
             slots.push(LegSlots {
-                hip: find(leg, "hip")?,
-                thigh: find(leg, "thigh")?,
-                lower_thigh: find(leg, "lower_thigh")?,
-                steer: find(leg, "steer")?,
-                wheel: find(leg, "wheel")?,
+                hip: actuated(ActuatorRole::Hip)?,
+                thigh: actuated(ActuatorRole::Thigh)?,
+                lower_thigh: find(format!("leg{}_lower_thigh", leg + 1))?,
+                steer: actuated(ActuatorRole::Steer)?,
+                wheel: actuated(ActuatorRole::Wheel)?,
             });
         }
         let slots: [LegSlots; LEG_COUNT] = slots.try_into().expect("four legs");
@@ -255,7 +190,7 @@ impl Twin {
             make(
                 DxlProSpec::h54(),
                 DxlMode::ExtendedPosition,
-                JointRole::Hip,
+                ActuatorRole::Hip,
                 start.hips[leg],
             )
             .with_position_limits(g.limits.hip_min, g.limits.hip_max)
@@ -264,12 +199,17 @@ impl Twin {
             make(
                 DxlProSpec::l54(),
                 DxlMode::ExtendedPosition,
-                JointRole::Steer,
+                ActuatorRole::Steer,
                 start.steer[leg],
             )
         });
         let wheels = std::array::from_fn(|_| {
-            make(DxlProSpec::l54(), DxlMode::Velocity, JointRole::Wheel, 0.0)
+            make(
+                DxlProSpec::l54(),
+                DxlMode::Velocity,
+                ActuatorRole::Wheel,
+                0.0,
+            )
         });
         let t = &g.thigh_triangle;
         let (stroke_min, stroke_max) = g.thigh_stroke_range();
@@ -336,13 +276,13 @@ impl Twin {
         self.steps
     }
 
-    fn joint(&self, leg: usize, role: JointRole) -> usize {
+    fn joint(&self, leg: usize, role: ActuatorRole) -> usize {
         let s = &self.slots[leg];
         match role {
-            JointRole::Hip => s.hip,
-            JointRole::Thigh => s.thigh,
-            JointRole::Steer => s.steer,
-            JointRole::Wheel => s.wheel,
+            ActuatorRole::Hip => s.hip,
+            ActuatorRole::Thigh => s.thigh,
+            ActuatorRole::Steer => s.steer,
+            ActuatorRole::Wheel => s.wheel,
         }
     }
 
@@ -374,13 +314,13 @@ impl Twin {
         self.rover.clear_forces(&mut self.physics.bodies);
         let t = self.build.geometry.thigh_triangle;
         for leg in 0..LEG_COUNT {
-            for role in [JointRole::Hip, JointRole::Steer, JointRole::Wheel] {
+            for role in [ActuatorRole::Hip, ActuatorRole::Steer, ActuatorRole::Wheel] {
                 let id = ActuatorId { leg, role };
                 let (q, qd) = (self.joint_position(id), self.joint_velocity(id));
                 let volts = volts_of(id, &self.unpowered);
                 let servo = match role {
-                    JointRole::Hip => &mut self.hips[leg],
-                    JointRole::Steer => &mut self.steers[leg],
+                    ActuatorRole::Hip => &mut self.hips[leg],
+                    ActuatorRole::Steer => &mut self.steers[leg],
                     _ => &mut self.wheels[leg],
                 };
                 let torque = servo.update(q, qd, dt, volts);
@@ -391,7 +331,7 @@ impl Twin {
             // The thigh: the load through the triangle, the loop on the noisy potentiometer.
             let id = ActuatorId {
                 leg,
-                role: JointRole::Thigh,
+                role: ActuatorRole::Thigh,
             };
             let (q, qd) = (self.joint_position(id), self.joint_velocity(id));
             let actuator = &mut self.thighs[leg];
@@ -430,10 +370,10 @@ impl Twin {
     /// Write a goal to a rotary actuator (hip, steer or wheel); a thigh id is ignored.
     pub fn command_rotary(&mut self, id: ActuatorId, command: DxlCommand) {
         match id.role {
-            JointRole::Hip => self.hips[id.leg].command(command),
-            JointRole::Steer => self.steers[id.leg].command(command),
-            JointRole::Wheel => self.wheels[id.leg].command(command),
-            JointRole::Thigh => {}
+            ActuatorRole::Hip => self.hips[id.leg].command(command),
+            ActuatorRole::Steer => self.steers[id.leg].command(command),
+            ActuatorRole::Wheel => self.wheels[id.leg].command(command),
+            ActuatorRole::Thigh => {}
         }
     }
 
@@ -460,7 +400,7 @@ impl Twin {
     /// rover overcomes), a ballscrew's motor stops (the screw holds).
     pub fn seize(&mut self, id: ActuatorId) {
         match id.role {
-            JointRole::Thigh => self.set_powered(id, false),
+            ActuatorRole::Thigh => self.set_powered(id, false),
             _ => {
                 let joint = self.joint(id.leg, id.role);
                 let spec = self.servo(id).map(|s| s.spec).expect("a rotary actuator");
@@ -483,10 +423,10 @@ impl Twin {
     /// The servo behind a rotary actuator.
     pub fn servo(&self, id: ActuatorId) -> Option<&DxlPro> {
         match id.role {
-            JointRole::Hip => Some(&self.hips[id.leg]),
-            JointRole::Steer => Some(&self.steers[id.leg]),
-            JointRole::Wheel => Some(&self.wheels[id.leg]),
-            JointRole::Thigh => None,
+            ActuatorRole::Hip => Some(&self.hips[id.leg]),
+            ActuatorRole::Steer => Some(&self.steers[id.leg]),
+            ActuatorRole::Wheel => Some(&self.wheels[id.leg]),
+            ActuatorRole::Thigh => None,
         }
     }
 
@@ -515,10 +455,11 @@ impl Twin {
 
     /// Electrical energy of each actuator so far (J), named `leg1_hip` ... `leg4_wheel`.
     pub fn energy_by_actuator(&self) -> Vec<(String, f64)> {
-        ActuatorId::all()
+        ActuatorId::ALL
+            .into_iter()
             .map(|id| {
                 let e = match id.role {
-                    JointRole::Thigh => self.thighs[id.leg].energy(),
+                    ActuatorRole::Thigh => self.thighs[id.leg].energy(),
                     _ => self.servo(id).map_or(0.0, DxlPro::energy),
                 };
                 (id.name(), e)
@@ -560,9 +501,9 @@ impl Twin {
         let legs = std::array::from_fn(|leg| {
             let q = |role| self.joint_position(ActuatorId { leg, role });
             LegJoints {
-                hip: q(JointRole::Hip),
-                thigh: q(JointRole::Thigh),
-                steer: q(JointRole::Steer),
+                hip: q(ActuatorRole::Hip),
+                thigh: q(ActuatorRole::Thigh),
+                steer: q(ActuatorRole::Steer),
                 contact_angle: 0.0,
             }
         });
@@ -583,6 +524,23 @@ impl Twin {
                 .map(|(p, impulse)| (from_vector(p), impulse))
                 .collect()
         })
+    }
+
+    /// How far leg `leg`'s wheel is above the world (m), up to 1 m.
+    pub fn wheel_clearance(&self, leg: usize) -> f64 {
+        let wheel = self.rover.joints[self.slots[leg].wheel].child;
+        self.physics.clearance(wheel, 1.0).unwrap_or(1.0)
+    }
+
+    /// The legs whose wheel is on the world now, within [`WHEEL_ON_GROUND`] of it: the support
+    /// the physics really has, which stability is judged on. A lifted wheel drops out.
+    pub fn wheels_on_ground(&self) -> ContactSet {
+        (0..LEG_COUNT)
+            .filter(|&leg| {
+                let wheel = self.rover.joints[self.slots[leg].wheel].child;
+                self.physics.clearance(wheel, WHEEL_ON_GROUND).is_some()
+            })
+            .fold(ContactSet::NONE, |set, leg| set.with(leg))
     }
 
     /// The pose of every URDF link, in the description's order.

@@ -10,9 +10,9 @@
 //! Hard stops bound the stroke. The potentiometer (0-5 V over the travel, 10-bit, noisy) feeds the
 //! loop; a +-1 kN load cell at the actuator's end reads the axial force.
 
-use crate::actuators::quantise;
+use crate::twin::actuators::quantise;
 
-use crate::rover_build::{BALLSCREW_MAX_FORCE, BALLSCREW_MAX_SPEED};
+use crate::twin::rover_build::{BALLSCREW_MAX_FORCE, BALLSCREW_MAX_SPEED};
 
 /// Fixed properties of the actuator.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,11 +1,62 @@
-//! A scenario's timed faults, applied to the hardware side (the twin behind its managers) and to
-//! the link as their times come.
+//! A scenario's timed faults (what strikes, and when), applied to the hardware side (the twin
+//! behind its managers) and to the link as their times come.
 
 use mammoth_control::protocol::Kind;
 
-use crate::hardware_bus::HardwareBus;
-use crate::lossy_channel::LinkFaults;
-use crate::scenario::{Fault, FaultKind, SensorStream};
+use crate::hardware::bus::HardwareBus;
+use crate::hardware::lossy_channel::LinkFaults;
+use crate::twin::ActuatorId;
+
+/// A body sensor stream that can drop out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SensorStream {
+    /// The IMU.
+    Imu,
+    /// The localisation.
+    Localisation,
+    /// The DXL-Pro mobility and status reads.
+    Rotary,
+    /// The linear manager's broadcast.
+    Linear,
+}
+
+/// One timed fault.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FaultKind {
+    /// Press the E-STOP.
+    Estop,
+    /// Release it.
+    EstopRelease,
+    /// An actuator seizes where it is.
+    ActuatorStuck(ActuatorId),
+    /// An actuator loses power.
+    ActuatorLimp(ActuatorId),
+    /// Scale the body sensors' noise.
+    SensorNoise(f64),
+    /// A stream goes silent for a while (s).
+    SensorDropout(SensorStream, f64),
+    /// The link loses packets with this probability and delays them up to `jitter` (s), for a
+    /// while (s) or to the end.
+    PacketLoss {
+        /// Loss probability.
+        probability: f64,
+        /// Largest delay (s).
+        jitter: f64,
+        /// How long (s); `None` to the end.
+        duration: Option<f64>,
+    },
+    /// The link carries nothing for a while (s).
+    LinkSilence(f64),
+}
+
+/// A fault and when it strikes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fault {
+    /// Time (s).
+    pub at: f64,
+    /// What.
+    pub kind: FaultKind,
+}
 
 /// The faults still to come.
 #[derive(Clone, Debug, Default)]

@@ -1,0 +1,117 @@
+//! Pass criteria: `METRIC OP VALUE`, e.g. `beta_min_deg > 20`, checked against the metrics the
+//! run measured (see [`METRICS`]).
+
+use crate::twin::ActuatorId;
+
+/// A comparison.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Comparison {
+    /// `<`
+    Less,
+    /// `<=`
+    LessOrEqual,
+    /// `>`
+    Greater,
+    /// `>=`
+    GreaterOrEqual,
+}
+
+impl Comparison {
+    /// Whether `value op limit` holds.
+    pub fn holds(self, value: f64, limit: f64) -> bool {
+        match self {
+            Self::Less => value < limit,
+            Self::LessOrEqual => value <= limit,
+            Self::Greater => value > limit,
+            Self::GreaterOrEqual => value >= limit,
+        }
+    }
+
+    /// The operator as written.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Self::Less => "<",
+            Self::LessOrEqual => "<=",
+            Self::Greater => ">",
+            Self::GreaterOrEqual => ">=",
+        }
+    }
+}
+
+/// A pass criterion: `metric op limit`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Criterion {
+    /// The metric's name (see [`METRICS`]).
+    pub metric: String,
+    /// The comparison.
+    pub op: Comparison,
+    /// The limit.
+    pub limit: f64,
+}
+
+impl Criterion {
+    /// As written: `beta_min_deg > 0`.
+    pub fn name(&self) -> String {
+        format!("{} {} {}", self.metric, self.op.symbol(), self.limit)
+    }
+}
+
+/// The scalar metrics a criterion may name; `energy_j.leg1_hip` and its kin name one actuator.
+pub const METRICS: &[&str] = &[
+    "body_drift_m",
+    "body_speed_mean_mps",
+    "distance_m",
+    "beta_min_deg",
+    "final_position_error_m",
+    "final_yaw_error_deg",
+    "heading_error_max_deg",
+    "energy_j_total",
+    "attitude_max_deg",
+    "speed_final_mps",
+    "task_done",
+    "link_timeouts",
+    "stability_stops",
+    "parallelogram_error_max_deg",
+    "final_x_m",
+    "final_y_m",
+    "final_z_m",
+];
+
+/// Parse a criterion as written in a scenario file.
+pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
+    let mut parts = text.split_whitespace();
+    let (Some(metric), Some(op), Some(limit), None) =
+        (parts.next(), parts.next(), parts.next(), parts.next())
+    else {
+        return Err(format!(
+            "`{text}` is not `METRIC OP VALUE`, e.g. `beta_min_deg > 0`"
+        ));
+    };
+    let known = METRICS.contains(&metric)
+        || metric
+            .strip_prefix("energy_j.")
+            .is_some_and(|a| ActuatorId::from_name(a).is_some());
+    if !known {
+        return Err(format!(
+            "unknown metric `{metric}`; known: {}, energy_j.leg1_hip .. energy_j.leg4_wheel",
+            METRICS.join(", ")
+        ));
+    }
+    let op = match op {
+        "<" => Comparison::Less,
+        "<=" => Comparison::LessOrEqual,
+        ">" => Comparison::Greater,
+        ">=" => Comparison::GreaterOrEqual,
+        other => return Err(format!("unknown comparison `{other}`: use <, <=, > or >=")),
+    };
+    let limit: f64 = limit
+        .parse()
+        .ok()
+        .filter(|v: &f64| v.is_finite())
+        .ok_or_else(|| format!("`{limit}` is not a number"))?;
+    Ok(Criterion {
+        metric: metric.to_string(),
+        op,
+        limit,
+    })
+}

@@ -1,0 +1,146 @@
+//! The TOML layout of a scenario file (serde; unknown fields are refused). Degrees where a
+//! field's name says `_deg` or `_dps`, seconds for `_s`, metres for `_m` and `_mps`. Absent
+//! numbers take their defaults from the controller's own configuration (one place each), and
+//! every number is checked against its range afterwards, in [`super::check`].
+
+use mammoth_kinematics::LEG_COUNT;
+use serde::Deserialize;
+use toml::Spanned;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ScenarioFile {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub world: Option<Spanned<String>>,
+    pub seed: Option<u64>,
+    pub duration_s: Spanned<f64>,
+    pub link: Option<Spanned<String>>,
+    #[serde(default)]
+    pub stop_when_done: bool,
+    pub start: Spanned<StartFile>,
+    #[serde(default)]
+    pub controller: Option<Spanned<ControllerFile>>,
+    pub task: Spanned<TaskFile>,
+    #[serde(default)]
+    pub faults: Vec<Spanned<FaultFile>>,
+    #[serde(default)]
+    pub criteria: Vec<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct StartFile {
+    pub position: [f64; 2],
+    #[serde(default)]
+    pub yaw_deg: f64,
+    pub height_m: Option<f64>,
+    #[serde(default)]
+    pub hips_deg: [f64; LEG_COUNT],
+    pub thighs_deg: Option<[f64; LEG_COUNT]>,
+    #[serde(default)]
+    pub steer_deg: [f64; LEG_COUNT],
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ControllerFile {
+    /// Every stream's timeout at once.
+    pub link_timeout_s: Option<f64>,
+    pub rotary_timeout_s: Option<f64>,
+    pub linear_timeout_s: Option<f64>,
+    pub imu_timeout_s: Option<f64>,
+    pub localisation_timeout_s: Option<f64>,
+    pub beta_min_deg: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub(crate) enum TaskFile {
+    Hold,
+    // (Steps and waypoints are inline tables, where toml cannot give spans: their errors name
+    // the index and point at the task.)
+    Teleop {
+        timeline: Vec<TeleopStepFile>,
+    },
+    Waypoints {
+        waypoints: Vec<WaypointFile>,
+        max_speed_mps: Option<f64>,
+        max_yaw_rate_dps: Option<f64>,
+        epsilon: Option<f64>,
+    },
+    Trial {
+        number: u8,
+        t1: [f64; 2],
+        side_m: Option<f64>,
+    },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TeleopStepFile {
+    pub at_s: f64,
+    #[serde(default)]
+    pub velocity_mps: [f64; 2],
+    #[serde(default)]
+    pub yaw_rate_dps: f64,
+    pub hips_deg: Option<[f64; LEG_COUNT]>,
+    pub hip_rate_dps: Option<f64>,
+    pub height_m: Option<f64>,
+    pub raised_leg: Option<usize>,
+    pub raised_thigh_deg: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct WaypointFile {
+    pub x: f64,
+    pub y: f64,
+    #[serde(default)]
+    pub yaw_deg: f64,
+    pub height_m: f64,
+    #[serde(default)]
+    pub hips_deg: [f64; LEG_COUNT],
+    pub raised_leg: Option<usize>,
+    pub raised_thigh_deg: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub(crate) enum FaultFile {
+    Estop {
+        at_s: f64,
+    },
+    EstopRelease {
+        at_s: f64,
+    },
+    ActuatorStuck {
+        at_s: f64,
+        actuator: String,
+    },
+    ActuatorLimp {
+        at_s: f64,
+        actuator: String,
+    },
+    SensorNoise {
+        at_s: f64,
+        factor: f64,
+    },
+    SensorDropout {
+        at_s: f64,
+        sensor: String,
+        duration_s: f64,
+    },
+    PacketLoss {
+        at_s: f64,
+        probability: f64,
+        #[serde(default)]
+        jitter_s: f64,
+        duration_s: Option<f64>,
+    },
+    LinkSilence {
+        at_s: f64,
+        duration_s: f64,
+    },
+}

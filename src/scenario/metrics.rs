@@ -1,0 +1,288 @@
+//! What a run measures: the body's path and attitude, stability, goal errors, the parallelogram,
+//! every actuator's energy (eq. 5.1), the task's progress and the link's counters. In-process
+//! runs measure the twin's true state; UDP runs only the controller's estimate.
+
+use std::collections::BTreeMap;
+
+use mammoth_control::StopReason;
+use mammoth_control::estimator::wrap;
+use mammoth_control::link_stats::LinkStats;
+use mammoth_control::messages::SensorFrame;
+use mammoth_control::validation_trials::{Segment, Targets, expected_heading, segment_of};
+use mammoth_kinematics::{BodyPose, LEG_COUNT};
+use serde::Serialize;
+
+use super::run_loop::CycleView;
+use super::{Scenario, TaskSpec};
+use crate::twin::{ActuatorId, ActuatorRole};
+
+/// The final body pose, in the JSON's units.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct FinalPose {
+    /// x (m).
+    pub x: f64,
+    /// y (m).
+    pub y: f64,
+    /// z (m).
+    pub z: f64,
+    /// Roll (deg).
+    pub roll: f64,
+    /// Pitch (deg).
+    pub pitch: f64,
+    /// Yaw (deg).
+    pub yaw: f64,
+}
+
+/// What a run measured.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Where the numbers come from: `truth` (in-process) or `estimate` (over UDP).
+    pub source: &'static str,
+    /// Distance between the start and final body positions (m).
+    pub body_drift_m: f64,
+    /// Mean body speed over the run (m/s).
+    pub body_speed_mean_mps: f64,
+    /// Path length of the body in the ground plane (m).
+    pub distance_m: f64,
+    /// Least stability beta (deg).
+    pub beta_min_deg: f64,
+    /// Largest |roll| or |pitch| (deg).
+    pub attitude_max_deg: f64,
+    /// Body speed at the end (m/s).
+    pub speed_final_mps: f64,
+    /// The final pose.
+    pub final_pose: FinalPose,
+    /// Distance from the goal at the end, where the task has one (m).
+    pub final_position_error_m: Option<f64>,
+    /// Yaw error at the end, where the task has a goal (deg).
+    pub final_yaw_error_deg: Option<f64>,
+    /// Largest deviation from the trial's heading profile (deg), for the trials.
+    pub heading_error_max_deg: Option<f64>,
+    /// Largest |q_U + q_Lo| (deg), where the twin is in-process.
+    pub parallelogram_error_max_deg: Option<f64>,
+    /// Eq. (5.1): the electrical energy of all 16 actuators (J).
+    pub energy_j_total: f64,
+    /// Each actuator's energy (J).
+    pub energy_j: BTreeMap<String, f64>,
+    /// Whether the task finished.
+    pub task_done: bool,
+    /// Control cycles stopped by the link timeout.
+    pub link_timeouts: u64,
+    /// Control cycles stopped by the stability floor.
+    pub stability_stops: u64,
+    /// The controller's link counters.
+    pub link: LinkStats,
+}
+
+impl Metrics {
+    /// The value of a scalar metric named by a criterion.
+    pub fn value(&self, name: &str) -> Option<f64> {
+        if let Some(actuator) = name.strip_prefix("energy_j.") {
+            return self.energy_j.get(actuator).copied();
+        }
+        Some(match name {
+            "body_drift_m" => self.body_drift_m,
+            "body_speed_mean_mps" => self.body_speed_mean_mps,
+            "distance_m" => self.distance_m,
+            "beta_min_deg" => self.beta_min_deg,
+            "attitude_max_deg" => self.attitude_max_deg,
+            "speed_final_mps" => self.speed_final_mps,
+            "final_position_error_m" => self.final_position_error_m?,
+            "final_yaw_error_deg" => self.final_yaw_error_deg?,
+            "heading_error_max_deg" => self.heading_error_max_deg?,
+            "parallelogram_error_max_deg" => self.parallelogram_error_max_deg?,
+            "energy_j_total" => self.energy_j_total,
+            "task_done" => f64::from(u8::from(self.task_done)),
+            "link_timeouts" => self.link_timeouts as f64,
+            "stability_stops" => self.stability_stops as f64,
+            "final_x_m" => self.final_pose.x,
+            "final_y_m" => self.final_pose.y,
+            "final_z_m" => self.final_pose.z,
+            _ => return None,
+        })
+    }
+}
+
+/// The metrics as they accumulate over a run; [`Meter::finish`] gives the [`Metrics`].
+pub struct Meter {
+    targets: Option<Targets>,
+    goal: Option<([f64; 2], f64)>,
+    start: Option<BodyPose>,
+    last: Option<BodyPose>,
+    distance: f64,
+    beta_min: f64,
+    attitude_max: f64,
+    heading_max: Option<f64>,
+    parallelogram_max: Option<f64>,
+    speed: f64,
+    link_timeouts: u64,
+    stability_stops: u64,
+    done: bool,
+    telemetry_energy: BTreeMap<String, f64>,
+    last_status_stamp: f64,
+    last_linear_stamp: f64,
+}
+
+impl Meter {
+    pub fn new(scenario: &Scenario) -> Self {
+        let (targets, goal) = match &scenario.task {
+            TaskSpec::Trial { t1, side, .. } => {
+                (Some(Targets::square(*t1, *side)), Some((*t1, 0.0)))
+            }
+            TaskSpec::Waypoints { waypoints, .. } => {
+                let w = waypoints.last().expect("checked non-empty");
+                (None, Some((w.position, w.yaw)))
+            }
+            _ => (None, None),
+        };
+        Self {
+            targets,
+            goal,
+            start: None,
+            last: None,
+            distance: 0.0,
+            beta_min: f64::INFINITY,
+            attitude_max: 0.0,
+            heading_max: None,
+            parallelogram_max: None,
+            speed: 0.0,
+            link_timeouts: 0,
+            stability_stops: 0,
+            done: false,
+            telemetry_energy: BTreeMap::new(),
+            last_status_stamp: f64::NEG_INFINITY,
+            last_linear_stamp: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Account for one cycle, the body moving at `speed` (m/s).
+    pub fn observe(&mut self, view: &CycleView, speed: f64) {
+        let pose = view.state.pose;
+        self.start.get_or_insert(pose);
+        if let Some(last) = self.last {
+            self.distance += (pose.position - last.position).xy().norm();
+        }
+        self.last = Some(pose);
+        self.speed = speed;
+        self.attitude_max = self
+            .attitude_max
+            .max(pose.roll.abs().to_degrees())
+            .max(pose.pitch.abs().to_degrees());
+        if let Some(s) = &view.evaluation.stability {
+            self.beta_min = self.beta_min.min(s.beta.to_degrees());
+        }
+        let status = view.controller.status();
+        match status.stop {
+            Some(StopReason::LinkTimeout { .. }) => self.link_timeouts += 1,
+            Some(StopReason::Stability(_)) => self.stability_stops += 1,
+            None => {}
+        }
+        self.done |= status.done;
+        if let (Some(t), Some((next, _))) = (&self.targets, status.waypoint) {
+            let segment = segment_of(t, next);
+            if segment != Segment::SpotTurn
+                && let Some(want) = expected_heading(t, [pose.position.x, pose.position.y], segment)
+            {
+                let e = wrap(pose.yaw - want).abs().to_degrees();
+                self.heading_max = Some(self.heading_max.map_or(e, |m| m.max(e)));
+            }
+        }
+        if let Some(twin) = view.twin {
+            let e = (0..LEG_COUNT)
+                .map(|leg| {
+                    let id = ActuatorId::new(leg, ActuatorRole::Thigh);
+                    (twin.joint_position(id) + twin.lower_thigh_position(leg)).abs()
+                })
+                .fold(0.0, f64::max)
+                .to_degrees();
+            self.parallelogram_max = Some(self.parallelogram_max.map_or(e, |m| m.max(e)));
+        }
+        self.integrate_telemetry(view.frame);
+    }
+
+    /// Eq. (5.1) from the reported currents and voltages, for runs without the twin in hand.
+    fn integrate_telemetry(&mut self, frame: &SensorFrame) {
+        let status = frame.rotary[0].status_stamp;
+        if status > self.last_status_stamp {
+            let dt = if self.last_status_stamp.is_finite() {
+                status - self.last_status_stamp
+            } else {
+                0.0
+            };
+            for (i, r) in frame.rotary.iter().enumerate() {
+                let name = mammoth_control::messages::rotary_name(i);
+                *self.telemetry_energy.entry(name).or_default() += r.current * r.voltage * dt;
+            }
+            self.last_status_stamp = status;
+        }
+        let linear = frame.linear[0].stamp;
+        if linear > self.last_linear_stamp {
+            let dt = if self.last_linear_stamp.is_finite() {
+                linear - self.last_linear_stamp
+            } else {
+                0.0
+            };
+            for (leg, l) in frame.linear.iter().enumerate() {
+                let name = ActuatorId::new(leg, ActuatorRole::Thigh).name();
+                *self.telemetry_energy.entry(name).or_default() += l.current * l.voltage * dt;
+            }
+            self.last_linear_stamp = linear;
+        }
+    }
+
+    pub fn finish(
+        self,
+        sim_time: f64,
+        energy: Option<Vec<(String, f64)>>,
+        link: LinkStats,
+        source: &'static str,
+    ) -> Metrics {
+        let start = self.start.unwrap_or_default();
+        let end = self.last.unwrap_or_default();
+        let energy_j: BTreeMap<String, f64> = match energy {
+            Some(e) => e.into_iter().collect(),
+            None => self.telemetry_energy,
+        };
+        let final_position_error_m = self
+            .goal
+            .map(|(p, _)| (end.position.x - p[0]).hypot(end.position.y - p[1]));
+        let final_yaw_error_deg = self
+            .goal
+            .map(|(_, yaw)| wrap(end.yaw - yaw).abs().to_degrees());
+        Metrics {
+            source,
+            body_drift_m: (end.position - start.position).norm(),
+            body_speed_mean_mps: if sim_time > 0.0 {
+                self.distance / sim_time
+            } else {
+                0.0
+            },
+            distance_m: self.distance,
+            beta_min_deg: if self.beta_min.is_finite() {
+                self.beta_min
+            } else {
+                f64::NAN
+            },
+            attitude_max_deg: self.attitude_max,
+            speed_final_mps: self.speed,
+            final_pose: FinalPose {
+                x: end.position.x,
+                y: end.position.y,
+                z: end.position.z,
+                roll: end.roll.to_degrees(),
+                pitch: end.pitch.to_degrees(),
+                yaw: end.yaw.to_degrees(),
+            },
+            final_position_error_m,
+            final_yaw_error_deg,
+            heading_error_max_deg: self.heading_max,
+            parallelogram_error_max_deg: self.parallelogram_max,
+            energy_j_total: energy_j.values().sum(),
+            energy_j,
+            task_done: self.done,
+            link_timeouts: self.link_timeouts,
+            stability_stops: self.stability_stops,
+            link,
+        }
+    }
+}

@@ -1,0 +1,216 @@
+//! Scenarios: a file (`scenarios/*.toml`) naming the world, the rover's start, a seed, a
+//! duration, the link, what the controller does, timed faults and pass criteria; and the one
+//! closed-loop run that carries it out, with the metrics its criteria judge.
+//!
+//! - [`Scenario`]: a checked file. Unknown fields, wrong types, numbers out of their range (NaN
+//!   and infinities included), missing worlds and criteria on unknown metrics are refused before
+//!   anything runs, with the file, line and field ([`ScenarioError`]).
+//! - [`run`]: the run itself ([`run_loop`]: one loop over a [`mammoth_control::Transport`] and
+//!   an injected clock, in-process in lockstep or over UDP on the wall clock).
+//! - [`metrics`] and [`criteria`]: what a run measures and how criteria judge it.
+
+pub(crate) mod check;
+pub mod criteria;
+mod file;
+pub mod link_spec;
+pub mod metrics;
+pub mod run_loop;
+pub mod runner;
+pub mod setup;
+
+use std::path::{Path, PathBuf};
+
+use mammoth_control::ControllerConfig;
+use mammoth_kinematics::LEG_COUNT;
+use mammoth_world::World;
+
+pub use crate::hardware::faults::{Fault, FaultKind, SensorStream};
+pub use criteria::{Comparison, Criterion, METRICS};
+pub use link_spec::LinkSpec;
+pub use metrics::{FinalPose, Metrics};
+pub use run_loop::{CycleView, Observer};
+pub use runner::{CriterionResult, RunError, RunOptions, RunResult, run};
+
+use crate::twin::{RoverBuild, StartState};
+use file::ScenarioFile;
+
+/// A scenario that cannot be run, and where.
+#[derive(Debug, thiserror::Error)]
+#[error("{}{}: {}{message}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default(), field.as_ref().map(|f| format!("field `{f}`: ")).unwrap_or_default())]
+pub struct ScenarioError {
+    /// The file.
+    pub path: PathBuf,
+    /// 1-based line, where known.
+    pub line: Option<usize>,
+    /// The field, where known.
+    pub field: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// What the controller is told to do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TaskSpec {
+    /// Stand still.
+    Hold,
+    /// Teleoperation requests from the given times (s) on.
+    Teleop(Vec<TeleopStep>),
+    /// Follow waypoints.
+    Waypoints {
+        /// The path.
+        waypoints: Vec<mammoth_control::path_follower::Waypoint>,
+        /// Largest speed (m/s).
+        max_speed: f64,
+        /// Largest yaw rate (rad/s).
+        max_yaw_rate: f64,
+        /// Tolerance.
+        epsilon: f64,
+    },
+    /// A trial of sec. 5.1 on the square of side `side` from `t1`.
+    Trial {
+        /// 1..=5.
+        number: u8,
+        /// T1 (m).
+        t1: [f64; 2],
+        /// Side (m).
+        side: f64,
+    },
+}
+
+/// One teleoperation request.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TeleopStep {
+    /// From this time (s).
+    pub at: f64,
+    /// Body velocity x, y (m/s).
+    pub velocity: [f64; 2],
+    /// Yaw rate (rad/s).
+    pub yaw_rate: f64,
+    /// Hip goals (rad), `None` to hold.
+    pub hips: Option<[f64; LEG_COUNT]>,
+    /// Hip rate (rad/s).
+    pub hip_rate: f64,
+    /// Body clearance to hold (m), `None` to keep.
+    pub height: Option<f64>,
+    /// A raised leg (0-based) and its thigh (rad).
+    pub raised: Option<(usize, f64)>,
+}
+
+/// A checked scenario.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Its name.
+    pub name: String,
+    /// What it shows.
+    pub description: String,
+    /// The file it came from.
+    pub source: PathBuf,
+    /// The world.
+    pub world: World,
+    /// The rover (its kinematic model inside); MAMMOTH.
+    pub rover: RoverBuild,
+    /// Seed of every random draw.
+    pub seed: u64,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// End early once the task is done.
+    pub stop_when_done: bool,
+    /// The link.
+    pub link: LinkSpec,
+    /// The rover's start.
+    pub start: StartState,
+    /// The controller's settings (timeouts per stream, stability floor).
+    pub controller: ControllerConfig,
+    /// The task.
+    pub task: TaskSpec,
+    /// Timed faults, in order.
+    pub faults: Vec<Fault>,
+    /// Pass criteria.
+    pub criteria: Vec<Criterion>,
+}
+
+/// The seed of a file that names none.
+pub const DEFAULT_SEED: u64 = 1;
+
+impl Scenario {
+    /// Read and check a scenario file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            path: path.to_path_buf(),
+            line: None,
+            field: None,
+            message: format!("cannot read the scenario: {e}"),
+        })?;
+        Self::from_toml(&text, path)
+    }
+
+    /// Parse and check scenario text; `path` names it and anchors relative paths.
+    pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let line_of = |offset: usize| {
+            let end = offset.min(text.len());
+            text.as_bytes()[..end]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count()
+                + 1
+        };
+        let fail = |offset: Option<usize>, field: &str, message: String| ScenarioError {
+            path: path.to_path_buf(),
+            line: offset.map(line_of),
+            field: (!field.is_empty()).then(|| field.to_string()),
+            message,
+        };
+        let bad = |b: check::Bad| fail(b.at, &b.field, b.message);
+        let file: ScenarioFile = toml::from_str(text)
+            .map_err(|e| fail(e.span().map(|s| s.start), "", e.message().to_string()))?;
+        let world = match &file.world {
+            None => crate::default_world(),
+            Some(w) => {
+                let p = path.parent().unwrap_or(Path::new(".")).join(w.get_ref());
+                World::load(&p).map_err(|e| fail(Some(w.span().start), "world", e.to_string()))?
+            }
+        };
+        let duration = check::duration(&file.duration_s).map_err(bad)?;
+        let link = match &file.link {
+            None => LinkSpec::InProcess,
+            Some(l) => l
+                .get_ref()
+                .parse()
+                .map_err(|m: String| fail(Some(l.span().start), "link", m))?,
+        };
+        let rover = RoverBuild::default();
+        let g = &rover.geometry;
+        let start = check::start(&file.start, &world, g).map_err(bad)?;
+        let controller = check::controller(file.controller.as_ref()).map_err(bad)?;
+        let task = check::task(&file.task, &world, g, duration).map_err(bad)?;
+        let mut faults = Vec::new();
+        for (i, f) in file.faults.iter().enumerate() {
+            faults.push(check::fault(i, f, duration).map_err(bad)?);
+        }
+        faults.sort_by(|a, b| a.at.total_cmp(&b.at));
+        let mut criteria = Vec::new();
+        for (i, c) in file.criteria.iter().enumerate() {
+            let criterion = criteria::parse_criterion(c.get_ref())
+                .map_err(|m| fail(Some(c.span().start), &format!("criteria[{i}]"), m))?;
+            criteria.push(criterion);
+        }
+        Ok(Self {
+            name: file.name,
+            description: file.description,
+            source: path.to_path_buf(),
+            world,
+            rover,
+            seed: file.seed.unwrap_or(DEFAULT_SEED),
+            duration,
+            stop_when_done: file.stop_when_done,
+            link,
+            start,
+            controller,
+            task,
+            faults,
+            criteria,
+        })
+    }
+}
