@@ -77,8 +77,8 @@ fn every_shipped_scenario_meets_its_criteria() {
     assert!(failed.is_empty(), "{failed:#?}");
     // The known limit the trial files state: trials 3 and 4 ride on a diagonal pair of wheels.
     for (name, beta, attitude) in [
-        ("kinematic_validation_trial3", -11.0, 9.7),
-        ("kinematic_validation_trial4", -11.5, 4.1),
+        ("kinematic_validation_trial3", -9.6, 7.2),
+        ("kinematic_validation_trial4", -5.5, 5.0),
     ] {
         let (_, r) = results
             .iter()

@@ -355,3 +355,73 @@ fn the_same_seed_gives_bit_identical_runs() {
     };
     assert_eq!(run(), run());
 }
+
+/// The time (s) from now until each `(actuator, goal)` is within 1 deg of its goal, at most
+/// `limit` s, after writing every goal at `velocity`.
+fn move_times(
+    t: &mut Twin,
+    goals: &[(ActuatorId, f64)],
+    velocity: f64,
+    limit: f64,
+) -> Vec<Option<f64>> {
+    for &(a, position) in goals {
+        t.command_rotary(a, DxlCommand { position, velocity });
+    }
+    let mut done = vec![None; goals.len()];
+    for k in 1..=(limit / 0.002) as usize {
+        t.step();
+        for (d, &(a, goal)) in done.iter_mut().zip(goals) {
+            if d.is_none() && (t.joint_position(a) - goal).abs() < 1f64.to_radians() {
+                *d = Some(k as f64 * 0.002);
+            }
+        }
+    }
+    done
+}
+
+#[test]
+fn ankles_and_hips_of_the_standing_rover_follow_their_profile_velocity() {
+    // The ankles to the straight-ahead angles (45 and 135 deg to turn) with the wheels braked
+    // and loaded, and hip 1 by 0.5 rad with its wheel rolling free (q_S = 0 rolls it along the
+    // hip's arc), at 0.3, 1.0 and 3 rad/s. The servo tracks its profile under load: at 0.3 and
+    // 1.0 rad/s within 10 % of distance / velocity (less the last degree). At 3 rad/s, 86 % of
+    // the no-load speed, the motor's torque-speed line leaves 3.2 N m (L54) and 8.8 N m (H54),
+    // too little to hold 3 rad/s against the scrubbing tyre or to swing the leg up to speed at
+    // once, so the move is slower than its
+    // profile but done within three times its time.
+    let start = StartState::table_7_1();
+    let ankles = [-45f64, 45.0, 135.0, -135.0];
+    for v in [0.3, 1.0, 3.0] {
+        let mut t = twin(&start);
+        t.advance(0.5);
+        let goals: Vec<(ActuatorId, f64)> = (0..LEG_COUNT)
+            .map(|leg| (id(leg, ActuatorRole::Steer), ankles[leg].to_radians()))
+            .collect();
+        let times = move_times(&mut t, &goals, v, 10.0);
+        let mut t = twin(&start);
+        t.advance(0.5);
+        t.set_powered(id(0, ActuatorRole::Wheel), false);
+        let hip = move_times(&mut t, &[(id(0, ActuatorRole::Hip), 0.5)], v, 5.0);
+        let moves = goals
+            .iter()
+            .map(|&(_, goal)| goal.abs())
+            .zip(times)
+            .chain([(0.5, hip[0])]);
+        for (distance, time) in moves {
+            let profile = (distance - 1f64.to_radians()) / v;
+            let time = time.unwrap_or_else(|| panic!("{distance} rad at {v} rad/s not done"));
+            println!("{distance:.3} rad at {v} rad/s: {time:.3} s (profile {profile:.3} s)");
+            if v <= 1.0 {
+                assert!(
+                    (time - profile).abs() < 0.1 * profile + 0.05,
+                    "{time} vs {profile}"
+                );
+            } else {
+                assert!(
+                    time >= profile && time < 3.0 * profile,
+                    "{time} vs {profile}"
+                );
+            }
+        }
+    }
+}

@@ -1,8 +1,11 @@
 //! The DXL-Pro servos (sec. 3.2.3): H54 at the hips, L54 at the ankles and wheels.
 //!
-//! Control, as the firmware runs it: extended position mode is a P loop on position giving a
-//! velocity command (capped by the goal velocity, the "profile velocity"), then a PI loop on
-//! velocity giving torque; velocity mode (the wheels) is the PI loop alone. Torque is capped by
+//! Control, as the firmware runs it: in extended position mode a profile generator moves a
+//! reference position towards the goal at the goal velocity (the "profile velocity"), and a P loop
+//! on the reference's lead over the joint, with the profile's velocity fed forward, gives the
+//! velocity command; then a PI loop on velocity gives torque. Under load the joint lags its
+//! reference and the loops push harder, so the servo tracks its profile up to its torque limit.
+//! Velocity mode (the wheels) is the PI loop alone. Torque is capped by
 //! the DC motor's torque-speed line (stall torque at rest, zero at the no-load speed) and by the
 //! peak torque; the firmware's overheating protection turns the torque off above 80 degC.
 //!
@@ -48,6 +51,8 @@ pub struct DxlProSpec {
     pub thermal_capacity: f64,
 }
 
+/// How far the profile's reference may run ahead of a joint held back by its load (rad).
+pub const MAX_LAG: f64 = 0.2;
 /// The firmware's temperature limit (degC): above it the torque is switched off.
 pub const TEMPERATURE_LIMIT: f64 = 80.0;
 /// Ambient temperature (degC).
@@ -221,6 +226,8 @@ pub struct DxlPro {
     /// Programmed position limits (rad), as on the hips.
     pub position_limits: Option<(f64, f64)>,
     command: DxlCommand,
+    /// The profile's reference position (rad), in extended position mode.
+    reference: f64,
     integral: f64,
     torque: f64,
     current: f64,
@@ -242,6 +249,7 @@ impl DxlPro {
                 position,
                 velocity: 0.0,
             },
+            reference: position,
             integral: 0.0,
             torque: 0.0,
             current: 0.0,
@@ -286,10 +294,11 @@ impl DxlPro {
         if !powered {
             self.integral = 0.0;
             self.torque = 0.0;
+            self.reference = q;
         } else {
             let vmax = self.spec.no_load_speed;
-            let (v_cmd, slewing) = match self.mode {
-                DxlMode::Velocity => (self.command.velocity.clamp(-vmax, vmax), false),
+            let v_cmd = match self.mode {
+                DxlMode::Velocity => self.command.velocity.clamp(-vmax, vmax),
                 DxlMode::ExtendedPosition => {
                     let cap = match self.command.velocity.abs() {
                         v if v > 0.0 => v.min(vmax),
@@ -299,8 +308,11 @@ impl DxlPro {
                     if let Some((lo, hi)) = self.position_limits {
                         target = target.clamp(lo, hi);
                     }
-                    let v = self.gains.position_p * (target - q);
-                    (v.clamp(-cap, cap), v.abs() > cap)
+                    // The profile: the reference moves at the profile velocity, and waits for a
+                    // joint held back by more than MAX_LAG.
+                    let step = (target - self.reference).clamp(-cap * dt, cap * dt);
+                    self.reference = (self.reference + step).clamp(q - MAX_LAG, q + MAX_LAG);
+                    (step / dt + self.gains.position_p * (self.reference - q)).clamp(-vmax, vmax)
                 }
             };
             let error = v_cmd - qd;
@@ -308,11 +320,8 @@ impl DxlPro {
             let sign = if unclamped >= 0.0 { 1.0 } else { -1.0 };
             let limit = self.spec.torque_limit(sign, qd);
             let torque = unclamped.clamp(-limit, limit);
-            // Anti-windup: integrate only while the output is not pushing into its torque limit,
-            // and not during a speed-capped slew, so that an arrival does not overshoot.
-            if slewing {
-                self.integral = 0.0;
-            } else if torque == unclamped || error.signum() != sign {
+            // Anti-windup: integrate only while the output is not pushing into its torque limit.
+            if torque == unclamped || error.signum() != sign {
                 self.integral += error * dt;
             }
             self.torque = torque;
@@ -430,18 +439,15 @@ mod tests {
     }
 
     #[test]
-    fn extended_position_mode_tracks_respects_the_speed_cap_and_the_limits() {
+    fn extended_position_mode_tracks_its_profile_and_respects_the_limits() {
         let mut hip = DxlPro::new(DxlProSpec::h54(), DxlMode::ExtendedPosition, gains(), 0.0)
             .with_position_limits(-135f64.to_radians(), 135f64.to_radians());
         hip.command(DxlCommand {
             position: 1.0,
             velocity: 0.3,
         });
-        let (q, qd) = simulate(&mut hip, 1.5, 0.0, 1.0);
-        assert!(
-            q < 0.31 && qd <= 0.3 + 1e-6,
-            "capped at 0.3 rad/s: {q} {qd}"
-        );
+        let (q, _) = simulate(&mut hip, 1.5, 0.0, 1.0);
+        assert!((q - 0.3).abs() < 0.01, "on its 0.3 rad/s profile: {q}");
         let (q, _) = simulate(&mut hip, 1.5, 0.0, 8.0);
         assert!((q - 1.0).abs() < 2e-3, "{q}");
         hip.command(DxlCommand {
@@ -449,6 +455,49 @@ mod tests {
             velocity: 0.0,
         });
         assert!((hip.goal().position - 135f64.to_radians()).abs() < 1e-12);
+    }
+
+    /// A rigid inertia against a dry friction of `friction` (N m), from rest at 0.
+    fn against_friction(servo: &mut DxlPro, inertia: f64, friction: f64, seconds: f64) -> f64 {
+        let (mut q, mut qd) = (0.0f64, 0.0f64);
+        let dt = 0.002;
+        for _ in 0..(seconds / dt) as usize {
+            let tau = servo.update(q, qd, dt, BUS_VOLTAGE);
+            // Stuck until the torque beats the friction; then it opposes the motion.
+            let net = if qd.abs() < 1e-9 && tau.abs() <= friction {
+                -qd * inertia / dt
+            } else {
+                tau - friction * if qd != 0.0 { qd.signum() } else { tau.signum() }
+            };
+            qd += net / inertia * dt;
+            q += qd * dt;
+        }
+        q
+    }
+
+    #[test]
+    fn a_slow_profile_is_tracked_under_load_up_to_the_torque_limit() {
+        // An ankle turning a loaded wheel: 6 N m of scrub against 24 N m of peak torque. At a
+        // profile of 0.3 rad/s the velocity loop alone gives at most 8 x 0.3 = 2.4 N m.
+        for v in [0.3, 1.0] {
+            let mut ankle = DxlPro::new(DxlProSpec::l54(), DxlMode::ExtendedPosition, gains(), 0.0);
+            ankle.command(DxlCommand {
+                position: 10.0,
+                velocity: v,
+            });
+            let q = against_friction(&mut ankle, 0.2, 6.0, 3.0);
+            assert!(
+                (q - 3.0 * v).abs() < 0.05 * 3.0 * v + 0.02,
+                "{v} rad/s: {q} rad in 3 s"
+            );
+        }
+        // Beyond the torque limit it stalls.
+        let mut ankle = DxlPro::new(DxlProSpec::l54(), DxlMode::ExtendedPosition, gains(), 0.0);
+        ankle.command(DxlCommand {
+            position: 10.0,
+            velocity: 0.3,
+        });
+        assert!(against_friction(&mut ankle, 0.2, 30.0, 3.0).abs() < 1e-6);
     }
 
     #[test]
