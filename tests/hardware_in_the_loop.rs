@@ -3,10 +3,11 @@
 //! survives 20 % packet loss with 50 ms of jitter; a silent link stops the rover; a
 //! teleoperation timeline drives over UDP as it does in-process.
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 
+mod common;
+
+use common::Server;
 use mammoth::scenario::{CycleView, Observer, RunOptions, run};
 use mammoth::scenario::{Fault, FaultKind, LinkSpec, Scenario};
 use mammoth_control::StopReason;
@@ -17,67 +18,6 @@ fn scenario(name: &str) -> Scenario {
         .join("scenarios")
         .join(name);
     Scenario::load(path).unwrap()
-}
-
-/// `mammoth serve` in its own process, killed when dropped.
-struct Server(Child);
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn serve(
-    scenario: &Path,
-    speed: f64,
-) -> (
-    Server,
-    std::net::SocketAddr,
-    BufReader<std::process::ChildStderr>,
-) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_mammoth"))
-        .args([
-            "serve",
-            "--bind",
-            "127.0.0.1:0",
-            "--speed",
-            &speed.to_string(),
-            "--idle-exit",
-            "1",
-        ])
-        .arg("--scenario")
-        .arg(scenario)
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    let mut line = String::new();
-    stderr.read_line(&mut line).unwrap();
-    // "mammoth serve: rotary manager on 127.0.0.1:PORT, linear manager on ..."
-    let addr = line
-        .split("rotary manager on ")
-        .nth(1)
-        .and_then(|rest| rest.split(',').next())
-        .and_then(|a| a.parse().ok())
-        .unwrap_or_else(|| panic!("no address in {line:?}"));
-    (Server(child), addr, stderr)
-}
-
-/// The true final (x, y) the server prints when it exits.
-fn final_position(stderr: &mut BufReader<std::process::ChildStderr>) -> (f64, f64) {
-    for line in stderr.lines() {
-        let line = line.unwrap();
-        if let Some(rest) = line.strip_prefix("mammoth serve: final pose x ") {
-            let v: Vec<f64> = rest
-                .split_whitespace()
-                .filter_map(|w| w.parse().ok())
-                .collect();
-            return (v[0], v[1]);
-        }
-    }
-    panic!("the server printed no final pose");
 }
 
 #[test]
@@ -92,15 +32,15 @@ fn trial_1_over_udp_against_mammoth_serve_ends_within_2_cm_of_the_in_process_run
     // in simulated time, and at 4x a loaded 2-core VM ended 2.1-2.4 cm from the in-process run
     // (1.2 cm when this test was written).
     let speed = 2.0;
-    let (_server, addr, mut stderr) = serve(&path, speed);
+    let server = Server::for_scenario(&path, speed);
     let options = RunOptions {
-        link: Some(LinkSpec::Udp(addr)),
+        link: Some(LinkSpec::Udp(server.addr)),
         speed: Some(speed),
         ..RunOptions::default()
     };
     let remote = run(&s, &options, &mut []).unwrap();
     // The client has stopped commanding: the server exits a second later and prints the truth.
-    let (x, y) = final_position(&mut stderr);
+    let (_, (x, y)) = server.finish();
     let a = &local.metrics.final_pose;
     let gap = (a.x - x).hypot(a.y - y);
     let e = &remote.metrics.final_pose;
@@ -211,92 +151,6 @@ fn a_link_silent_past_its_timeout_stops_the_rover_within_one_cycle() {
 }
 
 #[test]
-fn the_server_counts_and_ignores_malformed_duplicated_and_foreign_packets() {
-    use mammoth_control::messages::RotaryCommand;
-    use mammoth_control::protocol::{Body, Packet, encode};
-    use std::net::UdpSocket;
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/stand.toml");
-    let (_server, addr, mut stderr) = serve(&path, 4.0);
-    let client = UdpSocket::bind("127.0.0.1:0").unwrap();
-    let stranger = UdpSocket::bind("127.0.0.1:0").unwrap();
-    let hold = |seq: u32, position: f64| Packet {
-        sequence: seq,
-        stamp: 0.0,
-        body: Body::RotaryWrite(
-            [RotaryCommand {
-                position,
-                velocity: 0.0,
-            }; 12],
-        ),
-    };
-    client
-        .send_to(
-            &encode(&Packet {
-                sequence: 1,
-                stamp: 0.0,
-                body: Body::Subscribe,
-            }),
-            addr,
-        )
-        .unwrap();
-    let good = encode(&hold(1, 0.0));
-    client.send_to(&good, addr).unwrap();
-    client.send_to(&good, addr).unwrap(); // a duplicate
-    // Garbage of every kind: empty, short, truncated, flipped, wrong magic, a NaN goal.
-    let mut flipped = encode(&hold(2, 0.0));
-    flipped[40] ^= 0x55;
-    let mut nan = hold(3, 0.0);
-    if let Body::RotaryWrite(c) = &mut nan.body {
-        c[0].position = f64::NAN;
-    }
-    for bad in [
-        vec![],
-        vec![0x4D],
-        good[..100].to_vec(),
-        flipped,
-        b"XXXXXXXXXXXXXXXXXXXXXXXXXXX".to_vec(),
-        encode(&nan),
-    ] {
-        client.send_to(&bad, addr).unwrap();
-    }
-    // A command from someone else: ignored.
-    stranger.send_to(&encode(&hold(9, 2.0)), addr).unwrap();
-    // The stream still flows to the client.
-    client
-        .set_read_timeout(Some(std::time::Duration::from_secs(5)))
-        .unwrap();
-    let mut buffer = [0u8; 512];
-    let (n, _) = client.recv_from(&mut buffer).unwrap();
-    assert!(mammoth_control::protocol::decode(&buffer[..n]).is_ok());
-    // Go quiet: the server exits a second later and reports its counts.
-    let mut report = String::new();
-    while !report.contains("commands accepted") {
-        report.clear();
-        assert!(
-            stderr.read_line(&mut report).unwrap() > 0,
-            "the server ended without a report"
-        );
-    }
-    println!("{report}");
-    let count = |label: &str| -> u64 {
-        report
-            .split(", ")
-            .find_map(|part| {
-                let part = part.trim_start_matches(|c: char| !c.is_ascii_digit());
-                part.ends_with(label)
-                    .then(|| part.split_whitespace().next().unwrap().parse().unwrap())
-            })
-            .unwrap_or_else(|| panic!("no `{label}` in {report:?}"))
-    };
-    assert_eq!(count("duplicate"), 1);
-    assert!(
-        count("corrupt") >= 7,
-        "six malformed packets and the stranger's"
-    );
-    let _ = final_position(&mut stderr);
-}
-
-#[test]
 fn a_teleoperation_timeline_drives_the_rover_over_udp_too() {
     // drive_highway cut to 15 s: the timeline's request must reach the controller before it
     // decides, over UDP as in-process (it once did only in-process, and the rover stood still).
@@ -312,14 +166,14 @@ fn a_teleoperation_timeline_drives_the_rover_over_udp_too() {
     let s = Scenario::load(&path).unwrap();
     assert_eq!(s.duration, 15.0);
     let speed = 2.0;
-    let (_server, addr, mut stderr) = serve(&path, speed);
+    let server = Server::for_scenario(&path, speed);
     let options = RunOptions {
-        link: Some(LinkSpec::Udp(addr)),
+        link: Some(LinkSpec::Udp(server.addr)),
         speed: Some(speed),
         ..RunOptions::default()
     };
     let remote = run(&s, &options, &mut []).unwrap();
-    let (x, y) = final_position(&mut stderr);
+    let (_, (x, y)) = server.finish();
     println!(
         "teleop over UDP: true end ({x:.3}, {y:.3}), estimated speed {:.4} m/s",
         remote.metrics.speed_final_mps

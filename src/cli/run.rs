@@ -160,15 +160,16 @@ pub fn summary(r: &RunResult) -> String {
         );
     }
     let _ = writeln!(t, "  energy         {:.0} J (eq. 5.1)", m.energy_j_total);
+    let counts: Vec<String> = m
+        .link
+        .named()
+        .iter()
+        .map(|(name, v)| format!("{} {v}", name.replace('_', " ")))
+        .collect();
     let _ = writeln!(
         t,
-        "  link           sent {}, accepted {}, corrupt {}, duplicate {}, out of order {}, lost {}; {} timeout cycles",
-        m.link.sent,
-        m.link.accepted,
-        m.link.corrupt,
-        m.link.duplicate,
-        m.link.out_of_order,
-        m.link.lost,
+        "  link           {}; {} timeout cycles",
+        counts.join(", "),
         m.link_timeouts
     );
     for c in &r.criteria {

@@ -97,7 +97,8 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
             .unwrap_or_default(),
     );
     let mut server = HardwareServer::bind(bus, args.bind, faults, seed)
-        .with_context(|| format!("cannot bind {}", args.bind))?;
+        .with_context(|| format!("cannot bind {}", args.bind))?
+        .with_log(true);
     let at = server.local_addr()?;
     eprintln!(
         "mammoth serve: rotary manager on {at}, linear manager on port {}, sensor stream on port {} ({}x real time)",
@@ -113,16 +114,20 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         &AtomicBool::new(false),
     )?;
     let s = report.stats;
+    let counts: Vec<String> = s
+        .named()
+        .iter()
+        .skip(1)
+        .map(|(name, v)| format!("{v} {}", name.replace('_', " ")))
+        .collect();
     eprintln!(
-        "mammoth serve: {:.1} s simulated in {:.1} s; packets sent {}, commands accepted {}, refused {} corrupt, {} duplicate, {} out of order, {} lost",
+        "mammoth serve: {:.1} s simulated in {:.1} s; packets sent {}; received: {}; {} sessions, {} watchdog stops",
         report.sim_time,
         report.wall_time,
         s.sent,
-        s.accepted,
-        s.corrupt,
-        s.duplicate,
-        s.out_of_order,
-        s.lost
+        counts.join(", "),
+        report.sessions,
+        report.watchdog_trips
     );
     let p = report.final_pose;
     eprintln!(

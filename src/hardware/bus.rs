@@ -8,13 +8,13 @@
 //! - the IMU streams at 50 Hz and the localisation at 10 Hz.
 //!
 //! A watchdog in the managers stops the rover (wheels to zero, every joint held where it is)
-//! when no command has arrived for [`COMMAND_TIMEOUT`]. The same bus serves the in-process link
+//! when no command has arrived for [`WATCHDOG`]. The same bus serves the in-process link
 //! and `mammoth serve`.
 
 use mammoth_control::messages::{
     LINEAR_COUNT, LinearActuatorCommand, LinearSensor, ROTARY_COUNT, RotaryCommand,
 };
-use mammoth_control::protocol::{Body, Kind, Mobility, Packet, Status};
+use mammoth_control::protocol::{Body, Kind, Mobility, Status};
 use mammoth_kinematics::LEG_COUNT;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -22,15 +22,12 @@ use rand_chacha::ChaCha8Rng;
 use crate::twin::actuators::dxl_pro::DxlCommand;
 use crate::twin::actuators::linear_actuator::LinearCommand;
 use crate::twin::physics_world::PHYSICS_DT;
-use crate::twin::sensors::{BodySensors, IMU_PERIOD, LOCALISATION_PERIOD, SensorNoise};
+use crate::twin::sensors::{BodySensors, SensorNoise};
 use crate::twin::{ActuatorId, Twin};
 
-/// Period of one RS-485 transaction (s): 20 Hz.
-pub const ROTARY_SLOT: f64 = 0.05;
-/// Period of the linear actuator manager (s): 10 Hz.
-pub const LINEAR_PERIOD: f64 = 0.1;
-/// Silence on the command side after which the managers stop the rover (s).
-pub const COMMAND_TIMEOUT: f64 = 0.5;
+pub use mammoth_control::protocol::{
+    IMU_PERIOD, LINEAR_PERIOD, LOCALISATION_PERIOD, ROTARY_TRANSACTION, WATCHDOG,
+};
 
 /// One transaction of the 250 ms DXL-Pro cycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,6 +50,15 @@ fn rotary_actuator(i: usize) -> ActuatorId {
     ActuatorId::from_rotary_slot(i).expect("a rotary slot")
 }
 
+/// A message the managers send out: a sample and when it was taken (s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reading {
+    /// The time it was sampled (s).
+    pub stamp: f64,
+    /// The message.
+    pub body: Body,
+}
+
 /// The twin behind its embedded managers.
 pub struct HardwareBus {
     twin: Twin,
@@ -62,7 +68,6 @@ pub struct HardwareBus {
     linear_goal: Option<[LinearActuatorCommand; LINEAR_COUNT]>,
     last_command: Option<f64>,
     watchdog_tripped: bool,
-    sequence: [u32; 5],
     step: u64,
     dropouts: Vec<(Kind, f64)>,
 }
@@ -84,7 +89,6 @@ impl HardwareBus {
             linear_goal: None,
             last_command: None,
             watchdog_tripped: false,
-            sequence: [0; 5],
             step,
             dropouts: Vec::new(),
         }
@@ -127,8 +131,8 @@ impl HardwareBus {
 
     /// A command arriving now from the controller: applied at the next write slot (rotary) or
     /// manager period (linear). Sensor messages are not commands and are ignored.
-    pub fn deliver(&mut self, packet: &Packet) {
-        match packet.body {
+    pub fn deliver(&mut self, body: &Body) {
+        match *body {
             Body::RotaryWrite(goal) => self.rotary_goal = Some(goal),
             Body::LinearCommand(goal) => self.linear_goal = Some(goal),
             _ => return,
@@ -137,9 +141,10 @@ impl HardwareBus {
         self.watchdog_tripped = false;
     }
 
-    /// Run until `t` (s), appending what the managers send out.
-    pub fn advance_to(&mut self, t: f64, out: &mut Vec<Packet>) {
-        let rotary = steps(ROTARY_SLOT);
+    /// Run until `t` (s), appending what the managers send out (to be numbered by the link
+    /// that carries it).
+    pub fn advance_to(&mut self, t: f64, out: &mut Vec<Reading>) {
+        let rotary = steps(ROTARY_TRANSACTION);
         let linear = steps(LINEAR_PERIOD);
         let imu = steps(IMU_PERIOD);
         let localisation = steps(LOCALISATION_PERIOD);
@@ -166,12 +171,12 @@ impl HardwareBus {
             }
             if k.is_multiple_of(imu) {
                 let s = self.sensors.imu(&self.twin, &mut self.rng);
-                let p = self.packet(Kind::Imu, Body::Imu(s));
+                let p = self.reading(Body::Imu(s));
                 self.emit(out, p);
             }
             if k.is_multiple_of(localisation) {
                 let s = self.sensors.localisation(&self.twin, &mut self.rng);
-                let p = self.packet(Kind::Localisation, Body::Localisation(s));
+                let p = self.reading(Body::Localisation(s));
                 self.emit(out, p);
             }
             self.twin.step();
@@ -179,30 +184,21 @@ impl HardwareBus {
         }
     }
 
-    /// Send `packet` unless its stream is dropped out.
-    fn emit(&self, out: &mut Vec<Packet>, packet: Packet) {
+    /// Send `reading` unless its stream is dropped out.
+    fn emit(&self, out: &mut Vec<Reading>, reading: Reading) {
         let t = self.twin.time();
-        let kind = packet.body.kind();
+        let kind = reading.body.kind();
         if !self
             .dropouts
             .iter()
             .any(|(k, until)| *k == kind && t < *until)
         {
-            out.push(packet);
+            out.push(reading);
         }
     }
 
-    fn packet(&mut self, kind: Kind, body: Body) -> Packet {
-        let index = match kind {
-            Kind::RotaryMobility => 0,
-            Kind::RotaryStatus => 1,
-            Kind::LinearState => 2,
-            Kind::Imu => 3,
-            _ => 4,
-        };
-        self.sequence[index] = self.sequence[index].wrapping_add(1);
-        Packet {
-            sequence: self.sequence[index],
+    fn reading(&self, body: Body) -> Reading {
+        Reading {
             stamp: self.twin.time(),
             body,
         }
@@ -213,7 +209,7 @@ impl HardwareBus {
         let Some(last) = self.last_command else {
             return;
         };
-        if self.watchdog_tripped || self.twin.time() - last <= COMMAND_TIMEOUT {
+        if self.watchdog_tripped || self.twin.time() - last <= WATCHDOG {
             return;
         }
         self.watchdog_tripped = true;
@@ -258,7 +254,7 @@ impl HardwareBus {
         }
     }
 
-    fn mobility(&mut self) -> Packet {
+    fn mobility(&mut self) -> Reading {
         let m = std::array::from_fn(|i| {
             let reading = self
                 .twin
@@ -269,10 +265,10 @@ impl HardwareBus {
                 velocity: reading.velocity,
             }
         });
-        self.packet(Kind::RotaryMobility, Body::RotaryMobility(m))
+        self.reading(Body::RotaryMobility(m))
     }
 
-    fn status(&mut self) -> Packet {
+    fn status(&mut self) -> Reading {
         let s = std::array::from_fn(|i| {
             let reading = self
                 .twin
@@ -284,10 +280,10 @@ impl HardwareBus {
                 voltage: reading.voltage,
             }
         });
-        self.packet(Kind::RotaryStatus, Body::RotaryStatus(s))
+        self.reading(Body::RotaryStatus(s))
     }
 
-    fn linear_state(&mut self) -> Packet {
+    fn linear_state(&mut self) -> Reading {
         let l: [LinearSensor; LEG_COUNT] = std::array::from_fn(|leg| {
             let r = self.twin.thigh_reading(leg);
             LinearSensor {
@@ -298,6 +294,6 @@ impl HardwareBus {
                 stamp: self.twin.time(),
             }
         });
-        self.packet(Kind::LinearState, Body::LinearState(l))
+        self.reading(Body::LinearState(l))
     }
 }

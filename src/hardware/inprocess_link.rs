@@ -1,18 +1,22 @@
 //! The controller's link to the twin in the same process: the twin steps in lockstep with the
 //! controller's clock, behind the real bus schedule of [`HardwareBus`], and packets cross as
-//! values through a channel that can lose, delay, reorder, duplicate or silence them.
+//! values through a channel that can lose, delay, reorder, duplicate or silence them. Both sides
+//! number their packets as on the wire (each in a fixed epoch, so runs repeat bit for bit).
 
-use mammoth_control::assembler::{FrameAssembler, SequenceFilter};
+use mammoth_control::assembler::{FrameAssembler, Inbox};
 use mammoth_control::link_stats::LinkStats;
 use mammoth_control::messages::{ActuatorCommands, SensorFrame};
-use mammoth_control::protocol::{Body, Packet};
+use mammoth_control::protocol::{Body, Endpoint, Outbox, Packet};
 use mammoth_control::transport::{Transport, TransportError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::hardware::bus::HardwareBus;
+use crate::hardware::bus::{HardwareBus, Reading};
 use crate::hardware::lossy_channel::{Channel, LinkFaults};
 use crate::twin::physics_world::PHYSICS_DT;
+
+/// The epochs of the two sides of an in-process link (fixed: nothing restarts in a run).
+const EPOCH: u32 = 1;
 
 /// A [`Transport`] to the twin in this process.
 pub struct InProcessLink {
@@ -22,10 +26,11 @@ pub struct InProcessLink {
     uplink: Channel<Packet>,
     downlink: Channel<Packet>,
     assembler: FrameAssembler,
-    bus_filter: SequenceFilter,
+    bus_inbox: Inbox,
+    bus_outbox: Outbox,
     bus_stats: LinkStats,
-    sequence: [u32; 2],
-    outgoing: Vec<Packet>,
+    outbox: Outbox,
+    outgoing: Vec<Reading>,
 }
 
 impl InProcessLink {
@@ -38,9 +43,10 @@ impl InProcessLink {
             uplink: Channel::default(),
             downlink: Channel::default(),
             assembler: FrameAssembler::default(),
-            bus_filter: SequenceFilter::default(),
+            bus_inbox: Inbox::default(),
+            bus_outbox: Outbox::new(EPOCH),
             bus_stats: LinkStats::default(),
-            sequence: [0; 2],
+            outbox: Outbox::new(EPOCH),
             outgoing: Vec::new(),
         }
     }
@@ -67,11 +73,8 @@ impl InProcessLink {
         loop {
             let now = self.bus.time();
             while let Some(p) = self.uplink.receive(now + half_step) {
-                if self
-                    .bus_filter
-                    .admit(p.body.kind(), p.sequence, &mut self.bus_stats)
-                {
-                    self.bus.deliver(&p);
+                if self.bus_inbox.admit(&p, &mut self.bus_stats) {
+                    self.bus.deliver(&p.body);
                 }
             }
             if now + half_step >= t {
@@ -84,7 +87,9 @@ impl InProcessLink {
                 .max(now + PHYSICS_DT);
             self.outgoing.clear();
             self.bus.advance_to(next, &mut self.outgoing);
-            for p in self.outgoing.drain(..) {
+            for r in self.outgoing.drain(..) {
+                let p = self.bus_outbox.packet(r.stamp, r.body);
+                self.bus_stats.sent += 1;
                 self.downlink.send(&self.faults, &mut self.rng, p.stamp, p);
             }
         }
@@ -95,7 +100,8 @@ impl Transport for InProcessLink {
     fn receive(&mut self, now: f64) -> Result<SensorFrame, TransportError> {
         self.run_hardware_to(now);
         while let Some(p) = self.downlink.receive(now) {
-            self.assembler.take(&p);
+            let from = p.body.kind().endpoint().unwrap_or(Endpoint::Sensors);
+            self.assembler.take(&p, from);
         }
         Ok(*self.assembler.frame())
     }
@@ -106,19 +112,11 @@ impl Transport for InProcessLink {
                 "refusing to send a command that is not finite".into(),
             ));
         }
-        for (k, body) in [
+        for body in [
             Body::RotaryWrite(commands.rotary),
             Body::LinearCommand(commands.linear),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            self.sequence[k] = self.sequence[k].wrapping_add(1);
-            let packet = Packet {
-                sequence: self.sequence[k],
-                stamp: now,
-                body,
-            };
+        ] {
+            let packet = self.outbox.packet(now, body);
             self.assembler.count_sent(1);
             self.uplink.send(&self.faults, &mut self.rng, now, packet);
         }

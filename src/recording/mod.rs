@@ -494,15 +494,7 @@ impl Recorder {
                 )?;
             }
         }
-        let s = view.link;
-        for (name, v) in [
-            ("sent", s.sent),
-            ("accepted", s.accepted),
-            ("corrupt", s.corrupt),
-            ("duplicate", s.duplicate),
-            ("out_of_order", s.out_of_order),
-            ("lost", s.lost),
-        ] {
+        for (name, v) in view.link.named() {
             self.scalar(&format!("plots/link/{name}"), t, v as f64)?;
         }
         self.logs += 1;

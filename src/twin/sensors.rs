@@ -11,10 +11,7 @@ use rand_distr::StandardNormal;
 use crate::twin::Twin;
 use crate::twin::physics_world::GRAVITY;
 
-/// IMU sample period (s): 50 Hz.
-pub const IMU_PERIOD: f64 = 0.02;
-/// Localisation period (s): 10 Hz.
-pub const LOCALISATION_PERIOD: f64 = 0.1;
+pub use mammoth_control::protocol::{IMU_PERIOD, LOCALISATION_PERIOD};
 
 /// Noise of the sensors (standard deviations).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,7 +37,7 @@ impl Default for SensorNoise {
             imu_yaw: 1.0f64.to_radians(),
             gyro: 0.003,
             accelerometer: 0.02,
-            localisation: 0.05,
+            localisation: mammoth_control::LOCALISATION_SIGMA,
             localisation_angle: 1.0f64.to_radians(),
         }
     }

@@ -1,19 +1,24 @@
-//! Folding received packets into the latest [`SensorFrame`]: one sequence filter per kind, so a
-//! duplicate or a late packet is counted and never overwrites newer data.
+//! Receiving packets: an [`Inbox`] per peer follows the peer's epochs and drops duplicates,
+//! late and stale packets; the [`FrameAssembler`] folds a client's accepted readings into the
+//! latest [`SensorFrame`], so a duplicate, a late packet or one from before the hardware
+//! restarted never overwrites newer data.
 
 use std::collections::HashMap;
 
 use crate::link_stats::LinkStats;
 use crate::messages::SensorFrame;
-use crate::protocol::{Body, DecodeError, Kind, Packet, decode, is_newer};
+use crate::protocol::{Body, DecodeError, Endpoint, Kind, Packet, decode, is_newer};
 
-/// Drops packets whose sequence number is not newer than the last accepted one.
+/// How many epochs a receiver remembers having left.
+const RETIRED_EPOCHS: usize = 8;
+
+/// Drops packets whose sequence number is not newer than the last accepted one of their kind.
 #[derive(Clone, Debug, Default)]
 pub struct SequenceFilter {
     last: HashMap<Kind, u32>,
 }
 
-/// What a filter decided.
+/// What a receiver decided about a packet.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Verdict {
     /// New: use it; `gap` packets in between were lost.
@@ -25,6 +30,8 @@ pub enum Verdict {
     Duplicate,
     /// A newer one was accepted already.
     OutOfOrder,
+    /// Its epoch is one the receiver has left: sent before its sender restarted.
+    Stale,
 }
 
 impl SequenceFilter {
@@ -34,18 +41,54 @@ impl SequenceFilter {
             Some(&last) if last == sequence => Verdict::Duplicate,
             Some(&last) if !is_newer(sequence, last) => Verdict::OutOfOrder,
             last => {
-                let gap = last.map_or(0, |l| {
-                    u64::from(sequence.wrapping_sub(*l).saturating_sub(1))
-                });
+                // A kind's first packet of an epoch is numbered 1: numbers before it were lost.
+                let gap = match last {
+                    Some(l) => u64::from(sequence.wrapping_sub(*l).saturating_sub(1)),
+                    None => u64::from(sequence.saturating_sub(1)),
+                };
                 self.last.insert(kind, sequence);
                 Verdict::Accept { gap }
             }
         }
     }
+}
 
-    /// Count a verdict in `stats`; true when the packet is to be used.
-    pub fn admit(&mut self, kind: Kind, sequence: u32, stats: &mut LinkStats) -> bool {
-        match self.judge(kind, sequence) {
+/// One peer's packets as a receiver sees them: the peer's current epoch, the epochs it has left,
+/// and a sequence filter for the current one.
+#[derive(Clone, Debug, Default)]
+pub struct Inbox {
+    epoch: Option<u32>,
+    retired: Vec<u32>,
+    filter: SequenceFilter,
+}
+
+impl Inbox {
+    /// The peer's current epoch, once a packet has arrived.
+    pub fn epoch(&self) -> Option<u32> {
+        self.epoch
+    }
+
+    /// Judge `packet`: a new epoch is taken up at once (the peer restarted: its numbers start
+    /// over), one left before is stale, the current one goes through the sequence filter.
+    pub fn judge(&mut self, packet: &Packet) -> Verdict {
+        if self.retired.contains(&packet.epoch) {
+            return Verdict::Stale;
+        }
+        if self.epoch != Some(packet.epoch) {
+            if let Some(old) = self.epoch.replace(packet.epoch) {
+                self.retired.push(old);
+                if self.retired.len() > RETIRED_EPOCHS {
+                    self.retired.remove(0);
+                }
+            }
+            self.filter = SequenceFilter::default();
+        }
+        self.filter.judge(packet.body.kind(), packet.sequence)
+    }
+
+    /// Judge `packet` and count the verdict in `stats`; true when it is to be used.
+    pub fn admit(&mut self, packet: &Packet, stats: &mut LinkStats) -> bool {
+        match self.judge(packet) {
             Verdict::Accept { gap } => {
                 stats.accepted += 1;
                 stats.lost += gap;
@@ -59,24 +102,28 @@ impl SequenceFilter {
                 stats.out_of_order += 1;
                 false
             }
+            Verdict::Stale => {
+                stats.stale += 1;
+                false
+            }
         }
     }
 }
 
-/// The client side of the sensor stream: decodes, filters and folds packets into a frame.
+/// The client side of the hardware's streams: decodes, filters and folds readings into a frame.
 #[derive(Clone, Debug, Default)]
 pub struct FrameAssembler {
     frame: SensorFrame,
-    filter: SequenceFilter,
+    inbox: Inbox,
     stats: LinkStats,
 }
 
 impl FrameAssembler {
-    /// Take raw bytes from the wire.
-    pub fn take_bytes(&mut self, bytes: &[u8]) -> Result<(), DecodeError> {
+    /// Take raw bytes that arrived from endpoint `from`.
+    pub fn take_bytes(&mut self, bytes: &[u8], from: Endpoint) -> Result<(), DecodeError> {
         match decode(bytes) {
             Ok(p) => {
-                self.take(&p);
+                self.take(&p, from);
                 Ok(())
             }
             Err(e) => {
@@ -86,20 +133,15 @@ impl FrameAssembler {
         }
     }
 
-    /// Take a decoded packet; commands and subscriptions are not sensor data and are ignored.
-    pub fn take(&mut self, packet: &Packet) {
+    /// Take a decoded packet that arrived from endpoint `from`. Only readings, each from the
+    /// endpoint that sends its kind, are used; anything else is counted as misrouted.
+    pub fn take(&mut self, packet: &Packet, from: Endpoint) {
         let kind = packet.body.kind();
-        if !matches!(
-            kind,
-            Kind::RotaryMobility
-                | Kind::RotaryStatus
-                | Kind::LinearState
-                | Kind::Imu
-                | Kind::Localisation
-        ) {
+        if kind.from_client() || kind.endpoint() != Some(from) {
+            self.stats.misrouted += 1;
             return;
         }
-        if !self.filter.admit(kind, packet.sequence, &mut self.stats) {
+        if !self.inbox.admit(packet, &mut self.stats) {
             return;
         }
         let t = packet.stamp;
@@ -134,7 +176,7 @@ impl FrameAssembler {
                 f.localisation = p;
                 f.localisation.stamp = t;
             }
-            _ => {}
+            Body::RotaryWrite(_) | Body::LinearCommand(_) | Body::Subscribe => {}
         }
     }
 
@@ -143,14 +185,19 @@ impl FrameAssembler {
         &self.frame
     }
 
+    /// The hardware's current epoch, once it has been heard.
+    pub fn epoch(&self) -> Option<u32> {
+        self.inbox.epoch()
+    }
+
     /// The counters so far.
     pub fn stats(&self) -> LinkStats {
         self.stats
     }
 
-    /// Count a packet refused before decoding (from a stranger).
-    pub fn count_refused(&mut self) {
-        self.stats.corrupt += 1;
+    /// Count a datagram refused before decoding because it came from a stranger.
+    pub fn count_foreign(&mut self) {
+        self.stats.foreign += 1;
     }
 
     /// Count packets sent on this link.
@@ -164,8 +211,9 @@ mod tests {
     use super::*;
     use crate::protocol::{Mobility, encode};
 
-    fn mobility(seq: u32, position: f64) -> Packet {
+    fn mobility(epoch: u32, seq: u32, position: f64) -> Packet {
         Packet {
+            epoch,
             sequence: seq,
             stamp: seq as f64 * 0.05,
             body: Body::RotaryMobility(
@@ -180,10 +228,10 @@ mod tests {
     #[test]
     fn duplicates_and_late_packets_never_overwrite_newer_data() {
         let mut a = FrameAssembler::default();
-        a.take(&mobility(1, 0.1));
-        a.take(&mobility(4, 0.4)); // 2 and 3 lost
-        a.take(&mobility(4, 9.0)); // duplicate
-        a.take(&mobility(3, 9.0)); // late
+        a.take(&mobility(7, 1, 0.1), Endpoint::Rotary);
+        a.take(&mobility(7, 4, 0.4), Endpoint::Rotary); // 2 and 3 lost
+        a.take(&mobility(7, 4, 9.0), Endpoint::Rotary); // duplicate
+        a.take(&mobility(7, 3, 9.0), Endpoint::Rotary); // late
         assert_eq!(a.frame().rotary[0].position, 0.4);
         let s = a.stats();
         assert_eq!(
@@ -193,12 +241,48 @@ mod tests {
     }
 
     #[test]
+    fn a_restarted_sender_is_heard_at_once_and_its_old_packets_are_stale() {
+        let mut a = FrameAssembler::default();
+        for seq in 1..=500 {
+            a.take(&mobility(7, seq, 0.1), Endpoint::Rotary);
+        }
+        // The hardware restarts: a new epoch, numbered from 1 again, is used at once.
+        a.take(&mobility(8, 1, 0.8), Endpoint::Rotary);
+        assert_eq!(a.frame().rotary[0].position, 0.8);
+        assert_eq!(a.epoch(), Some(8));
+        // A packet of the old epoch still in flight is dropped.
+        a.take(&mobility(7, 501, 9.0), Endpoint::Rotary);
+        assert_eq!(a.frame().rotary[0].position, 0.8);
+        let s = a.stats();
+        assert_eq!(
+            (s.accepted, s.stale, s.out_of_order, s.lost),
+            (501, 1, 0, 0)
+        );
+    }
+
+    #[test]
+    fn readings_from_the_wrong_endpoint_and_commands_are_misrouted() {
+        let mut a = FrameAssembler::default();
+        a.take(&mobility(7, 1, 0.5), Endpoint::Sensors);
+        let write = Packet {
+            epoch: 7,
+            sequence: 1,
+            stamp: 0.0,
+            body: Body::RotaryWrite(Default::default()),
+        };
+        a.take(&write, Endpoint::Rotary);
+        assert_eq!(a.stats().misrouted, 2);
+        assert_eq!(a.stats().accepted, 0);
+        assert_eq!(a.frame().rotary[0].mobility_stamp, crate::messages::NEVER);
+    }
+
+    #[test]
     fn corrupt_bytes_are_counted_and_ignored() {
         let mut a = FrameAssembler::default();
-        let mut bytes = encode(&mobility(1, 0.5));
+        let mut bytes = encode(&mobility(7, 1, 0.5));
         bytes[30] ^= 1;
-        assert!(a.take_bytes(&bytes).is_err());
-        assert!(a.take_bytes(&[1, 2, 3]).is_err());
+        assert!(a.take_bytes(&bytes, Endpoint::Rotary).is_err());
+        assert!(a.take_bytes(&[1, 2, 3], Endpoint::Rotary).is_err());
         assert_eq!(a.stats().corrupt, 2);
         assert_eq!(a.frame().rotary[0].mobility_stamp, crate::messages::NEVER);
     }

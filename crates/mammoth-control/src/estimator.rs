@@ -28,7 +28,7 @@ pub struct EstimatorConfig {
 impl Default for EstimatorConfig {
     fn default() -> Self {
         Self {
-            localisation_sigma: 0.05,
+            localisation_sigma: crate::LOCALISATION_SIGMA,
             odometry_sigma: 0.01,
             yaw_time_constant: 5.0,
             thigh_rate_time_constant: 0.3,

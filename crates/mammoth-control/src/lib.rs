@@ -49,5 +49,8 @@ pub use udp_link::UdpLink;
 /// 22.1 RPM operating point), rad/s.
 pub const DXL_NO_LOAD_SPEED: f64 = 33.1 * std::f64::consts::TAU / 60.0;
 
+/// The ceiling-fiducial localisation's accuracy per axis (m): the thesis's +-10 cm as 2 sigma.
+pub const LOCALISATION_SIGMA: f64 = 0.05;
+
 /// The thigh ballscrew's maximum speed (sec. 3.2.3), m/s.
 pub const BALLSCREW_MAX_SPEED: f64 = 0.0112;

@@ -1,5 +1,10 @@
 //! The UDP wire protocol of docs/protocol.md: a fixed header, a payload of little-endian f64s and
 //! a CRC-32. Decoding refuses anything malformed, with the reason, and never panics.
+//!
+//! Every packet carries its sender's **epoch**, a nonzero number the sender draws when it starts
+//! (and a server draws again for each new client session), and a **sequence number** per kind
+//! that starts at 1 in each epoch ([`Outbox`]). A receiver that sees a new epoch starts over;
+//! packets of an epoch it has left are stale ([`crate::assembler::Inbox`]).
 
 use thiserror::Error;
 
@@ -11,9 +16,10 @@ use crate::messages::{
 /// First two bytes of every packet: "MT".
 pub const MAGIC: [u8; 2] = *b"MT";
 /// Protocol version.
-pub const VERSION: u8 = 1;
-/// Bytes before the payload: magic (2), version (1), kind (1), sequence (4), stamp (8), length (2).
-pub const HEADER_LEN: usize = 18;
+pub const VERSION: u8 = 2;
+/// Bytes before the payload: magic (2), version (1), kind (1), epoch (4), sequence (4), stamp (8),
+/// length (2).
+pub const HEADER_LEN: usize = 22;
 /// Bytes after the payload: CRC-32.
 pub const TRAILER_LEN: usize = 4;
 /// The largest packet (the status read).
@@ -40,7 +46,56 @@ pub enum Kind {
     Subscribe = 0x30,
 }
 
+/// One transaction of the DXL-Pro manager's RS-485 bus (s): 20 a second, in a 250 ms cycle of
+/// write, mobility read, write, mobility read, status read (sec. 3.3.1). Goals are applied and
+/// positions read at 8 Hz, status read at 4 Hz.
+pub const ROTARY_TRANSACTION: f64 = 0.05;
+/// The linear-actuator manager's period (s): commands applied and state sent at 10 Hz.
+pub const LINEAR_PERIOD: f64 = 0.1;
+/// The IMU's period (s): 50 Hz (not in the thesis; chosen).
+pub const IMU_PERIOD: f64 = 0.02;
+/// The localisation's period (s): 10 Hz (not in the thesis; chosen).
+pub const LOCALISATION_PERIOD: f64 = 0.1;
+/// The managers' watchdog (s): with no command for this long after the first, they stop the
+/// rover (wheels to zero, every joint held where it is) until the next command.
+pub const WATCHDOG: f64 = 0.5;
+
+/// The three endpoints of the hardware, on consecutive ports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Endpoint {
+    /// The rotary-actuator manager, port P.
+    Rotary = 0,
+    /// The linear-actuator manager, port P + 1.
+    Linear = 1,
+    /// The sensor stream, port P + 2.
+    Sensors = 2,
+}
+
+impl Endpoint {
+    /// All three, in port order.
+    pub const ALL: [Endpoint; 3] = [Self::Rotary, Self::Linear, Self::Sensors];
+}
+
 impl Kind {
+    /// The endpoint that takes (commands) or sends (readings) this kind; `None` for
+    /// `SUBSCRIBE`, which every endpoint takes.
+    pub fn endpoint(self) -> Option<Endpoint> {
+        match self {
+            Self::RotaryWrite | Self::RotaryMobility | Self::RotaryStatus => Some(Endpoint::Rotary),
+            Self::LinearCommand | Self::LinearState => Some(Endpoint::Linear),
+            Self::Imu | Self::Localisation => Some(Endpoint::Sensors),
+            Self::Subscribe => None,
+        }
+    }
+
+    /// Whether a client sends it (a command or a subscription).
+    pub fn from_client(self) -> bool {
+        matches!(
+            self,
+            Self::RotaryWrite | Self::LinearCommand | Self::Subscribe
+        )
+    }
+
     /// Every kind.
     pub const ALL: [Kind; 8] = [
         Self::RotaryWrite,
@@ -198,10 +253,13 @@ impl Body {
     }
 }
 
-/// A packet: its sequence number, the sender's time, and the body.
+/// A packet: its sender's epoch and sequence number, the sender's time, and the body.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Packet {
-    /// Per-sender, per-kind counter; receivers drop packets not newer than the last accepted.
+    /// The sender's session, nonzero: drawn when the sender starts (see [`new_epoch`]).
+    pub epoch: u32,
+    /// Per-sender, per-kind counter from 1 in each epoch; receivers drop packets not newer than
+    /// the last accepted.
     pub sequence: u32,
     /// The sender's clock when sent or sampled (s).
     pub stamp: f64,
@@ -240,6 +298,9 @@ pub enum DecodeError {
     /// A value is NaN or infinite.
     #[error("a value is not finite")]
     NotFinite,
+    /// The epoch is 0, which no sender uses.
+    #[error("epoch 0")]
+    ZeroEpoch,
 }
 
 /// Encode a packet.
@@ -250,6 +311,7 @@ pub fn encode(packet: &Packet) -> Vec<u8> {
     out.extend_from_slice(&MAGIC);
     out.push(VERSION);
     out.push(packet.body.kind() as u8);
+    out.extend_from_slice(&packet.epoch.to_le_bytes());
     out.extend_from_slice(&packet.sequence.to_le_bytes());
     out.extend_from_slice(&packet.stamp.to_le_bytes());
     out.extend_from_slice(&(payload_len as u16).to_le_bytes());
@@ -275,9 +337,10 @@ pub fn decode(bytes: &[u8]) -> Result<Packet, DecodeError> {
     let code = bytes[3];
     let kind = Kind::from_code(code).ok_or(DecodeError::UnknownKind(code))?;
     let word = |at: usize, n: usize| &bytes[at..at + n];
-    let sequence = u32::from_le_bytes(word(4, 4).try_into().expect("4 bytes"));
-    let stamp = f64::from_le_bytes(word(8, 8).try_into().expect("8 bytes"));
-    let declared = u16::from_le_bytes(word(16, 2).try_into().expect("2 bytes")) as usize;
+    let epoch = u32::from_le_bytes(word(4, 4).try_into().expect("4 bytes"));
+    let sequence = u32::from_le_bytes(word(8, 4).try_into().expect("4 bytes"));
+    let stamp = f64::from_le_bytes(word(12, 8).try_into().expect("8 bytes"));
+    let declared = u16::from_le_bytes(word(20, 2).try_into().expect("2 bytes")) as usize;
     let want = kind.values() * 8;
     let got = bytes.len() - HEADER_LEN - TRAILER_LEN;
     if declared != want || got != want {
@@ -299,11 +362,72 @@ pub fn decode(bytes: &[u8]) -> Result<Packet, DecodeError> {
     if !stamp.is_finite() || values.iter().any(|v| !v.is_finite()) {
         return Err(DecodeError::NotFinite);
     }
+    if epoch == 0 {
+        return Err(DecodeError::ZeroEpoch);
+    }
     Ok(Packet {
+        epoch,
         sequence,
         stamp,
         body: Body::from_values(kind, &values),
     })
+}
+
+/// A fresh epoch: nonzero, and different from run to run (drawn from the standard library's
+/// per-process random hash keys and the clock; not for cryptography).
+pub fn new_epoch() -> u32 {
+    use std::hash::{BuildHasher, Hasher};
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u128(
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos()),
+    );
+    let x = h.finish();
+    ((x ^ (x >> 32)) as u32).max(1)
+}
+
+/// Numbers a sender's packets: its epoch, and per kind a sequence from 1.
+#[derive(Clone, Debug)]
+pub struct Outbox {
+    epoch: u32,
+    sent: [u32; Kind::ALL.len()],
+}
+
+impl Outbox {
+    /// An outbox in `epoch` (nonzero; see [`new_epoch`]).
+    pub fn new(epoch: u32) -> Self {
+        Self {
+            epoch: epoch.max(1),
+            sent: [0; Kind::ALL.len()],
+        }
+    }
+
+    /// Its epoch.
+    pub fn epoch(&self) -> u32 {
+        self.epoch
+    }
+
+    /// Start `epoch` over: every kind numbers from 1 again.
+    pub fn restart(&mut self, epoch: u32) {
+        *self = Self::new(epoch);
+    }
+
+    /// The next packet of `body`'s kind, stamped `stamp`.
+    pub fn packet(&mut self, stamp: f64, body: Body) -> Packet {
+        let kind = body.kind();
+        let i = Kind::ALL
+            .iter()
+            .position(|k| *k == kind)
+            .expect("every kind is listed");
+        self.sent[i] = self.sent[i].wrapping_add(1).max(1);
+        Packet {
+            epoch: self.epoch,
+            sequence: self.sent[i],
+            stamp,
+            body,
+        }
+    }
 }
 
 /// Whether sequence `a` comes after `b`, with wrap-around (serial number arithmetic).
@@ -317,6 +441,7 @@ mod tests {
 
     fn sample() -> Packet {
         Packet {
+            epoch: 9,
             sequence: 7,
             stamp: 12.5,
             body: Body::RotaryWrite(std::array::from_fn(|i| RotaryCommand {
@@ -333,6 +458,7 @@ mod tests {
         assert_eq!(bytes.len(), HEADER_LEN + 24 * 8 + TRAILER_LEN);
         assert_eq!(decode(&bytes), Ok(p));
         let sub = Packet {
+            epoch: 9,
             sequence: 1,
             stamp: 0.0,
             body: Body::Subscribe,
@@ -357,6 +483,9 @@ mod tests {
         let mut magic = good.clone();
         magic[0] = b'X';
         assert_eq!(decode(&magic), Err(DecodeError::BadMagic));
+        let mut zero = sample();
+        zero.epoch = 0;
+        assert_eq!(decode(&encode(&zero)), Err(DecodeError::ZeroEpoch));
         let mut kind = good.clone();
         kind[3] = 0x7f;
         assert_eq!(decode(&kind), Err(DecodeError::UnknownKind(0x7f)));
@@ -365,6 +494,25 @@ mod tests {
             c[3].position = f64::NAN;
         }
         assert_eq!(decode(&encode(&nan)), Err(DecodeError::NotFinite));
+    }
+
+    #[test]
+    fn an_outbox_numbers_each_kind_from_1_in_its_epoch() {
+        let mut o = Outbox::new(5);
+        let a = o.packet(0.0, Body::Subscribe);
+        let b = o.packet(0.1, Body::Subscribe);
+        let c = o.packet(0.1, Body::Imu(crate::messages::ImuSample::default()));
+        assert_eq!((a.epoch, a.sequence, b.sequence, c.sequence), (5, 1, 2, 1));
+        o.restart(6);
+        let d = o.packet(0.2, Body::Subscribe);
+        assert_eq!((d.epoch, d.sequence), (6, 1));
+        assert_ne!(new_epoch(), 0);
+        for k in Kind::ALL {
+            assert_eq!(
+                k.from_client(),
+                k.endpoint().is_none() || matches!(k, Kind::RotaryWrite | Kind::LinearCommand)
+            );
+        }
     }
 
     #[test]

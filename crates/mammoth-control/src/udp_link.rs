@@ -1,6 +1,10 @@
 //! The controller's side of the UDP protocol (docs/protocol.md): one local socket talking to the
 //! three endpoints of the hardware (rotary manager, linear manager, sensor stream), which listen
 //! on three consecutive ports.
+//!
+//! The link draws a fresh epoch when it connects, so a restarted client is served at once even
+//! from the same address; it follows the hardware's epoch likewise, so a restarted server is heard
+//! at once, and stray packets of the server's previous run are dropped as stale.
 
 use std::io::ErrorKind;
 use std::net::{SocketAddr, UdpSocket};
@@ -8,7 +12,7 @@ use std::net::{SocketAddr, UdpSocket};
 use crate::assembler::FrameAssembler;
 use crate::link_stats::LinkStats;
 use crate::messages::{ActuatorCommands, SensorFrame};
-use crate::protocol::{Body, MAX_PACKET, Packet, encode};
+use crate::protocol::{Body, Endpoint, MAX_PACKET, Outbox, Packet, encode, new_epoch};
 use crate::transport::{Transport, TransportError};
 
 /// Re-subscribe this often (s), so that a lost subscription or a restarted server heals.
@@ -23,37 +27,34 @@ pub fn endpoints(base: SocketAddr) -> [SocketAddr; 3] {
 /// A [`Transport`] over UDP.
 pub struct UdpLink {
     socket: UdpSocket,
-    rotary: SocketAddr,
-    linear: SocketAddr,
-    sensors: SocketAddr,
+    endpoints: [SocketAddr; 3],
     assembler: FrameAssembler,
-    rotary_sequence: u32,
-    linear_sequence: u32,
-    subscribe_sequence: u32,
+    outbox: Outbox,
     last_subscribe: f64,
 }
 
 impl UdpLink {
     /// A link to the server whose rotary manager is at `server` (linear manager at the next
-    /// port, sensor stream at the one after).
+    /// port, sensor stream at the one after), from a free local port.
     pub fn connect(server: SocketAddr) -> Result<Self, TransportError> {
         let local: SocketAddr = if server.is_ipv4() {
             "0.0.0.0:0".parse().expect("a socket address")
         } else {
             "[::]:0".parse().expect("a socket address")
         };
+        Self::connect_from(server, local)
+    }
+
+    /// A link to `server` from the local address `local` (a fixed port, as a rover's computer
+    /// would use), in a new epoch.
+    pub fn connect_from(server: SocketAddr, local: SocketAddr) -> Result<Self, TransportError> {
         let socket = UdpSocket::bind(local)?;
         socket.set_nonblocking(true)?;
-        let [rotary, linear, sensors] = endpoints(server);
         Ok(Self {
             socket,
-            rotary,
-            linear,
-            sensors,
+            endpoints: endpoints(server),
             assembler: FrameAssembler::default(),
-            rotary_sequence: 0,
-            linear_sequence: 0,
-            subscribe_sequence: 0,
+            outbox: Outbox::new(new_epoch()),
             last_subscribe: f64::NEG_INFINITY,
         })
     }
@@ -63,8 +64,21 @@ impl UdpLink {
         Ok(self.socket.local_addr()?)
     }
 
-    fn send_packet(&mut self, to: SocketAddr, packet: &Packet) -> Result<(), TransportError> {
-        match self.socket.send_to(&encode(packet), to) {
+    /// This client's epoch.
+    pub fn epoch(&self) -> u32 {
+        self.outbox.epoch()
+    }
+
+    /// The hardware's epoch, once it has been heard (it changes when the hardware restarts).
+    pub fn hardware_epoch(&self) -> Option<u32> {
+        self.assembler.epoch()
+    }
+
+    fn send_packet(&mut self, to: Endpoint, packet: &Packet) -> Result<(), TransportError> {
+        match self
+            .socket
+            .send_to(&encode(packet), self.endpoints[to as usize])
+        {
             Ok(_) => {
                 self.assembler.count_sent(1);
                 Ok(())
@@ -84,13 +98,8 @@ impl UdpLink {
 
     fn subscribe(&mut self, now: f64) -> Result<(), TransportError> {
         self.last_subscribe = now;
-        for to in [self.rotary, self.linear, self.sensors] {
-            self.subscribe_sequence = self.subscribe_sequence.wrapping_add(1);
-            let p = Packet {
-                sequence: self.subscribe_sequence,
-                stamp: now,
-                body: Body::Subscribe,
-            };
+        for to in Endpoint::ALL {
+            let p = self.outbox.packet(now, Body::Subscribe);
             self.send_packet(to, &p)?;
         }
         Ok(())
@@ -106,12 +115,15 @@ impl Transport for UdpLink {
         loop {
             match self.socket.recv_from(&mut buffer) {
                 Ok((n, from)) => {
-                    if from != self.rotary && from != self.linear && from != self.sensors {
-                        self.assembler.count_refused();
+                    let Some(endpoint) = Endpoint::ALL
+                        .into_iter()
+                        .find(|e| self.endpoints[*e as usize] == from)
+                    else {
+                        self.assembler.count_foreign();
                         continue;
-                    }
+                    };
                     // Malformed packets are counted by the assembler and otherwise ignored.
-                    let _ = self.assembler.take_bytes(&buffer[..n]);
+                    let _ = self.assembler.take_bytes(&buffer[..n], endpoint);
                 }
                 Err(e) if e.kind() == ErrorKind::WouldBlock => break,
                 // An ICMP "port unreachable" from an earlier send: the server is not up yet.
@@ -128,20 +140,12 @@ impl Transport for UdpLink {
                 "refusing to send a command that is not finite".into(),
             ));
         }
-        self.rotary_sequence = self.rotary_sequence.wrapping_add(1);
-        let rotary = Packet {
-            sequence: self.rotary_sequence,
-            stamp: now,
-            body: Body::RotaryWrite(commands.rotary),
-        };
-        self.send_packet(self.rotary, &rotary)?;
-        self.linear_sequence = self.linear_sequence.wrapping_add(1);
-        let linear = Packet {
-            sequence: self.linear_sequence,
-            stamp: now,
-            body: Body::LinearCommand(commands.linear),
-        };
-        self.send_packet(self.linear, &linear)
+        let rotary = self.outbox.packet(now, Body::RotaryWrite(commands.rotary));
+        self.send_packet(Endpoint::Rotary, &rotary)?;
+        let linear = self
+            .outbox
+            .packet(now, Body::LinearCommand(commands.linear));
+        self.send_packet(Endpoint::Linear, &linear)
     }
 
     fn stats(&self) -> LinkStats {

@@ -6,6 +6,7 @@ use proptest::prelude::*;
 
 fn packet(seq: u32, stamp: f64, values: &[f64]) -> Packet {
     Packet {
+        epoch: 0x5EED,
         sequence: seq,
         stamp,
         body: Body::RotaryWrite(std::array::from_fn(|i| RotaryCommand {
@@ -57,19 +58,21 @@ proptest! {
 #[test]
 fn the_documented_example_is_what_is_sent() {
     let p = Packet {
+        epoch: 1,
         sequence: 1,
         stamp: 0.0,
         body: Body::RotaryWrite([RotaryCommand::default(); 12]),
     };
     let bytes = encode(&p);
-    assert_eq!(bytes.len(), 214);
+    assert_eq!(bytes.len(), 218);
     assert_eq!(
-        bytes[..18],
+        bytes[..22],
         [
-            0x4D, 0x54, 0x01, 0x01, 0x01, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xC0, 0x00
+            0x4D, 0x54, 0x02, 0x01, 0x01, 0, 0, 0, 0x01, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xC0,
+            0x00
         ]
     );
-    assert!(bytes[18..210].iter().all(|b| *b == 0));
-    let crc = u32::from_le_bytes(bytes[210..].try_into().unwrap());
-    assert_eq!(crc, 0x7C24_8803, "the CRC printed in docs/protocol.md");
+    assert!(bytes[22..214].iter().all(|b| *b == 0));
+    let crc = u32::from_le_bytes(bytes[214..].try_into().unwrap());
+    assert_eq!(crc, 0xC2EF_E3E9, "the CRC printed in docs/protocol.md");
 }

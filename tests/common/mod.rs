@@ -1,0 +1,103 @@
+//! Shared by the integration tests that run `mammoth serve` in its own process.
+
+#![allow(dead_code)] // each test file uses its own part
+
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader};
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStderr, Command, Stdio};
+
+/// A file of the repository.
+pub fn repo(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// `mammoth serve` in its own process, killed when dropped.
+pub struct Server {
+    child: Child,
+    /// Its rotary manager's address.
+    pub addr: SocketAddr,
+    /// Its standard error, after the line with the address.
+    pub stderr: BufReader<ChildStderr>,
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl Server {
+    /// `mammoth serve --bind BIND ARGS...`, once it is listening.
+    pub fn start(bind: &str, args: &[&str]) -> Self {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_mammoth"))
+            .args(["serve", "--bind", bind])
+            .args(args)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut stderr = BufReader::new(child.stderr.take().unwrap());
+        let mut line = String::new();
+        stderr.read_line(&mut line).unwrap();
+        // "mammoth serve: rotary manager on 127.0.0.1:PORT, linear manager on ..."
+        let addr = line
+            .split("rotary manager on ")
+            .nth(1)
+            .and_then(|rest| rest.split(',').next())
+            .and_then(|a| a.parse().ok())
+            .unwrap_or_else(|| panic!("no address in {line:?}"));
+        Self {
+            child,
+            addr,
+            stderr,
+        }
+    }
+
+    /// `mammoth serve` for `scenario` at `speed` times real time on free ports, exiting a second
+    /// after its client goes quiet.
+    pub fn for_scenario(scenario: &Path, speed: f64) -> Self {
+        let speed = speed.to_string();
+        let scenario = scenario.to_str().unwrap();
+        Self::start(
+            "127.0.0.1:0",
+            &[
+                "--speed",
+                &speed,
+                "--idle-exit",
+                "1",
+                "--scenario",
+                scenario,
+            ],
+        )
+    }
+
+    /// Read standard error to the end of the run: the counters of its report (`accepted`,
+    /// `corrupt`, ..., `sessions`, `watchdog stops`) and the true final (x, y).
+    pub fn finish(mut self) -> (BTreeMap<String, u64>, (f64, f64)) {
+        let mut counts = BTreeMap::new();
+        let mut end = None;
+        for line in (&mut self.stderr).lines() {
+            let line = line.unwrap();
+            if let Some(rest) = line.split("received: ").nth(1) {
+                let rest = rest.replace(';', ",");
+                for part in rest.split(", ") {
+                    let mut words = part.split_whitespace();
+                    if let Some(Ok(v)) = words.next().map(str::parse::<u64>) {
+                        counts.insert(words.collect::<Vec<_>>().join(" "), v);
+                    }
+                }
+            }
+            if let Some(rest) = line.strip_prefix("mammoth serve: final pose x ") {
+                let v: Vec<f64> = rest
+                    .split_whitespace()
+                    .filter_map(|w| w.parse().ok())
+                    .collect();
+                end = Some((v[0], v[1]));
+                break;
+            }
+        }
+        (counts, end.expect("the server printed no final pose"))
+    }
+}
