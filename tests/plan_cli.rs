@@ -123,7 +123,7 @@ fn bench_planners_writes_an_ompl_log_a_csv_and_two_plots() {
         "--samples",
         "400:400:800",
         "--time-limit",
-        "1",
+        "2",
         "--out",
         dir.to_str().unwrap(),
     ]);
@@ -146,6 +146,7 @@ fn bench_planners_writes_an_ompl_log_a_csv_and_two_plots() {
         "{}",
         stderr(&out)
     );
+    ompl_reads_every_run_and_progress_value(&dir, &log, 6);
     for png in ["cost_vs_time.png", "success_vs_time.png"] {
         let bytes = std::fs::read(dir.join(png)).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png}");
@@ -229,4 +230,78 @@ fn an_interrupted_bench_keeps_every_run_it_finished() {
         assert_eq!(&fields[..3], ["fmt", "200", &i.to_string()], "{line}");
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A Python that can import OMPL's benchmark script (`pip install ompl`): the one on the path,
+/// or one given the package in this build's scratch directory (installed there once).
+fn python_with_ompl() -> (String, Option<std::path::PathBuf>) {
+    let check = |path: Option<&std::path::Path>| {
+        let mut c = Command::new("python3");
+        c.args(["-c", "import ompl.ompl_benchmark_statistics"]);
+        if let Some(p) = path {
+            c.env("PYTHONPATH", p);
+        }
+        c.output().is_ok_and(|o| o.status.success())
+    };
+    if check(None) {
+        return ("python3".into(), None);
+    }
+    let target = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("python");
+    if !check(Some(&target)) {
+        let out = Command::new("python3")
+            .args(["-m", "pip", "install", "--quiet", "--target"])
+            .arg(&target)
+            .arg("ompl==2.0.1")
+            .output()
+            .expect("python3 and pip");
+        assert!(out.status.success(), "pip install ompl: {}", stderr(&out));
+    }
+    ("python3".into(), Some(target))
+}
+
+/// Load `log` into a database with OMPL's own `ompl_benchmark_statistics.py` and check that it
+/// holds `runs` runs and every progress value the log carries.
+fn ompl_reads_every_run_and_progress_value(dir: &std::path::Path, log: &str, runs: usize) {
+    let (python, path) = python_with_ompl();
+    let db = dir.join("results.db");
+    let mut c = Command::new(&python);
+    c.args(["-m", "ompl.ompl_benchmark_statistics"])
+        .arg(dir.join("benchmark.log"))
+        .arg("-d")
+        .arg(&db);
+    if let Some(p) = &path {
+        c.env("PYTHONPATH", p);
+    }
+    let out = c.output().unwrap();
+    assert!(
+        out.status.success(),
+        "ompl_benchmark_statistics: {}",
+        stderr(&out)
+    );
+    let query = "import sqlite3,sys; c=sqlite3.connect(sys.argv[1]); \
+        print(c.execute('select count(*) from runs').fetchone()[0], \
+              c.execute('select count(*) from progress').fetchone()[0])";
+    let out = Command::new(&python)
+        .args(["-c", query])
+        .arg(&db)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let counts: Vec<usize> = String::from_utf8_lossy(&out.stdout)
+        .split_whitespace()
+        .map(|w| w.parse().unwrap())
+        .collect();
+    // Every "t,c," of the progress lines (a line of them per anytime run, without spaces).
+    let progress = log
+        .lines()
+        .filter(|l| !l.contains(' ') && l.contains(','))
+        .map(|l| l.split(';').filter(|p| !p.is_empty()).count())
+        .sum::<usize>();
+    assert!(progress > 0, "the log has progress lines");
+    assert_eq!(
+        counts,
+        [runs, progress],
+        "runs and progress rows in {}",
+        db.display()
+    );
 }

@@ -203,6 +203,67 @@ fn bad_scenarios_are_refused_with_file_line_and_field() {
     );
     assert!(late.contains("faults[0].at_s"), "{late}");
 
+    // Numbers out of their range, NaN and infinity included, are refused at load, never reach
+    // the controller (a negative or NaN hip rate once panicked in its clamp).
+    for (what, body, field) in [
+        (
+            "negative hip rate",
+            "[task]\nkind = \"teleop\"\ntimeline = [{ at_s = 0.0, hips_deg = [10, 0, 0, 0], hip_rate_dps = -6 }]\n",
+            "task.timeline[0].hip_rate_dps",
+        ),
+        (
+            "NaN hip rate",
+            "[task]\nkind = \"teleop\"\ntimeline = [{ at_s = 0.0, hip_rate_dps = nan }]\n",
+            "task.timeline[0].hip_rate_dps",
+        ),
+        (
+            "infinite velocity",
+            "[task]\nkind = \"teleop\"\ntimeline = [{ at_s = 0.0, velocity_mps = [inf, 0] }]\n",
+            "task.timeline[0].velocity_mps[0]",
+        ),
+        (
+            "NaN waypoint hip",
+            "[task]\nkind = \"waypoints\"\nwaypoints = [{ x = 5, y = 4, height_m = 0.7, hips_deg = [nan, 0, 0, 0] }]\n",
+            "task.waypoints[0].hips_deg",
+        ),
+        (
+            "zero speed",
+            "[task]\nkind = \"waypoints\"\nmax_speed_mps = 0\nwaypoints = [{ x = 5, y = 4, height_m = 0.7 }]\n",
+            "task.max_speed_mps",
+        ),
+        (
+            "NaN epsilon",
+            "[task]\nkind = \"waypoints\"\nepsilon = nan\nwaypoints = [{ x = 5, y = 4, height_m = 0.7 }]\n",
+            "task.epsilon",
+        ),
+        (
+            "a billion-metre square",
+            "[task]\nkind = \"trial\"\nnumber = 1\nt1 = [6.0, 4.5]\nside_m = 1e9\n",
+            "task.side_m",
+        ),
+        (
+            "a square off the world",
+            "[task]\nkind = \"trial\"\nnumber = 1\nt1 = [6.0, 4.5]\nside_m = 5.0\n",
+            "task.side_m",
+        ),
+        (
+            "T1 off the world",
+            "[task]\nkind = \"trial\"\nnumber = 1\nt1 = [nan, 4.5]\n",
+            "task.t1",
+        ),
+    ] {
+        let message = refused("range.toml", &format!("{HEAD}{START}{body}"));
+        assert!(
+            message.contains(&format!("field `{field}`")) && message.contains("range.toml:"),
+            "{what}: {message}"
+        );
+    }
+    let huge = refused(
+        "duration.toml",
+        &format!("name = \"t\"\nduration_s = 1e20\n{START}{TASK}"),
+    );
+    assert!(huge.contains("field `duration_s`"), "{huge}");
+
     let thigh = refused(
         "thigh.toml",
         &format!("{HEAD}[start]\nposition = [4.5, 4.0]\nthighs_deg = [0, 0, 0, 70]\n{TASK}"),

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use mammoth_planner::{PlanOutcome, PlannerConfig, PlannerKind, RoverOptions, RoverProblem, plan};
-use mammoth_world::{PlanningSetup, World};
+use mammoth_world::{MAX_SAMPLES, MAX_TIME_LIMIT_S, PlanningSetup, World};
 use serde::Serialize;
 
 /// Arguments of `mammoth plan`. Every default comes from the world file's `[planning]`.
@@ -17,8 +17,8 @@ pub struct PlanArgs {
     /// The planner: hbfmt, bfmt, fmt, rrtstar, informed-rrtstar or bitstar.
     #[arg(long, default_value = "hbfmt")]
     pub planner: PlannerKind,
-    /// Full-space samples n (the most iterations for the anytime planners).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(2..))]
+    /// Full-space samples n (the most iterations for the anytime planners), 2 to 200,000.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=MAX_SAMPLES as u64))]
     pub samples: Option<u64>,
     #[command(flatten)]
     pub problem: ProblemArgs,
@@ -33,8 +33,8 @@ pub struct PlanArgs {
 /// Problem and planner settings shared by `plan` and `bench planners`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ProblemArgs {
-    /// HBFMT*'s sub-space samples n#.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(2..))]
+    /// HBFMT*'s sub-space samples n#, 2 to 200,000.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=MAX_SAMPLES as u64))]
     pub sub_samples: Option<u64>,
     /// Singe radius r_singe (m).
     #[arg(long, value_parser = non_negative)]
@@ -58,8 +58,8 @@ pub struct ProblemArgs {
     /// sampled within ±0.1 deg as in sec. 7.1 (the same number, ±1.7 mm, for x, y, z).
     #[arg(long, value_parser = fixes)]
     pub fix: Option<Fixes>,
-    /// Planning time limit (s).
-    #[arg(long, value_parser = positive)]
+    /// Planning time limit (s), at most 86,400.
+    #[arg(long, value_parser = time_limit)]
     pub time_limit: Option<f64>,
 }
 
@@ -73,6 +73,16 @@ fn positive(text: &str) -> Result<f64, String> {
             Ok(v)
         } else {
             Err(format!("{v} must be > 0"))
+        }
+    })
+}
+
+fn time_limit(text: &str) -> Result<f64, String> {
+    positive(text).and_then(|v| {
+        if v <= MAX_TIME_LIMIT_S {
+            Ok(v)
+        } else {
+            Err(format!("{v} s is more than {MAX_TIME_LIMIT_S} s"))
         }
     })
 }

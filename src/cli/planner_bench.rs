@@ -42,8 +42,8 @@ pub struct PlannersArgs {
     /// Planners, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "hbfmt,bfmt,fmt")]
     pub planners: Vec<PlannerKind>,
-    /// Trials per batch.
-    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Trials per batch, 1 to 100,000.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub trials: u64,
     /// Sample counts of the FMT* family's batches, as MATLAB ranges `start:step:end`,
     /// comma-separated (Table 6.1). The anytime planners run one batch to the time limit.
@@ -55,13 +55,16 @@ pub struct PlannersArgs {
     /// each shard writes its own log, and OMPL's tools merge logs.
     #[arg(long, value_parser = shard)]
     pub shard: Option<(usize, usize)>,
-    /// Trials run at once (default: the number of cores).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Trials run at once, 1 to 1,024 (default: the number of cores).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub jobs: Option<u64>,
     /// Directory for the log, the CSV and the plots (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
+
+/// The most sample counts (batches per planner) a sweep may ask for.
+const MAX_BATCHES: usize = 1000;
 
 /// Parsed sample counts.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,14 +81,23 @@ fn sample_ranges(text: &str) -> Result<SampleCounts, String> {
                     .map_err(|_| format!("'{p}' in '{part}' is not a whole number"))
             })
             .collect::<Result<_, _>>()?;
+        let max = mammoth_world::MAX_SAMPLES;
         match nums[..] {
-            [n] if n >= 2 => out.push(n),
-            [a, step, b] if a >= 2 && step > 0 && b >= a => out.extend((a..=b).step_by(step)),
+            [n] if (2..=max).contains(&n) => out.push(n),
+            [a, step, b] if a >= 2 && step > 0 && b >= a && b <= max => {
+                if (b - a) / step >= MAX_BATCHES {
+                    return Err(format!("'{part}' makes more than {MAX_BATCHES} batches"));
+                }
+                out.extend((a..=b).step_by(step));
+            }
             _ => {
                 return Err(format!(
-                    "'{part}' is not N or start:step:end with start >= 2, step > 0, end >= start"
+                    "'{part}' is not N or start:step:end with 2 <= start <= end <= {max}, step > 0"
                 ));
             }
+        }
+        if out.len() > MAX_BATCHES {
+            return Err(format!("more than {MAX_BATCHES} sample counts"));
         }
     }
     out.sort_unstable();
@@ -105,8 +117,8 @@ fn shard(text: &str) -> Result<(usize, usize), String> {
             .parse()
             .map_err(|_| format!("'{n}' is not a number"))?,
     );
-    if n == 0 || k == 0 || k > n {
-        return Err(format!("shard {k}/{n}: need 1 <= K <= N"));
+    if n == 0 || k == 0 || k > n || n > 100_000 {
+        return Err(format!("shard {k}/{n}: need 1 <= K <= N <= 100,000"));
     }
     Ok((k, n))
 }
@@ -520,12 +532,14 @@ fn ompl_log(
             s += "2 progress properties for each run\ntime REAL\nbest cost REAL\n";
             s += &format!("{} runs\n", mine.len());
             for (_, o) in &mine {
+                // Every sample ends "t,c,;", the last one too: OMPL's reader splits the line
+                // on ';' and drops the (empty) piece after the last.
                 let line: String = o
                     .cost_history
                     .iter()
                     .map(|(t, c)| format!("{t},{c},;"))
                     .collect();
-                s += &format!("{}\n", line.trim_end_matches(';'));
+                s += &format!("{line}\n");
             }
         }
         s += ".\n";

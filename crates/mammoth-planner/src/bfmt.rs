@@ -41,7 +41,6 @@ pub(crate) fn bfmt_on(
     let mut meeting: Option<Meeting> = None;
     let mut side = 0usize;
     let mut z = 0usize;
-    let mut steps = 0usize;
     loop {
         let (a, b) = trees.split_at_mut(1);
         let (this, other) = if side == 0 {
@@ -69,8 +68,7 @@ pub(crate) fn bfmt_on(
                 meeting = None;
             }
         }
-        steps += 1;
-        if steps.is_multiple_of(64) && deadline.expired() {
+        if deadline.expired() {
             // Out of time: a meeting not yet settled is still a feasible path.
             if let Some(m) = meeting {
                 paths.push((m.cost, join(&trees, m.node)));

@@ -9,7 +9,8 @@ use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
 
 use crate::fmt::Query;
-use crate::incremental::{GrowingTree, informed_sample};
+use crate::incremental::GrowingTree;
+use crate::informed::{DrawCount, InformedSet};
 use crate::ranked::Ranked;
 use crate::{PlanOutcome, PlannerConfig, Problem, k_rrt};
 
@@ -43,6 +44,8 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
     let mut old = vec![false; 2];
     let mut drawn = 0usize;
     let mut x = vec![0.0; stride];
+    let set = InformedSet::new(problem);
+    let mut draws = DrawCount::default();
     'batches: while !deadline.expired() && drawn < c.samples.max(1) {
         // New batch: prune samples that cannot help, add informed samples.
         if best.is_finite() {
@@ -58,8 +61,9 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
                 break 'batches;
             }
             drawn += 1;
-            counters.sample_attempts += 1;
-            informed_sample(problem, &mut rng, best, &mut x);
+            if !set.sample(problem, &mut rng, best, &mut x, &deadline, &mut draws) {
+                break 'batches;
+            }
             if problem.complete(&mut x, &mut counters) {
                 tree.add(&x);
                 role.push(Role::Sample);
@@ -150,6 +154,7 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
             }
         }
     }
+    counters.sample_attempts += draws.drawn;
     let time_s = deadline.elapsed_s();
     let samples = role.iter().filter(|r| **r != Role::Pruned).count();
     if tree.connected(goal) {

@@ -55,7 +55,7 @@ pub(crate) fn roadmap_with<'p>(
         problem.space().dim(),
         n as f64 * if bias.is_some() { ell } else { 1.0 },
     );
-    Roadmap::new(problem, states, k, counters, q.threads)
+    Roadmap::new(problem, states, k, counters, q.threads, &q.deadline)
 }
 
 /// The path from node 0 to node `end` of `tree`, as complete states.
@@ -72,19 +72,18 @@ pub(crate) fn path_cost(problem: &dyn Problem, path: &[Vec<f64>]) -> f64 {
 pub(crate) fn fmt_on(map: &mut Roadmap<'_>, deadline: &Deadline) -> Option<Vec<usize>> {
     let mut tree = FmtTree::new(map.len(), 0);
     let mut z = 0usize;
-    let mut steps = 0usize;
     loop {
         if z == 1 {
             let mut nodes = tree.branch(1);
             nodes.reverse();
             return Some(nodes);
         }
-        tree.expand(map, z, None, &mut None);
-        z = tree.best_open()?;
-        steps += 1;
-        if steps.is_multiple_of(64) && deadline.expired() {
+        // Every step: one expansion can scan a thousand neighbours' motions.
+        if deadline.expired() {
             return None;
         }
+        tree.expand(map, z, None, &mut None);
+        z = tree.best_open()?;
     }
 }
 

@@ -1,29 +1,7 @@
 //! A growing tree shared by the anytime planners (RRT*, BIT*): states, a k-d tree of them,
 //! parents, cost-to-come and children, with cost updates that follow a rewire down the branch.
 
-use rand_chacha::ChaCha8Rng;
-
 use crate::{KdTree, Problem};
-
-/// How many rejection draws an informed sample may take before it settles for a uniform one.
-const INFORMED_TRIES: usize = 200;
-
-/// A uniform sample into `x`; with a finite `best`, drawn again (up to a limit) until the
-/// admissible estimate of a path through it, h(start, x) + h(x, goal), beats `best`: the
-/// informed set by rejection (the work cost of eq. 6.2 has no closed-form informed set).
-pub fn informed_sample(problem: &dyn Problem, rng: &mut ChaCha8Rng, best: f64, x: &mut [f64]) {
-    let space = problem.space();
-    space.sample_uniform(rng, x);
-    if !best.is_finite() {
-        return;
-    }
-    for _ in 0..INFORMED_TRIES {
-        if space.distance(problem.start(), x) + space.distance(x, problem.goal()) < best {
-            return;
-        }
-        space.sample_uniform(rng, x);
-    }
-}
 
 /// A growing set of states, some of them in a tree rooted at node 0.
 pub struct GrowingTree<'p> {

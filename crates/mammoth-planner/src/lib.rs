@@ -33,6 +33,7 @@ mod fmt;
 mod fmt_tree;
 mod hbfmt;
 mod incremental;
+pub mod informed;
 mod motion_order;
 mod nearest;
 mod outcome;
@@ -60,7 +61,7 @@ pub use planner::{PlannerConfig, PlannerKind, plan};
 pub use problem::{Counters, Hierarchy, Problem};
 pub use roadmap::{Neighbourhood, Roadmap, k_fmt, k_rrt};
 pub use rover::{
-    BodySubspace, RoverOptions, RoverProblem, RoverProblemError, SubspaceCost, Waypoint,
+    BodySubspace, PartReach, RoverOptions, RoverProblem, RoverProblemError, SubspaceCost, Waypoint,
 };
 pub use rrtstar::rrt_star;
 pub use sampling::{TunnelBias, sample_free};

@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use crate::{Counters, KdTree, Problem};
+use crate::{Counters, Deadline, KdTree, Problem};
 
 /// k of the k-nearest FMT* variants (sec. 6.5.2): k = 2^d (e/d) log n, at least 1.
 pub fn k_fmt(dim: usize, n: f64) -> usize {
@@ -34,6 +34,9 @@ pub struct Neighbourhood<'a> {
     pub costs: &'a [f64],
 }
 
+/// Nodes whose neighbourhoods are found between two looks at the deadline.
+const NEIGHBOUR_BLOCK: usize = 256;
+
 /// Samples with k-nearest neighbourhoods (computed up front on `threads` threads, since the
 /// FMT* family visits nearly every node, and stored flat, one array per field) and a cache of
 /// edge checks.
@@ -55,12 +58,15 @@ pub struct Roadmap<'p> {
 
 impl<'p> Roadmap<'p> {
     /// A roadmap of complete `states` (flat, `state_len()` each) with neighbourhoods of `k`.
+    /// Past `deadline` the neighbourhoods are left unfinished (every planner then stops at its
+    /// first look at the deadline).
     pub fn new(
         problem: &'p dyn Problem,
         states: Vec<f64>,
         k: usize,
         counters: Counters,
         threads: usize,
+        deadline: &Deadline,
     ) -> Self {
         let stride = problem.state_len();
         let n = states.len() / stride;
@@ -81,13 +87,14 @@ impl<'p> Roadmap<'p> {
             threads: threads.max(1),
             counters,
         };
-        map.compute_neighbours(threads.max(1));
+        map.compute_neighbours(threads.max(1), deadline);
         map
     }
 
     /// Every node's neighbourhood, on `threads` threads (the result does not depend on them),
     /// written straight into the flat arrays: every node has the same number of neighbours.
-    fn compute_neighbours(&mut self, threads: usize) {
+    /// Nodes are done a block at a time, and none after `deadline`.
+    fn compute_neighbours(&mut self, threads: usize, deadline: &Deadline) {
         let n = self.len();
         let m = self.k.min(n.saturating_sub(1));
         let mut nodes = vec![0u32; n * m];
@@ -122,19 +129,30 @@ impl<'p> Roadmap<'p> {
             }
         };
         if m > 0 {
-            if threads > 1 {
-                use rayon::prelude::*;
-                nodes
-                    .par_chunks_mut(m)
-                    .zip(costs.par_chunks_mut(m))
-                    .enumerate()
-                    .for_each(fill);
-            } else {
-                nodes
-                    .chunks_mut(m)
-                    .zip(costs.chunks_mut(m))
-                    .enumerate()
-                    .for_each(fill);
+            let block = NEIGHBOUR_BLOCK * m;
+            for (b, (nodes, costs)) in nodes
+                .chunks_mut(block)
+                .zip(costs.chunks_mut(block))
+                .enumerate()
+            {
+                if deadline.expired() {
+                    break;
+                }
+                let first = b * NEIGHBOUR_BLOCK;
+                if threads > 1 {
+                    use rayon::prelude::*;
+                    nodes
+                        .par_chunks_mut(m)
+                        .zip(costs.par_chunks_mut(m))
+                        .enumerate()
+                        .for_each(|(i, s)| fill((first + i, s)));
+                } else {
+                    nodes
+                        .chunks_mut(m)
+                        .zip(costs.chunks_mut(m))
+                        .enumerate()
+                        .for_each(|(i, s)| fill((first + i, s)));
+                }
             }
         }
         self.m = m;

@@ -77,12 +77,10 @@ pub struct RoverOptions {
     pub fixed: Vec<(String, f64)>,
     /// Tolerance of an equality constraint (rad or m); 0.1 deg in sec. 7.1.
     pub fix_tolerance: f64,
-    /// Edge checks: the largest step in x, y or z (m) ...
-    pub translation_resolution: f64,
-    /// ... in yaw (rad) ...
-    pub yaw_resolution: f64,
-    /// ... and in a hip or a thigh (rad).
-    pub joint_resolution: f64,
+    /// Edge checks: the largest distance any part of the rover moves between two checked
+    /// states (m); the obstacle margin (10 cm) by default, so that no part can pass through an
+    /// obstacle's inflation between checks.
+    pub motion_resolution: f64,
 }
 
 impl Default for RoverOptions {
@@ -97,9 +95,7 @@ impl Default for RoverOptions {
             hip_range: [-135f64.to_radians(), 135f64.to_radians()],
             fixed: Vec::new(),
             fix_tolerance: 0.1f64.to_radians(),
-            translation_resolution: 0.1,
-            yaw_resolution: 5f64.to_radians(),
-            joint_resolution: 5f64.to_radians(),
+            motion_resolution: 0.1,
         }
     }
 }
@@ -118,6 +114,62 @@ pub enum RoverProblemError {
     /// A bad space or constraint.
     #[error(transparent)]
     Space(#[from] SpaceError),
+    /// A sampling range beyond what the rover's joints can do.
+    #[error("{what} {range_deg:?} deg reaches beyond the joint limits {limit_deg:?} deg")]
+    BeyondLimits {
+        /// Which range.
+        what: &'static str,
+        /// The range asked for (deg).
+        range_deg: [f64; 2],
+        /// The limits (deg).
+        limit_deg: [f64; 2],
+    },
+    /// A setting out of its range.
+    #[error("{0}")]
+    Setting(String),
+}
+
+/// How far a part of the rover can move per unit of each coordinate of a motion (m per m or
+/// rad): the bounds that make an edge check's resolution a bound on every part's motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartReach {
+    /// The farthest any part lies from the body's vertical axis (m): a turn of yaw by d moves
+    /// no part more than this times d.
+    pub body: f64,
+    /// The farthest any part of a leg lies from its hip axis (m).
+    pub hip: f64,
+    /// The farthest any part below a thigh joint lies from its axis (m).
+    pub thigh: f64,
+}
+
+impl PartReach {
+    /// The bounds of `g`'s links, each part's section included (upper bounds, not tight).
+    pub fn of(g: &RoverGeometry) -> Self {
+        let section = crate::rover_body::PART_HALF_SECTION;
+        let below_thigh = g.thigh_length + g.thigh_to_steering;
+        let hip = g.hip_to_thigh + below_thigh + g.wheel_radius + section;
+        let half_body = 0.5 * g.body_box[0].hypot(g.body_box[1]);
+        Self {
+            body: (g.body_to_hip + hip).max(half_body),
+            hip,
+            thigh: below_thigh + g.steering_to_wheel + g.wheel_radius + section,
+        }
+    }
+
+    /// An upper bound on the distance any part moves along the straight motion from `a` to `b`
+    /// (complete states): |dp| + R_body |d yaw| + max over legs (R_hip |dq_H| + R_thigh |dq_U|).
+    pub fn motion_bound(&self, space: &StateSpace, a: &[f64], b: &[f64]) -> f64 {
+        let translation =
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        let yaw = space.difference(3, a[3], b[3]).abs();
+        let legs = (0..LEG_COUNT)
+            .map(|leg| {
+                self.hip * (b[4 + leg] - a[4 + leg]).abs()
+                    + self.thigh * (b[8 + leg] - a[8 + leg]).abs()
+            })
+            .fold(0.0, f64::max);
+        translation + self.body * yaw + legs
+    }
 }
 
 /// The cost of a path split by sub-space, kJ (Fig. 7.5).
@@ -216,6 +268,7 @@ pub struct RoverProblem {
     map: std::sync::Arc<CollisionMap>,
     space: StateSpace,
     options: RoverOptions,
+    reach: PartReach,
     start: [f64; STATE_LEN],
     goal: [f64; STATE_LEN],
     sub: BodySubspace,
@@ -267,6 +320,24 @@ impl RoverProblem {
         options: RoverOptions,
     ) -> Result<Self, RoverProblemError> {
         let geometry = RoverGeometry::mammoth();
+        let l = &geometry.limits;
+        let [h_lo, h_hi] = options.hip_range;
+        if !(h_lo.is_finite() && h_hi.is_finite() && h_lo < h_hi)
+            || h_lo < l.hip_min - 1e-12
+            || h_hi > l.hip_max + 1e-12
+        {
+            return Err(RoverProblemError::BeyondLimits {
+                what: "the hip range",
+                range_deg: options.hip_range.map(f64::to_degrees),
+                limit_deg: [l.hip_min, l.hip_max].map(f64::to_degrees),
+            });
+        }
+        if !(options.motion_resolution.is_finite() && options.motion_resolution >= 0.005) {
+            return Err(RoverProblemError::Setting(format!(
+                "the motion resolution {} m is not at least 5 mm",
+                options.motion_resolution
+            )));
+        }
         let map = std::sync::Arc::new(CollisionMap::new(world, options.obstacle_margin));
         let lin = |name: &str, lo: f64, hi: f64| Dimension {
             name: name.into(),
@@ -353,8 +424,9 @@ impl RoverProblem {
                 goal: goal.position,
                 map: map.clone(),
                 body_height: geometry.body_box[2],
-                resolution: options.translation_resolution,
+                resolution: options.motion_resolution,
             },
+            reach: PartReach::of(&geometry),
             mounts: std::array::from_fn(|leg| geometry.mount_frame(leg)),
             geometry,
             world: world.clone(),
@@ -563,7 +635,8 @@ impl RoverProblem {
     fn lift_valid(&self, x: &[f64], leg: usize, counters: &mut Counters) -> bool {
         let ground = x[8 + leg];
         let top = self.geometry.limits.thigh_min;
-        let steps = ((ground - top).abs() / self.options.joint_resolution).ceil() as usize;
+        let steps = (self.reach.thigh * (ground - top).abs() / self.options.motion_resolution)
+            .ceil() as usize;
         let mut thighs = [x[8], x[9], x[10], x[11]];
         let stance = self.stance(x);
         (0..=steps).all(|s| {
@@ -681,16 +754,9 @@ impl Problem for RoverProblem {
         {
             return false;
         }
-        let o = &self.options;
-        let mut steps: f64 = 1.0;
-        for i in 0..3 {
-            steps = steps.max((b[i] - a[i]).abs() / o.translation_resolution);
-        }
-        steps = steps.max(self.space.difference(3, a[3], b[3]).abs() / o.yaw_resolution);
-        for i in 4..SAMPLED {
-            steps = steps.max((b[i] - a[i]).abs() / o.joint_resolution);
-        }
-        let steps = steps.ceil() as usize;
+        // No part moves more than the resolution between two checked states.
+        let distance = self.reach.motion_bound(&self.space, a, b);
+        let steps = (distance / self.options.motion_resolution).ceil().max(1.0) as usize;
         let mut x = [0.0; STATE_LEN];
         for s in coarse_to_fine(steps) {
             let t = s as f64 / steps as f64;

@@ -16,6 +16,9 @@ use parry3d_f64::shape::{Cuboid, Cylinder, Shape, SharedShape};
 const THIGH_SECTION: [f64; 2] = [0.09, 0.06];
 /// Radius of the ankle (steering) housing (m).
 const ANKLE_RADIUS: f64 = 0.045;
+/// The most any part's box reaches sideways from its link's axis (m): the ankle housing's
+/// radius and the thigh's half-section, the wider of them.
+pub(crate) const PART_HALF_SECTION: f64 = 0.045;
 /// Width of the tyre (m).
 const WHEEL_WIDTH: f64 = 0.08;
 

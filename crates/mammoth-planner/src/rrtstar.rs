@@ -1,12 +1,13 @@
 //! RRT* (Karaman and Frazzoli 2011) with k-nearest rewiring and goal bias, and Informed RRT*
 //! (Gammell et al. 2014), which once a solution exists samples only states whose admissible
-//! cost estimate through them beats it (rejection sampling: the work cost of eq. 6.2 has no
-//! closed-form informed set, which is what OMPL does for general costs too).
+//! cost estimate through them beats it ([`crate::informed`]: each metric group's own informed
+//! set drawn directly, their sum by rejection).
 
 use rand::RngExt;
 
 use crate::fmt::Query;
-use crate::incremental::{GrowingTree, informed_sample};
+use crate::incremental::GrowingTree;
+use crate::informed::{DrawCount, InformedSet};
 use crate::{PlanOutcome, PlannerConfig, Problem, k_rrt};
 
 /// RRT* (or Informed RRT* with `informed`), until the time limit or `c.samples` iterations.
@@ -21,6 +22,8 @@ pub fn rrt_star(problem: &dyn Problem, c: &PlannerConfig, informed: bool) -> Pla
     let d = space.dim();
     let stride = problem.state_len();
     let mut tree = GrowingTree::new(problem, problem.start());
+    let set = InformedSet::new(problem);
+    let mut draws = DrawCount::default();
     // OMPL's default range: a fifth of the space's maximum extent.
     let range = 0.2 * tree.max_extent();
     let goal = problem.goal();
@@ -32,12 +35,13 @@ pub fn rrt_star(problem: &dyn Problem, c: &PlannerConfig, informed: bool) -> Pla
     let mut iterations = 0usize;
     while iterations < c.samples.max(1) && !deadline.expired() {
         iterations += 1;
-        counters.sample_attempts += 1;
         if rng.random::<f64>() < c.goal_bias {
             x.copy_from_slice(goal);
         } else {
             let bound = if informed { best } else { f64::INFINITY };
-            informed_sample(problem, &mut rng, bound, &mut x);
+            if !set.sample(problem, &mut rng, bound, &mut x, &deadline, &mut draws) {
+                break; // out of time, or nothing can beat the path found
+            }
         }
         counters.nearest_queries += 1;
         let Some(&(dist, near)) = tree
@@ -102,6 +106,7 @@ pub fn rrt_star(problem: &dyn Problem, c: &PlannerConfig, informed: bool) -> Pla
             history.push((deadline.elapsed_s(), best));
         }
     }
+    counters.sample_attempts += draws.drawn;
     let time_s = deadline.elapsed_s();
     let samples = tree.len();
     match goals

@@ -150,6 +150,7 @@ pub fn sample_free(
         // fall off the bounds (over a hundred draws per kept sample in Alternatives), and this
         // loop is serial.
         let mut x = vec![0.0; stride];
+        let mut dropped = 0usize;
         while batch.len() < BATCH {
             space.sample_uniform(rng, &mut x);
             counters.sample_attempts += 1;
@@ -158,10 +159,22 @@ pub fn sample_free(
                 space.normalise(&mut x);
                 if !space.contains(&x) {
                     attempts_since_valid += 1;
+                    dropped += 1;
+                    // A tunnel that hardly meets the bounds (a wide r_tunnel, a fixed
+                    // dimension) must not keep this loop past the deadline or for ever.
+                    if dropped.is_multiple_of(BATCH)
+                        && (deadline.expired()
+                            || attempts_since_valid > MAX_ATTEMPTS_PER_SAMPLE * n.max(1))
+                    {
+                        break;
+                    }
                     continue;
                 }
             }
             batch.push(std::mem::replace(&mut x, vec![0.0; stride]));
+        }
+        if batch.is_empty() {
+            break;
         }
         let check = |mut x: Vec<f64>| {
             let mut c = Counters::default();

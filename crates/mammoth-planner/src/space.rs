@@ -384,7 +384,8 @@ impl StateSpace {
     }
 
     /// Constrain dimension `i` to `value` ± `tolerance` (an equality constraint: sec. 7.1
-    /// samples within ±0.1 deg of the value). A circular dimension becomes linear.
+    /// samples within ±0.1 deg of the value), never beyond the dimension's range (a value at a
+    /// joint limit is sampled on the limit's side only). A circular dimension becomes linear.
     pub fn fix(&mut self, i: usize, value: f64, tolerance: f64) -> Result<(), SpaceError> {
         let d = &mut self.dims[i];
         let v = match d.topology {
@@ -399,8 +400,12 @@ impl StateSpace {
                 hi: d.hi,
             });
         }
-        d.lo = v - tolerance;
-        d.hi = v + tolerance;
+        let (lo, hi) = match d.topology {
+            Topology::Linear => ((v - tolerance).max(d.lo), (v + tolerance).min(d.hi)),
+            Topology::Circular => (v - tolerance, v + tolerance),
+        };
+        d.lo = lo;
+        d.hi = hi;
         d.topology = Topology::Linear;
         Ok(())
     }
@@ -696,6 +701,12 @@ mod tests {
             assert!(x[1].abs() <= 0.1f64.to_radians());
         }
         assert!(s.fix(0, 11.0, 0.0).is_err());
+        // At the end of its range a fixed value samples on the inner side only.
+        s.fix(0, 10.0, 0.5).unwrap();
+        for _ in 0..1000 {
+            s.sample_uniform(&mut rng, &mut x);
+            assert!((9.5..=10.0).contains(&x[0]), "{}", x[0]);
+        }
         assert!(matches!(
             s.index_of("z"),
             Err(SpaceError::UnknownDimension { .. })

@@ -40,7 +40,7 @@ mod world;
 
 pub use error::WorldError;
 pub use obstacle::{Obstacle, ObstacleShape};
-pub use planning::{PlanningPose, PlanningSetup};
+pub use planning::{MAX_SAMPLES, MAX_TIME_LIMIT_S, PlanningPose, PlanningSetup};
 pub use rect::Rect;
 pub use terrain::{Crater, HeightGrid, Mound, Terrain, TerrainPatch};
 pub use world::{PlacedShape, Region, ShapeRole, Walls, World};

@@ -3,6 +3,12 @@
 
 use serde::Deserialize;
 
+/// The most samples a planning run may ask for: the FMT* family keeps about 1,060 neighbours of
+/// 12 bytes per sample at this count (k of eq. 6.1), 2.5 GB; eight times Table 6.1's largest.
+pub const MAX_SAMPLES: usize = 200_000;
+/// The longest planning time limit (s): a day (Table 6.1 allows 350-450 s).
+pub const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+
 /// A rover configuration of the planner's 8-DOF space (sec. 6.4), in SI units (radians).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanningPose {
@@ -164,8 +170,16 @@ impl PlanningFile {
         {
             return bad("yaw_range_deg", "needs -180 <= min < max <= 180".into());
         }
-        if !ordered(&self.hip_range_deg) {
-            return bad("hip_range_deg", "needs min < max".into());
+        let limits = mammoth_kinematics::RoverGeometry::mammoth().limits;
+        let (h_lo, h_hi) = (limits.hip_min.to_degrees(), limits.hip_max.to_degrees());
+        if !ordered(&self.hip_range_deg)
+            || self.hip_range_deg[0] < h_lo - 1e-9
+            || self.hip_range_deg[1] > h_hi + 1e-9
+        {
+            return bad(
+                "hip_range_deg",
+                format!("needs {h_lo:.0} <= min < max <= {h_hi:.0} deg (the hips' limits)"),
+            );
         }
         for (name, pose) in [("start", &self.start), ("goal", &self.goal)] {
             if !pose.finite() {
@@ -202,11 +216,10 @@ impl PlanningFile {
         if !(self.beta_min_deg.is_finite() && (0.0..90.0).contains(&self.beta_min_deg)) {
             return bad("beta_min_deg", "needs 0 <= beta < 90 deg".into());
         }
-        if self.samples < 2 || self.sub_samples < 2 {
-            return bad(
-                "samples",
-                "samples and sub_samples must be at least 2".into(),
-            );
+        for (field, n) in [("samples", self.samples), ("sub_samples", self.sub_samples)] {
+            if !(2..=MAX_SAMPLES).contains(&n) {
+                return bad(field, format!("needs 2..={MAX_SAMPLES} samples"));
+            }
         }
         if !(self.r_singe.is_finite() && self.r_singe >= 0.0) {
             return bad("r_singe", "must be >= 0 (m)".into());
@@ -220,8 +233,14 @@ impl PlanningFile {
         if !(self.obstacle_margin.is_finite() && self.obstacle_margin >= 0.0) {
             return bad("obstacle_margin", "must be >= 0 (m)".into());
         }
-        if !(self.time_limit_s.is_finite() && self.time_limit_s > 0.0) {
-            return bad("time_limit_s", "must be > 0 (s)".into());
+        if !(self.time_limit_s.is_finite()
+            && self.time_limit_s > 0.0
+            && self.time_limit_s <= MAX_TIME_LIMIT_S)
+        {
+            return bad(
+                "time_limit_s",
+                format!("must be in (0, {MAX_TIME_LIMIT_S}] s"),
+            );
         }
         let rad = |r: [f64; 2]| r.map(f64::to_radians);
         Ok(PlanningSetup {

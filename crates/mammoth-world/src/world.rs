@@ -80,6 +80,13 @@ pub struct World {
     pub source: PathBuf,
 }
 
+/// The largest extent of a world (m): a kilometre.
+pub const MAX_EXTENT: f64 = 1000.0;
+/// The largest height of anything in a world (m).
+pub const MAX_HEIGHT: f64 = 100.0;
+/// The most height-field cells of one terrain patch: 4 million (2000 x 2000, 32 MB).
+pub const MAX_PATCH_CELLS: f64 = 4.0e6;
+
 fn positive(value: f64) -> bool {
     value.is_finite() && value > 0.0
 }
@@ -114,11 +121,11 @@ impl World {
         let err = |field: String, offset: Option<usize>, msg: String| {
             WorldError::new(path, msg).field(field).at(text, offset)
         };
-        if !positive(file.size[0]) || !positive(file.size[1]) {
+        if !file.size.iter().all(|&s| positive(s) && s <= MAX_EXTENT) {
             return Err(err(
                 "size".into(),
                 None,
-                "both extents must be positive".into(),
+                format!("both extents must be in (0, {MAX_EXTENT}] m"),
             ));
         }
         let extent = Rect {
@@ -133,14 +140,18 @@ impl World {
                 format!("{} m is not a cell size in (0, 1] m", t.resolution),
             ));
         }
-        if !non_negative(t.friction) {
-            return Err(err("terrain.friction".into(), None, "must be >= 0".into()));
+        if !non_negative(t.friction) || t.friction > 5.0 {
+            return Err(err(
+                "terrain.friction".into(),
+                None,
+                "must be in 0..=5".into(),
+            ));
         }
-        if !t.floor_height.is_finite() {
+        if !(t.floor_height.is_finite() && t.floor_height.abs() <= MAX_HEIGHT) {
             return Err(err(
                 "terrain.floor_height".into(),
                 None,
-                "must be finite".into(),
+                format!("must be within ±{MAX_HEIGHT} m"),
             ));
         }
         let mut patches: Vec<TerrainPatch> = Vec::new();
@@ -159,7 +170,29 @@ impl World {
                     format!("patch \"{}\": min must be below max", p.name),
                 ));
             }
-            if !non_negative(p.taper) {
+            if !extent.contains(p.min[0], p.min[1]) || !extent.contains(p.max[0], p.max[1]) {
+                return Err(err(
+                    field,
+                    at,
+                    format!(
+                        "patch \"{}\" reaches outside the world's extent {:?}",
+                        p.name, file.size
+                    ),
+                ));
+            }
+            let cells = ((p.max[0] - p.min[0]) / t.resolution).ceil()
+                * ((p.max[1] - p.min[1]) / t.resolution).ceil();
+            if cells > MAX_PATCH_CELLS {
+                return Err(err(
+                    field,
+                    at,
+                    format!(
+                        "patch \"{}\" is {cells:.0} cells at {} m; at most {MAX_PATCH_CELLS:.0} (a coarser terrain.resolution or a smaller patch)",
+                        p.name, t.resolution
+                    ),
+                ));
+            }
+            if !non_negative(p.taper) || p.taper > MAX_EXTENT {
                 return Err(err(field + ".taper", at, "must be >= 0".into()));
             }
             if let Some(other) = patches
@@ -174,7 +207,12 @@ impl World {
             }
             let mut mounds = Vec::new();
             for (k, m) in p.mounds.iter().enumerate() {
-                if !finite(&m.center) || !positive(m.radius) || !m.height.is_finite() {
+                let ok = finite(&m.center)
+                    && positive(m.radius)
+                    && m.radius <= MAX_EXTENT
+                    && m.height.is_finite()
+                    && m.height.abs() <= MAX_HEIGHT;
+                if !ok {
                     return Err(err(
                         format!("{field}.mounds[{k}]"),
                         at,
@@ -189,11 +227,14 @@ impl World {
             }
             let mut craters = Vec::new();
             for (k, c) in p.craters.iter().enumerate() {
-                if !finite(&c.center)
-                    || !positive(c.radius)
-                    || !non_negative(c.depth)
-                    || !c.rim_height.is_finite()
-                {
+                let ok = finite(&c.center)
+                    && positive(c.radius)
+                    && c.radius <= MAX_EXTENT
+                    && non_negative(c.depth)
+                    && c.depth <= MAX_HEIGHT
+                    && c.rim_height.is_finite()
+                    && c.rim_height.abs() <= MAX_HEIGHT;
+                if !ok {
                     return Err(err(
                         format!("{field}.craters[{k}]"),
                         at,
@@ -216,11 +257,18 @@ impl World {
             });
         }
         let walls = match &file.walls {
-            Some(w) if !positive(w.height) || !positive(w.thickness) => {
+            Some(w)
+                if !(positive(w.height)
+                    && w.height <= MAX_HEIGHT
+                    && positive(w.thickness)
+                    && w.thickness <= MAX_EXTENT) =>
+            {
                 return Err(err(
                     "walls".into(),
                     None,
-                    "height and thickness must be positive".into(),
+                    format!(
+                        "height and thickness must be positive (height at most {MAX_HEIGHT} m)"
+                    ),
                 ));
             }
             Some(w) => Some(Walls {
@@ -258,7 +306,10 @@ impl World {
                     size,
                     yaw_deg,
                 } => {
-                    if !size.iter().all(|s| positive(*s)) || !yaw_deg.is_finite() {
+                    let ok = size.iter().all(|s| positive(*s) && *s <= 2.0 * MAX_EXTENT)
+                        && yaw_deg.is_finite()
+                        && yaw_deg.abs() <= 360.0;
+                    if !ok {
                         return Err(err(
                             field + ".size",
                             at,
@@ -274,7 +325,11 @@ impl World {
                     radius,
                     height,
                 } => {
-                    if !positive(*radius) || !positive(*height) {
+                    if !positive(*radius)
+                        || *radius > MAX_EXTENT
+                        || !positive(*height)
+                        || *height > 2.0 * MAX_EXTENT
+                    {
                         return Err(err(
                             field,
                             at,
@@ -292,7 +347,7 @@ impl World {
                     center,
                     radius,
                 } => {
-                    if !positive(*radius) {
+                    if !positive(*radius) || *radius > MAX_EXTENT {
                         return Err(err(
                             field + ".radius",
                             at,
@@ -302,11 +357,11 @@ impl World {
                     (name, center, ObstacleShape::Sphere { radius: *radius })
                 }
             };
-            if !finite(center) {
+            if !finite(center) || center[2].abs() > MAX_HEIGHT {
                 return Err(err(
                     format!("obstacles[{i}].center"),
                     at,
-                    "must be finite".into(),
+                    format!("must be finite, z within ±{MAX_HEIGHT} m"),
                 ));
             }
             if !extent.contains(center[0], center[1]) {
