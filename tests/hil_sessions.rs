@@ -261,3 +261,77 @@ fn a_udp_run_with_no_server_fails_fast_with_exit_2() {
     );
     assert!(took < 8.0, "{took} s");
 }
+
+#[test]
+fn random_and_damaged_datagrams_at_every_port_are_counted_and_never_acted_on() {
+    use mammoth::hardware::{FaultSchedule, HardwareBus, HardwareServer};
+    use mammoth::twin::sensors::SensorNoise;
+    use mammoth::twin::{RoverBuild, StartState, Twin};
+    use rand::{RngExt, SeedableRng};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let twin = Twin::new(
+        mammoth::default_world(),
+        &mammoth::default_robot(),
+        RoverBuild::default(),
+        &StartState::table_7_1(),
+        1,
+    )
+    .unwrap();
+    let bus = HardwareBus::new(twin, SensorNoise::default(), 1);
+    let mut server = HardwareServer::bind(
+        bus,
+        "127.0.0.1:0".parse().unwrap(),
+        FaultSchedule::default(),
+        1,
+    )
+    .unwrap();
+    let addr = server.local_addr().unwrap();
+    let stop = AtomicBool::new(false);
+    let sent = 600;
+    let report = std::thread::scope(|scope| {
+        let running = scope.spawn(|| server.run(4.0, None, None, &stop).unwrap());
+        let client = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+        let good = packet(7, 1, hold(0.3));
+        for k in 0..sent {
+            let bytes: Vec<u8> = if k % 2 == 0 {
+                let n = r.random_range(0..300);
+                (0..n).map(|_| r.random::<u8>()).collect()
+            } else {
+                let mut b = good.clone();
+                let i = r.random_range(0..b.len());
+                b[i] ^= r.random_range(1..=255u8);
+                b
+            };
+            client
+                .send_to(&bytes, port(addr, Endpoint::ALL[k % 3]))
+                .unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(300));
+        stop.store(true, Ordering::Relaxed);
+        running.join().unwrap()
+    });
+    assert_eq!(
+        server.bus().last_command(),
+        None,
+        "a damaged command was obeyed"
+    );
+    assert_eq!(server.client(), None, "a damaged packet opened a session");
+    assert_eq!(report.stats.corrupt, sent as u64, "{:?}", report.stats);
+    assert_eq!(report.stats.received(), sent as u64);
+}
+
+#[test]
+fn a_short_soak_of_mammoth_serve_keeps_memory_flat_and_the_watchdog_quiet() {
+    // The CI cut of `mammoth bench soak` (the full one is two hours of simulated time; see
+    // BENCHMARKS.md): 40 s of it at 4x (CI's two cores are shared with other tests), 20 % loss
+    // and 50 ms of jitter each way.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args(["bench", "soak", "--sim-s", "40", "--speed", "4"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    println!("{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("[ok] memory flat") && text.contains("[ok] no missed watchdog"));
+}

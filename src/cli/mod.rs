@@ -12,6 +12,7 @@ pub mod planner_plots;
 pub mod run;
 pub mod scenarios;
 pub mod serve;
+pub mod soak;
 
 use kin::KinArgs;
 
@@ -42,7 +43,8 @@ pub enum Command {
     /// Plan a path with HBFMT*, BFMT*, FMT* or a baseline in a world's planning problem;
     /// exit 0 with a path, 1 without, 2 on bad input.
     Plan(plan::PlanArgs),
-    /// Benchmarks: `mammoth bench planners` runs the thesis's planner experiment (Table 6.1).
+    /// Benchmarks: `mammoth bench planners` runs the thesis's planner experiment (Table 6.1),
+    /// `mammoth bench soak` soaks `mammoth serve` over a lossy link.
     Bench(planner_bench::BenchArgs),
 }
 

@@ -30,7 +30,10 @@ pub struct BenchArgs {
 #[derive(Debug, clap::Subcommand)]
 pub enum BenchWhat {
     /// Benchmark planners on a world's planning problem (Table 6.1).
-    Planners(PlannersArgs),
+    Planners(Box<PlannersArgs>),
+    /// Soak `mammoth serve`: the controller at full rate over a lossy link for hours of
+    /// simulated time, the server's memory sampled; exit 0 when it stays flat.
+    Soak(super::soak::SoakArgs),
 }
 
 /// Arguments of `mammoth bench planners`.
@@ -145,6 +148,7 @@ fn seed_by_seed(runs: &[Run]) -> Vec<usize> {
 pub fn run(args: &BenchArgs) -> Result<ExitCode> {
     match &args.what {
         BenchWhat::Planners(a) => planners(a),
+        BenchWhat::Soak(a) => super::soak::run_soak(a),
     }
 }
 

@@ -192,7 +192,7 @@ impl HardwareServer {
         match live {
             Some(s) if s.client != from => {
                 self.stats.foreign += 1;
-                if self.log && !self.refused.contains(&from) {
+                if self.log && !self.refused.contains(&from) && self.refused.len() < 64 {
                     eprintln!(
                         "mammoth serve: refusing {from}: {} is in control (one client at a time)",
                         s.client

@@ -50,6 +50,13 @@ impl Bad {
 
 type Checked<T> = Result<T, Bad>;
 
+/// A bound as people read it: at most four decimals.
+fn show(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
 /// `value` if it is a number in `lo..=hi`, else an error naming `field` and its unit.
 pub(crate) fn in_range(field: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Checked<f64> {
     if value.is_finite() && (lo..=hi).contains(&value) {
@@ -57,7 +64,11 @@ pub(crate) fn in_range(field: &str, value: f64, lo: f64, hi: f64, unit: &str) ->
     } else {
         Err(Bad::new(
             field,
-            format!("{value} {unit} is not in {lo}..={hi} {unit}"),
+            format!(
+                "{value} {unit} is not in {}..={} {unit}",
+                show(lo),
+                show(hi)
+            ),
         ))
     }
 }
@@ -69,7 +80,7 @@ fn positive(field: &str, value: f64, hi: f64, unit: &str) -> Checked<f64> {
     } else {
         Err(Bad::new(
             field,
-            format!("{value} {unit} is not in (0, {hi}] {unit}"),
+            format!("{value} {unit} is not in (0, {}] {unit}", show(hi)),
         ))
     }
 }

@@ -1,8 +1,55 @@
-//! No input makes the decoder panic, and no damaged packet is accepted.
+//! No input makes a decoder panic, and no damaged packet is accepted or acted on: the packet
+//! decoder, and the client's frame assembler fed from any endpoint.
 
-use mammoth_control::messages::RotaryCommand;
-use mammoth_control::protocol::{Body, Packet, decode, encode};
+use mammoth_control::assembler::FrameAssembler;
+use mammoth_control::messages::{RotaryCommand, SensorFrame};
+use mammoth_control::protocol::{Body, Endpoint, Mobility, Packet, decode, encode};
 use proptest::prelude::*;
+
+/// A valid mobility reading, as the rotary manager sends it.
+fn reading(seq: u32, values: &[f64]) -> Packet {
+    Packet {
+        epoch: 0x5EED,
+        sequence: seq,
+        stamp: 1.0,
+        body: Body::RotaryMobility(std::array::from_fn(|i| Mobility {
+            position: values[2 * i],
+            velocity: values[2 * i + 1],
+        })),
+    }
+}
+
+/// A damage done to a datagram.
+#[derive(Clone, Debug)]
+enum Damage {
+    Flip(usize, u8),
+    Cut(usize),
+    Insert(usize, u8),
+    Append(Vec<u8>),
+}
+
+fn damage() -> impl Strategy<Value = Damage> {
+    prop_oneof![
+        (any::<usize>(), 1u8..=255).prop_map(|(i, f)| Damage::Flip(i, f)),
+        any::<usize>().prop_map(Damage::Cut),
+        (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Damage::Insert(i, b)),
+        prop::collection::vec(any::<u8>(), 1..8).prop_map(Damage::Append),
+    ]
+}
+
+fn apply(bytes: &[u8], d: &Damage) -> Vec<u8> {
+    let mut v = bytes.to_vec();
+    match d {
+        Damage::Flip(i, f) => {
+            let i = i % v.len();
+            v[i] ^= f;
+        }
+        Damage::Cut(n) => v.truncate(n % v.len()),
+        Damage::Insert(i, b) => v.insert(i % (v.len() + 1), *b),
+        Damage::Append(tail) => v.extend_from_slice(tail),
+    }
+    v
+}
 
 fn packet(seq: u32, stamp: f64, values: &[f64]) -> Packet {
     Packet {
@@ -18,6 +65,36 @@ fn packet(seq: u32, stamp: f64, values: &[f64]) -> Packet {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    #[test]
+    fn arbitrary_datagrams_into_the_assembler_never_panic_and_change_nothing(
+        datagrams in prop::collection::vec(prop::collection::vec(any::<u8>(), 0..400), 1..20),
+        endpoint in prop::sample::select(Endpoint::ALL.to_vec()),
+    ) {
+        let mut a = FrameAssembler::default();
+        for d in &datagrams {
+            let _ = a.take_bytes(d, endpoint);
+        }
+        prop_assert_eq!(a.frame(), &SensorFrame::default());
+        prop_assert_eq!(a.stats().received(), datagrams.len() as u64);
+        prop_assert_eq!(a.stats().accepted, 0);
+    }
+
+    #[test]
+    fn a_damaged_reading_is_never_acted_on(
+        values in prop::collection::vec(-100.0f64..100.0, 24),
+        how in damage(),
+    ) {
+        let good = encode(&reading(1, &values));
+        let bad = apply(&good, &how);
+        prop_assume!(bad != good);
+        let mut a = FrameAssembler::default();
+        prop_assert!(a.take_bytes(&bad, Endpoint::Rotary).is_err(), "{:?} accepted", how);
+        prop_assert_eq!(a.frame(), &SensorFrame::default());
+        // The undamaged packet still goes in afterwards.
+        prop_assert!(a.take_bytes(&good, Endpoint::Rotary).is_ok());
+        prop_assert_eq!(a.frame().rotary[0].position, values[0]);
+    }
 
     #[test]
     fn arbitrary_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
