@@ -134,9 +134,103 @@ fn the_same_scenario_and_seed_give_the_same_metrics_and_recording() {
     // The footer written in place of rerun's own is one the reader accepts and finds consistent.
     use rerun::external::re_log_encoding::RawRrdManifest;
     let manifests = RawRrdManifest::from_rrd_bytes(&rec_a).unwrap();
+    // The footer indexes the recording's store (the layout's is read from the stream).
     assert_eq!(manifests.len(), 1);
     manifests[0].sanity_check_heavy().unwrap();
     assert!(json_a.contains("\"seed\":7"));
+    // The recording names the seed in force, not the file's.
+    let rrd = dir.join("1.rrd");
+    let ids: Vec<String> = mammoth::recording::read_messages(&rrd)
+        .unwrap()
+        .into_iter()
+        .filter_map(|m| match m {
+            rerun::external::re_log_types::LogMsg::SetStoreInfo(i) => {
+                Some(i.info.store_id.recording_id().to_string())
+            }
+            _ => None,
+        })
+        .collect();
+    assert!(ids.iter().any(|id| id == "drive_highway-seed7"), "{ids:?}");
+}
+
+#[test]
+fn a_recording_that_cannot_be_written_fails_with_2_after_the_json_is_written() {
+    let dir = temp_dir("unwritable");
+    let json = dir.join("metrics.json");
+    let out = mammoth()
+        .arg("run")
+        .arg(scenarios_dir().join("estop.toml"))
+        .args(["--quiet", "--json"])
+        .arg(&json)
+        .args(["--rrd", "/nonexistent-mammoth-dir/run.rrd"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("cannot finish the recording") && err.contains("/nonexistent-mammoth-dir"),
+        "{err}"
+    );
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(metrics["scenario"], "estop");
+}
+
+#[test]
+fn every_recording_carries_its_viewer_layout() {
+    use mammoth::recording::{read_messages, read_store};
+    use rerun::external::re_log_types::{LogMsg, StoreKind};
+    let dir = temp_dir("layout");
+    let rrd = dir.join("stand.rrd");
+    let out = mammoth()
+        .arg("run")
+        .arg(scenarios_dir().join("stand.toml"))
+        .args(["--quiet", "--rrd"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let layout = read_store(&rrd, StoreKind::Blueprint).unwrap();
+    let entities: Vec<String> = layout.iter().map(|c| c.entity_path().to_string()).collect();
+    let count = |prefix: &str, end: &str| {
+        entities
+            .iter()
+            .filter(|e| e.starts_with(prefix) && e.ends_with(end))
+            .count()
+    };
+    assert!(entities.iter().any(|e| e == "/viewport"), "{entities:?}");
+    assert_eq!(count("/container/", ""), 4, "{entities:?}");
+    assert_eq!(count("/view/", "/ViewContents"), 10, "{entities:?}");
+    assert_eq!(count("/view/", "/EyeControls3D"), 1, "{entities:?}");
+    // The 3D view, its eye following the body, and the grouped time series by name.
+    let text: String = layout.iter().map(|c| format!("{c}")).collect();
+    for needle in [
+        "3D",
+        "[/rover/body]",
+        "TimeSeries",
+        "Hips: position",
+        "Wheels: velocity",
+        "Currents (A) and total energy (J)",
+        "Scenario",
+        "Result",
+    ] {
+        assert!(text.contains(needle), "no {needle:?} in the layout");
+    }
+    // The layout is made the application's default and active one.
+    let activation = read_messages(&rrd)
+        .unwrap()
+        .into_iter()
+        .find_map(|m| match m {
+            LogMsg::BlueprintActivationCommand(c) => Some(c),
+            _ => None,
+        })
+        .expect("an activation command");
+    assert!(activation.make_active && activation.make_default);
+    assert_eq!(activation.blueprint_id.kind(), StoreKind::Blueprint);
 }
 
 fn refused(name: &str, text: &str) -> String {
