@@ -32,37 +32,29 @@ pub struct SoakArgs {
     pub csv: Option<PathBuf>,
 }
 
-fn sim_seconds(text: &str) -> Result<f64, String> {
+/// A number in `lo..=hi` (`unit` for the message).
+fn within(text: &str, lo: f64, hi: f64, unit: &str) -> Result<f64, String> {
     let v: f64 = text
+        .trim()
         .parse()
         .map_err(|_| format!("`{text}` is not a number"))?;
-    if v.is_finite() && (1.0..=86_400.0).contains(&v) {
+    if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(v)
     } else {
-        Err(format!("{v} s is not in 1..=86400 s"))
+        Err(format!("{v}{unit} is not in {lo}..={hi}{unit}"))
     }
+}
+
+fn sim_seconds(text: &str) -> Result<f64, String> {
+    within(text, 1.0, 86_400.0, " s")
 }
 
 fn probability(text: &str) -> Result<f64, String> {
-    let v: f64 = text
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number"))?;
-    if (0.0..=0.5).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} is not in 0..=0.5"))
-    }
+    within(text, 0.0, 0.5, "")
 }
 
 fn jitter(text: &str) -> Result<f64, String> {
-    let v: f64 = text
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number"))?;
-    if (0.0..=0.2).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} s is not in 0..=0.2 s"))
-    }
+    within(text, 0.0, 0.2, " s")
 }
 
 /// The resident memory of process `pid` (kB), from /proc.

@@ -1,8 +1,8 @@
 //! Rerun recordings of a run (`mammoth run --rrd FILE`, or `--connect` to a live viewer).
 //!
-//! - [`scene`]: the world and the rover's solids, logged once; the terrain lit and coloured by
+//! - `scene`: the world and the rover's solids, logged once; the terrain lit and coloured by
 //!   height.
-//! - [`series`]: every logged cycle (10 Hz) on the `sim_time` timeline: the links posed, the
+//! - `series`: every logged cycle (10 Hz) on the `sim_time` timeline: the links posed, the
 //!   trajectory, contacts, support polygon and centre of mass, and the time series.
 //! - [`blueprint`]: the default viewer layout the recording carries.
 //! - [`rrd_file`]: the file, its stores and footer.

@@ -1,13 +1,18 @@
 //! The MAMMOTH rover's on-board controller (thesis sec. 3.3), and the boundary that lets the very
 //! same code drive the twin or the real hardware.
 //!
+//! - [`actuators`]: the one table of the 16 actuators (names, roles, rotary slots) that the
+//!   protocol, the controller and the twin share.
 //! - [`messages`]: the [`SensorFrame`] read from the hardware and the [`ActuatorCommands`]
 //!   written to it.
 //! - [`Transport`]: how the controller reaches hardware; [`UdpLink`] speaks the wire protocol of
-//!   docs/protocol.md ([`protocol`]), the twin's in-process link lives in the root package.
+//!   docs/protocol.md ([`protocol`]: epochs, sequence numbers, the bus schedule), with
+//!   [`assembler`] folding what arrives into frames; the twin's in-process link lives in the root
+//!   package.
 //! - [`Controller`]: the state [`estimator`] (odometry, eq. 4.20, fused with localisation), the
 //!   embedded kinematics for teleoperation ([`teleop`], eqs 4.21-4.23), the [`path_follower`] of
-//!   sec. 3.3.2, and the safety layer (joint limits, stability floor, link timeout).
+//!   sec. 3.3.2, and the safety layer (joint limits, stability floor, and a silence limit per
+//!   sensor stream, [`StreamTimeouts`]).
 //! - [`validation_trials`]: the five trials of sec. 5.1 as manoeuvres.
 //!
 //! Time is always passed in; nothing here reads a clock, so the same code runs in lockstep with

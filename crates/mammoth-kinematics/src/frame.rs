@@ -128,7 +128,7 @@ fn exact_sin_cos(a: f64) -> (f64, f64) {
     }
 }
 
-/// [u]x: the skew-symmetric matrix of `u`, so that `skew(u) * v == u.cross(v)` (sec. 4.1).
+/// `[u]x`: the skew-symmetric matrix of `u`, so that `skew(u) * v == u.cross(v)` (sec. 4.1).
 pub fn skew(u: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -u.z, u.y, u.z, 0.0, -u.x, -u.y, u.x, 0.0)
 }

@@ -8,7 +8,8 @@
 //!   eq. 6.2); [`PlaneProblem`] is a point in a plane, whose optimum is known.
 //! - Planners, each seeded and deterministic for its seed: [`fmt_star`] (Alg. 1),
 //!   [`bfmt_star`] (Algs 2-4, [`Termination`]), [`hbfmt_star`] (Alg. 5 with Algs 6-9), and the
-//!   baselines [`rrt_star`] / informed RRT* and [`bit_star`]. [`plan`] runs any of them by
+//!   baselines [`rrt_star`] / informed RRT* and [`bit_star`] (their informed sets drawn per metric
+//!   group, [`informed`]). Every planner keeps to its time limit. [`plan`] runs any of them by
 //!   [`PlannerKind`]. Each returns a [`PlanOutcome`]: success, path, cost, time, samples and
 //!   [`Counters`] (collision checks, nearest-neighbour queries).
 //! - [`KdTree`]: the nearest-neighbour index, pruning with the problem's metric.

@@ -724,7 +724,7 @@ impl Problem for RoverProblem {
             .is_ok()
     }
 
-    /// Eq. 6.2: [`RoverProblem::work`].
+    /// Eq. 6.2, the work cost (with the errata of FACTS.md).
     fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
         self.work(a, b)
     }

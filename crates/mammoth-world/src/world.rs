@@ -64,7 +64,7 @@ pub struct World {
     pub name: String,
     /// What it is.
     pub description: String,
-    /// Its extent from the origin: x in [0, size[0]], y in [0, size[1]] (m).
+    /// Its extent from the origin: x from 0 to `size[0]`, y from 0 to `size[1]` (m).
     pub size: [f64; 2],
     /// The terrain.
     pub terrain: Terrain,
