@@ -50,13 +50,18 @@ fn limit_deg(rad: f64) -> f64 {
     (rad.to_degrees() * 1e9).round() / 1e9
 }
 
+/// The rover `mammoth kin` evaluates: MAMMOTH.
+fn rover() -> RoverGeometry {
+    RoverGeometry::mammoth()
+}
+
 fn parse_hips(text: &str) -> Result<[f64; 4], String> {
-    let l = RoverGeometry::mammoth().limits;
+    let l = rover().limits;
     list_arg::degrees_within(text, limit_deg(l.hip_min), limit_deg(l.hip_max), "the hip")
 }
 
 fn parse_thighs(text: &str) -> Result<[f64; 4], String> {
-    let l = RoverGeometry::mammoth().limits;
+    let l = rover().limits;
     let (lo, hi) = (limit_deg(l.thigh_min), limit_deg(l.thigh_max));
     list_arg::degrees_within(text, lo, hi, "the thigh")
 }
@@ -195,7 +200,7 @@ pub struct MobilityArgs {
 
 /// Run `mammoth kin`.
 pub fn run(args: &KinArgs) -> Result<ExitCode> {
-    let g = RoverGeometry::mammoth();
+    let g = rover();
     let text = match &args.command {
         KinCommand::Fk(a) => fk(&g, a)?,
         KinCommand::Jacobian(a) => jacobian(&g, a)?,

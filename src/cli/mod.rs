@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 pub mod bench_progress;
 pub mod kin;
 pub mod list_arg;
+pub mod ompl_log;
 pub mod partial_csv;
 pub mod plan;
 pub mod planner_bench;

@@ -81,14 +81,11 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
     let start = scenario
         .as_ref()
         .map_or_else(StartState::table_7_1, |s| s.start);
-    let twin = Twin::new(
-        world,
-        &mammoth::default_robot(),
-        RoverBuild::default(),
-        &start,
-        seed,
-    )
-    .context("cannot place the rover")?;
+    let rover = scenario
+        .as_ref()
+        .map_or_else(RoverBuild::default, |s| s.rover.clone());
+    let twin = Twin::new(world, &mammoth::default_robot(), rover, &start, seed)
+        .context("cannot place the rover")?;
     let bus = HardwareBus::new(twin, SensorNoise::default(), seed);
     let faults = FaultSchedule::new(
         scenario

@@ -155,7 +155,7 @@ impl Recorder {
             open: BTreeMap::new(),
             next_id: 1,
             description: crate::default_robot(),
-            geometry: RoverGeometry::mammoth(),
+            geometry: scenario.rover.geometry.clone(),
             cycles: 0,
             logs: 0,
             trail: Vec::new(),
