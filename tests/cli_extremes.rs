@@ -27,10 +27,12 @@ fn repo(path: &str) -> String {
         .into_owned()
 }
 
-/// Run `mammoth ARGS`; its exit status, or a failure message if it panicked or overran `limit`.
-fn status(args: &[String], limit: Duration) -> Result<i32, String> {
+/// Run `mammoth ARGS` in `dir` (where files an extreme value names, `--out=nan`, land); its exit
+/// status, or a failure message if it panicked or overran `limit`.
+fn status(args: &[String], dir: &std::path::Path, limit: Duration) -> Result<i32, String> {
     let mut child = Command::new(env!("CARGO_BIN_EXE_mammoth"))
         .args(args)
+        .current_dir(dir)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -188,6 +190,7 @@ fn every_flag_with_extreme_values_exits_0_1_or_2_in_time() {
         }
     }
     // Two at a time: CI has two cores.
+    let scratch_dir = scratch.as_path();
     let failures: Vec<String> = std::thread::scope(|scope| {
         let halves: Vec<Vec<(Vec<String>, Duration)>> = vec![
             runs.iter().step_by(2).cloned().collect(),
@@ -198,7 +201,7 @@ fn every_flag_with_extreme_values_exits_0_1_or_2_in_time() {
             .map(|half| {
                 scope.spawn(move || {
                     half.into_iter()
-                        .map(|(args, limit)| status(&args, limit))
+                        .map(|(args, limit)| status(&args, scratch_dir, limit))
                         .collect::<Vec<_>>()
                 })
             })
