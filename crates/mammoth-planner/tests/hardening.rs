@@ -233,9 +233,13 @@ fn informed_samples_come_from_the_informed_set_uniformly_and_cheaply() {
             100.0 * plain
         );
         assert!(direct > plain, "{direct} vs {plain}");
-        if factor < 1.05 {
-            assert!(direct > 100.0 * plain, "{direct} vs {plain}");
-        }
+        // The figures BENCHMARKS.md quotes (seeded draws: they repeat).
+        let (lo, hi) = match factor {
+            1.3 => (0.08, 0.13),
+            1.1 => (0.01, 0.025),
+            _ => (1e-4, 2e-3),
+        };
+        assert!((lo..hi).contains(&direct), "{factor}: {direct}");
     }
     // The same distribution as plain rejection: ten bins of x, each within 1.5 points.
     let best = 1.3 * set.least();
