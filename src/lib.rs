@@ -34,6 +34,7 @@
 
 pub mod hardware;
 pub mod output_file;
+pub mod plan_following;
 pub mod recording;
 pub mod scenario;
 pub mod twin;

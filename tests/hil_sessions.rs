@@ -306,6 +306,12 @@ fn random_and_damaged_datagrams_at_every_port_are_counted_and_never_acted_on() {
             client
                 .send_to(&bytes, port(addr, Endpoint::ALL[k % 3]))
                 .unwrap();
+            // Paced at one datagram per port per millisecond: a burst of 600 overflows the
+            // kernel's receive buffers when CI's two cores are busy with other tests, and a
+            // datagram the kernel drops never reaches the server to be counted.
+            if k % 3 == 2 {
+                std::thread::sleep(Duration::from_millis(1));
+            }
         }
         std::thread::sleep(Duration::from_millis(300));
         stop.store(true, Ordering::Relaxed);

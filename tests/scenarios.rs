@@ -30,6 +30,16 @@ fn every_shipped_scenario_meets_its_criteria() {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     files.sort();
+    // The plan-following trials of Table 7.2 are minutes each: `mammoth report plan-following`
+    // runs them (its shortened cut is tests/plan_following.rs). Here they must load.
+    let (trials, files): (Vec<PathBuf>, Vec<PathBuf>) = files.into_iter().partition(|p| {
+        p.file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with("plan_following_trial"))
+    });
+    assert_eq!(trials.len(), 10, "Table 7.2's ten trials: {trials:?}");
+    for t in &trials {
+        Scenario::load(t).unwrap_or_else(|e| panic!("{e}"));
+    }
     assert!(files.len() >= 9, "{files:?}");
     // Two at a time: CI has two cores.
     let results: Vec<(PathBuf, mammoth::scenario::runner::RunResult)> = std::thread::scope(|s| {
@@ -75,10 +85,11 @@ fn every_shipped_scenario_meets_its_criteria() {
         }
     }
     assert!(failed.is_empty(), "{failed:#?}");
-    // The known limit the trial files state: trials 3 and 4 ride on a diagonal pair of wheels.
+    // What the trial files state: with the thighs sharing the load, trials 3 and 4 keep all four
+    // wheels down (without it they rode on a diagonal pair, beta -9.6 and -5.5 deg).
     for (name, beta, attitude) in [
-        ("kinematic_validation_trial3", -9.6, 7.2),
-        ("kinematic_validation_trial4", -5.5, 5.0),
+        ("kinematic_validation_trial3", 52.1, 0.24),
+        ("kinematic_validation_trial4", 42.2, 0.09),
     ] {
         let (_, r) = results
             .iter()
@@ -86,7 +97,7 @@ fn every_shipped_scenario_meets_its_criteria() {
             .expect("shipped");
         let m = &r.metrics;
         assert!(
-            (m.beta_min_deg - beta).abs() < 0.05 && (m.attitude_max_deg - attitude).abs() < 0.05,
+            (m.beta_min_deg - beta).abs() < 0.05 && (m.attitude_max_deg - attitude).abs() < 0.01,
             "{name}: beta min {:.2} deg, attitude max {:.2} deg",
             m.beta_min_deg,
             m.attitude_max_deg
@@ -204,7 +215,7 @@ fn every_recording_carries_its_viewer_layout() {
     };
     assert!(entities.iter().any(|e| e == "/viewport"), "{entities:?}");
     assert_eq!(count("/container/", ""), 4, "{entities:?}");
-    assert_eq!(count("/view/", "/ViewContents"), 10, "{entities:?}");
+    assert_eq!(count("/view/", "/ViewContents"), 12, "{entities:?}");
     assert_eq!(count("/view/", "/EyeControls3D"), 1, "{entities:?}");
     // The 3D view, its eye following the body, and the grouped time series by name.
     let text: String = layout.iter().map(|c| format!("{c}")).collect();
@@ -508,9 +519,10 @@ fn scenarios_lists_every_file_with_its_description() {
 }
 
 #[test]
-fn the_readme_scenario_example_is_a_valid_scenario() {
+fn the_documented_scenario_example_is_a_valid_scenario() {
     let readme =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scenarios.md"))
+            .unwrap();
     let start = readme
         .find("```toml\nname = \"my_run\"")
         .expect("the example")

@@ -8,6 +8,8 @@ pub mod list_arg;
 pub mod ompl_log;
 pub mod partial_csv;
 pub mod plan;
+pub mod plan_following_plots;
+pub mod plan_following_report;
 pub mod planner_bench;
 pub mod planner_plots;
 pub mod run;
@@ -47,6 +49,24 @@ pub enum Command {
     /// Benchmarks: `mammoth bench planners` runs the thesis's planner experiment (Table 6.1),
     /// `mammoth bench soak` soaks `mammoth serve` over a lossy link.
     Bench(planner_bench::BenchArgs),
+    /// Reports that reproduce the thesis's experiments: `mammoth report plan-following` plans
+    /// and follows the ten traverses of Table 7.2 (ch. 7) and compares them with the plans.
+    Report(ReportArgs),
+}
+
+/// Arguments of `mammoth report`.
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// Which report.
+    #[command(subcommand)]
+    pub what: ReportWhat,
+}
+
+/// The reports.
+#[derive(Debug, Subcommand)]
+pub enum ReportWhat {
+    /// Table 7.2's traverses planned with HBFMT* and followed in the twin (Figs 7.4-7.7).
+    PlanFollowing(plan_following_report::PlanFollowingArgs),
 }
 
 /// Arguments of `mammoth urdf`.

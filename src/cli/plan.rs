@@ -3,10 +3,10 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result, bail};
-use mammoth_planner::{PlanOutcome, PlannerConfig, PlannerKind, RoverOptions, RoverProblem, plan};
-use mammoth_world::{MAX_SAMPLES, MAX_TIME_LIMIT_S, PlanningSetup, World};
-use serde::Serialize;
+use anyhow::{Context, Result};
+use mammoth::plan_following::{PlanFile, PlanRequest};
+use mammoth_planner::{PlannerConfig, PlannerKind, RoverProblem, plan};
+use mammoth_world::{MAX_SAMPLES, MAX_TIME_LIMIT_S, World};
 
 /// Arguments of `mammoth plan`. Every default comes from the world file's `[planning]`.
 #[derive(Debug, Clone, clap::Args)]
@@ -117,8 +117,6 @@ fn angle_margin(text: &str) -> Result<f64, String> {
     })
 }
 
-const DIMENSIONS: [&str; 8] = ["x", "y", "z", "yaw", "q_h1", "q_h2", "q_h3", "q_h4"];
-
 /// Equality constraints: dimension names of the 8-DOF space and values in SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fixes(pub Vec<(String, f64)>);
@@ -130,22 +128,10 @@ fn fixes(text: &str) -> Result<Fixes, String> {
         let (name, value) = part
             .split_once('=')
             .ok_or_else(|| format!("'{part}' is not name=value"))?;
-        let name = name.trim().to_lowercase();
-        if !DIMENSIONS.contains(&name.as_str()) {
-            return Err(format!(
-                "no dimension '{name}' (one of {})",
-                DIMENSIONS.join(", ")
-            ));
-        }
+        let (name, v) = mammoth::plan_following::fixed_dimension(name, number(value)?)?;
         if out.iter().any(|(n, _)| *n == name) {
             return Err(format!("'{name}' is fixed twice"));
         }
-        let v = number(value)?;
-        let v = if matches!(name.as_str(), "x" | "y" | "z") {
-            v
-        } else {
-            v.to_radians()
-        };
         out.push((name, v));
     }
     Ok(Fixes(out))
@@ -157,149 +143,30 @@ pub fn problem_and_config(
     args: &ProblemArgs,
 ) -> Result<(World, RoverProblem, PlannerConfig)> {
     let world = World::load(world_path)?;
-    let Some(setup) = world.planning.clone() else {
-        bail!(
-            "{}: this world has no [planning] section (start, goal and parameters)",
-            world_path.display()
-        );
-    };
-    let options = options(&setup, args);
-    let problem = RoverProblem::new(&world, &setup.start, &setup.goal, options)
-        .with_context(|| format!("{}: the planning problem", world_path.display()))?;
-    let config = PlannerConfig {
-        samples: setup.samples,
-        sub_samples: args.sub_samples.map_or(setup.sub_samples, |n| n as usize),
-        r_singe: args.r_singe.unwrap_or(setup.r_singe),
-        r_tunnel: args.r_tunnel.unwrap_or(setup.r_tunnel_kj),
-        ell: args.ell.unwrap_or(setup.ell),
-        time_limit_s: Some(args.time_limit.unwrap_or(setup.time_limit_s)),
-        ..PlannerConfig::default()
-    };
+    let (problem, config) = request(args)
+        .problem(&world)
+        .with_context(|| world_path.display().to_string())?;
     Ok((world, problem, config))
 }
 
-fn options(setup: &PlanningSetup, args: &ProblemArgs) -> RoverOptions {
-    let fixed = args.fix.clone().map(|f| f.0).unwrap_or_default();
-    RoverOptions {
-        beta_min: args.beta_min_deg.map_or(setup.beta_min, f64::to_radians),
+/// The flags as a planning request (planner and seed left to the caller).
+pub fn request(args: &ProblemArgs) -> PlanRequest {
+    PlanRequest {
+        sub_samples: args.sub_samples.map(|n| n as usize),
+        r_singe: args.r_singe,
+        r_tunnel_kj: args.r_tunnel,
+        ell: args.ell,
+        beta_min: args.beta_min_deg.map(f64::to_radians),
         feedback_sampling: if args.feedback_sampling {
-            true
+            Some(true)
         } else if args.no_feedback_sampling {
-            false
+            Some(false)
         } else {
-            setup.feedback_sampling
+            None
         },
-        obstacle_margin: setup.obstacle_margin,
-        xy_range: Some([setup.x_range, setup.y_range]),
-        z_range: setup.z_range,
-        yaw_range: setup.yaw_range,
-        hip_range: setup.hip_range,
-        fixed,
-        ..RoverOptions::default()
-    }
-}
-
-/// One waypoint in the JSON output.
-#[derive(Serialize)]
-pub struct WaypointJson {
-    x: f64,
-    y: f64,
-    z: f64,
-    yaw_deg: f64,
-    hips_deg: [f64; 4],
-    thighs_deg: [f64; 4],
-    /// 1..4, or null.
-    raised_leg: Option<usize>,
-}
-
-/// The cost split of Fig. 7.5, kJ.
-#[derive(Serialize)]
-pub struct CostSplitJson {
-    translation: f64,
-    z: f64,
-    yaw: f64,
-    q_h1: f64,
-    q_h2: f64,
-    q_h3: f64,
-    q_h4: f64,
-    q_u1: f64,
-    q_u2: f64,
-    q_u3: f64,
-    q_u4: f64,
-}
-
-/// The JSON written by `mammoth plan`.
-#[derive(Serialize)]
-pub struct PlanJson {
-    world: String,
-    planner: String,
-    seed: u64,
-    samples_requested: usize,
-    success: bool,
-    /// Null when no path was found.
-    cost_kj: Option<f64>,
-    cost_by_subspace_kj: Option<CostSplitJson>,
-    time_s: f64,
-    samples: usize,
-    collision_checks: u64,
-    nearest_neighbour_queries: u64,
-    subspace_paths: usize,
-    path: Vec<WaypointJson>,
-}
-
-/// The JSON of one outcome.
-pub fn plan_json(
-    world: &World,
-    problem: &RoverProblem,
-    kind: PlannerKind,
-    config: &PlannerConfig,
-    o: &PlanOutcome,
-) -> PlanJson {
-    let split = o.success.then(|| {
-        let c = problem.cost_by_subspace(&o.path);
-        CostSplitJson {
-            translation: c.translation,
-            z: c.z,
-            yaw: c.yaw,
-            q_h1: c.hips[0],
-            q_h2: c.hips[1],
-            q_h3: c.hips[2],
-            q_h4: c.hips[3],
-            q_u1: c.thighs[0],
-            q_u2: c.thighs[1],
-            q_u3: c.thighs[2],
-            q_u4: c.thighs[3],
-        }
-    });
-    PlanJson {
-        world: world.name.clone(),
-        planner: kind.name().into(),
-        seed: config.seed,
-        samples_requested: config.samples,
-        success: o.success,
-        cost_kj: o.success.then_some(o.cost),
-        cost_by_subspace_kj: split,
-        time_s: o.time_s,
-        samples: o.samples,
-        collision_checks: o.counters.collision_checks,
-        nearest_neighbour_queries: o.counters.nearest_queries,
-        subspace_paths: o.subspace_paths,
-        path: o
-            .path
-            .iter()
-            .map(|s| {
-                let w = problem.waypoint(s);
-                WaypointJson {
-                    x: w.position[0],
-                    y: w.position[1],
-                    z: w.position[2],
-                    yaw_deg: w.yaw.to_degrees(),
-                    hips_deg: w.hips.map(f64::to_degrees),
-                    thighs_deg: w.thighs.map(f64::to_degrees),
-                    raised_leg: w.raised_leg.map(|l| l + 1),
-                }
-            })
-            .collect(),
+        fixed: args.fix.clone().map(|f| f.0).unwrap_or_default(),
+        time_limit_s: args.time_limit,
+        ..PlanRequest::default()
     }
 }
 
@@ -311,7 +178,7 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         config.samples = n as usize;
     }
     let outcome = plan(&problem, args.planner, &config);
-    let json = plan_json(&world, &problem, args.planner, &config, &outcome);
+    let json = PlanFile::from_outcome(&world.name, &problem, args.planner, &config, &outcome);
     let summary = summary(&world, args.planner, &config, &json);
     let to_stdout = args.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
     if to_stdout {
@@ -334,7 +201,7 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
     })
 }
 
-fn summary(world: &World, kind: PlannerKind, c: &PlannerConfig, j: &PlanJson) -> String {
+fn summary(world: &World, kind: PlannerKind, c: &PlannerConfig, j: &PlanFile) -> String {
     let mut s = format!(
         "{} in {}: n = {}, n# = {}, seed {}\n",
         kind.label(),

@@ -11,7 +11,7 @@ use super::planner_bench::{Batch, PlannerRuns};
 
 const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-fn register_font() {
+pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The font is compiled in, so this cannot fail for want of a file.

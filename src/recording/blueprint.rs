@@ -78,6 +78,10 @@ fn series_views() -> Vec<ViewSpec> {
         ),
         series("Currents (A) and total energy (J)", currents),
         series("Link: packets", vec!["+ /plots/link/**".into()]),
+        series(
+            "Plan following: accumulated work (kJ), plan and twin, on the tau_percent timeline",
+            vec!["+ /plots/plan_work/**".into()],
+        ),
     ]
 }
 
@@ -167,10 +171,17 @@ pub(super) fn chunks(next_id: &mut u128) -> Result<Vec<Chunk>, RecordingError> {
         origin: "/",
         contents: vec![format!("+ /{entity}")],
     };
+    let events = ViewSpec {
+        class: "TextLog",
+        name: "Events".into(),
+        origin: "/",
+        contents: vec!["+ /events".into()],
+    };
     let scene_path = rows.view(1, &scene, Some(&eye));
     let info = rows.view(2, &text("Scenario", "info"), None);
     let result = rows.view(3, &text("Result", "result"), None);
-    let (text_path, _) = rows.container(99, ContainerKind::Tabs, &[info, result]);
+    let events = rows.view(4, &events, None);
+    let (text_path, _) = rows.container(99, ContainerKind::Tabs, &[info, result, events]);
     let series: Vec<String> = series_views()
         .iter()
         .enumerate()

@@ -4,6 +4,9 @@
 //!   height.
 //! - `series`: every logged cycle (10 Hz) on the `sim_time` timeline: the links posed, the
 //!   trajectory, contacts, support polygon and centre of mass, and the time series.
+//! - `plan`: for a plan task, the planned path and the planned poses at its waypoints
+//!   (ghosted), contacts with obstacles as marked events, and the accumulated work of plan and
+//!   twin by sub-space on the `tau_percent` timeline.
 //! - [`blueprint`]: the default viewer layout the recording carries.
 //! - [`rrd_file`]: the file, its stores and footer.
 //!
@@ -13,6 +16,7 @@
 //! while logging (a chunk that cannot be built) is kept and reported by [`Recorder::finish`].
 
 pub mod blueprint;
+mod plan;
 pub mod rrd_file;
 mod scene;
 mod series;
@@ -101,6 +105,8 @@ pub struct Recorder {
     cycles: u64,
     logs: u64,
     trail: Vec<[f32; 3]>,
+    touches_logged: usize,
+    contact_marks: Vec<[f32; 3]>,
 }
 
 impl Recorder {
@@ -159,9 +165,12 @@ impl Recorder {
             cycles: 0,
             logs: 0,
             trail: Vec::new(),
+            touches_logged: 0,
+            contact_marks: Vec::new(),
         };
         r.log_world(&scenario.world)?;
         r.log_rover_solids()?;
+        r.log_plan(scenario)?;
         r.log_static(
             "info",
             &rerun::TextDocument::new(format!(
@@ -184,15 +193,28 @@ impl Recorder {
         t: Option<f64>,
         data: &dyn AsComponents,
     ) -> Result<(), RecordingError> {
-        let row = RowId::from_u128(self.id());
-        let timepoint = match t {
-            Some(t) => TimePoint::default().with(
+        let timepoint = t.map(|t| {
+            TimePoint::default().with(
                 self.timeline,
                 TimeCell::from_duration_nanos((t * 1e9).round() as i64),
-            ),
-            None => TimePoint::default(),
-        };
+            )
+        });
         let key = format!("{}{entity}", if t.is_some() { "t:" } else { "s:" });
+        self.log_at(entity, key, timepoint, data)
+    }
+
+    /// Log `data` at `entity` at `timepoint` (or statically with `None`), rows of the same
+    /// `key` going into one chunk.
+    fn log_at(
+        &mut self,
+        entity: &str,
+        key: String,
+        timepoint: Option<TimePoint>,
+        data: &dyn AsComponents,
+    ) -> Result<(), RecordingError> {
+        let row = RowId::from_u128(self.id());
+        let is_static = timepoint.is_none();
+        let timepoint = timepoint.unwrap_or_default();
         let chunk_id = ChunkId::from_u128(self.id());
         let mut pending = self.open.remove(&key).unwrap_or_else(|| PendingChunk {
             id: chunk_id,
@@ -202,7 +224,7 @@ impl Recorder {
         pending
             .rows
             .push((row, timepoint, data.as_serialized_batches()));
-        if pending.rows.len() >= ROWS_PER_CHUNK || t.is_none() {
+        if pending.rows.len() >= ROWS_PER_CHUNK || is_static {
             self.seal(pending)?;
         } else {
             self.open.insert(key, pending);
@@ -243,6 +265,9 @@ impl Recorder {
     pub fn finish(mut self, result: &RunResult) -> Result<(), RecordingError> {
         if let Some(failure) = self.failure.take() {
             return Err(failure);
+        }
+        if let Some(p) = &result.metrics.plan_following {
+            self.log_work_against_tau(p)?;
         }
         let summary = serde_json::to_string_pretty(&result.metrics).unwrap_or_default();
         self.log_static(

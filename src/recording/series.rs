@@ -17,6 +17,7 @@ const TRAIL_EVERY: u64 = 50;
 impl Recorder {
     pub(super) fn record(&mut self, view: &CycleView) -> Result<(), RecordingError> {
         let t = view.time;
+        self.record_touches(view)?;
         // The rover: links posed, trajectory, contacts, support polygon, centre of mass.
         match view.twin {
             Some(twin) => {

@@ -34,7 +34,7 @@ pub(crate) struct Bad {
 }
 
 impl Bad {
-    fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+    pub(crate) fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self {
             field: field.into(),
             message: message.into(),
@@ -48,7 +48,7 @@ impl Bad {
     }
 }
 
-type Checked<T> = Result<T, Bad>;
+pub(crate) type Checked<T> = Result<T, Bad>;
 
 /// A bound as people read it: at most four decimals.
 fn show(v: f64) -> String {
@@ -74,7 +74,7 @@ pub(crate) fn in_range(field: &str, value: f64, lo: f64, hi: f64, unit: &str) ->
 }
 
 /// `value` if it is a number in `(0, hi]`.
-fn positive(field: &str, value: f64, hi: f64, unit: &str) -> Checked<f64> {
+pub(crate) fn positive(field: &str, value: f64, hi: f64, unit: &str) -> Checked<f64> {
     if value.is_finite() && value > 0.0 && value <= hi {
         Ok(value)
     } else {
@@ -266,13 +266,21 @@ pub(crate) fn task(
     world: &World,
     g: &RoverGeometry,
     duration: f64,
+    scenario: &std::path::Path,
 ) -> Checked<TaskSpec> {
-    check_task(t.get_ref(), world, g, duration).map_err(|b| b.at(t))
+    check_task(t.get_ref(), world, g, duration, scenario).map_err(|b| b.at(t))
 }
 
-fn check_task(t: &TaskFile, world: &World, g: &RoverGeometry, duration: f64) -> Checked<TaskSpec> {
+fn check_task(
+    t: &TaskFile,
+    world: &World,
+    g: &RoverGeometry,
+    duration: f64,
+    scenario: &std::path::Path,
+) -> Checked<TaskSpec> {
     let follower = FollowerConfig::default();
     match t {
+        TaskFile::Plan(p) => super::check_plan::plan_task(p, world, g, scenario),
         TaskFile::Hold => Ok(TaskSpec::Hold),
         TaskFile::Teleop { timeline } => {
             let mut steps: Vec<TeleopStep> = Vec::new();

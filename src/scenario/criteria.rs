@@ -56,7 +56,8 @@ impl Criterion {
     }
 }
 
-/// The scalar metrics a criterion may name; `energy_j.leg1_hip` and its kin name one actuator.
+/// The scalar metrics a criterion may name; `energy_j.leg1_hip` and its kin name one actuator,
+/// and a plan task adds [`crate::plan_following::PlanFollowingMetrics::SCALARS`].
 pub const METRICS: &[&str] = &[
     "body_drift_m",
     "body_speed_mean_mps",
@@ -87,14 +88,26 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
             "`{text}` is not `METRIC OP VALUE`, e.g. `beta_min_deg > 0`"
         ));
     };
+    let subspace = |prefix: &str| {
+        metric
+            .strip_prefix(prefix)
+            .is_some_and(|n| mammoth_planner::SubspaceCost::NAMES.contains(&n))
+    };
+    let plan = crate::plan_following::PlanFollowingMetrics::SCALARS;
     let known = METRICS.contains(&metric)
+        || plan.contains(&metric)
         || metric
             .strip_prefix("energy_j.")
-            .is_some_and(|a| ActuatorId::from_name(a).is_some());
+            .is_some_and(|a| ActuatorId::from_name(a).is_some())
+        || subspace("nrmse.")
+        || subspace("rmse_j.");
     if !known {
         return Err(format!(
-            "unknown metric `{metric}`; known: {}, energy_j.leg1_hip .. energy_j.leg4_wheel",
-            METRICS.join(", ")
+            "unknown metric `{metric}`; known: {}, energy_j.leg1_hip .. energy_j.leg4_wheel; \
+             for a plan task {}, nrmse.SUBSPACE and rmse_j.SUBSPACE (translation, z, yaw, \
+             q_h1 .. q_u4)",
+            METRICS.join(", "),
+            plan.join(", ")
         ));
     }
     let op = match op {

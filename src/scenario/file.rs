@@ -75,6 +75,32 @@ pub(crate) enum TaskFile {
         t1: [f64; 2],
         side_m: Option<f64>,
     },
+    Plan(Box<PlanTaskFile>),
+}
+
+/// A `plan` task: a plan file, or a planner with the settings of `mammoth plan` over the
+/// world's `[planning]` section; and the follower's limits.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PlanTaskFile {
+    pub plan_file: Option<String>,
+    pub planner: Option<String>,
+    pub samples: Option<u64>,
+    pub sub_samples: Option<u64>,
+    pub beta_min_deg: Option<f64>,
+    pub r_tunnel_kj: Option<f64>,
+    pub r_singe_m: Option<f64>,
+    pub ell: Option<f64>,
+    /// Equality constraints: dimension = value (deg for yaw and hips, m for x, y, z).
+    pub fix: Option<std::collections::BTreeMap<String, f64>>,
+    pub feedback_sampling: Option<bool>,
+    pub planner_seed: Option<u64>,
+    pub time_limit_s: Option<f64>,
+    pub max_speed_mps: Option<f64>,
+    pub max_yaw_rate_dps: Option<f64>,
+    pub epsilon: Option<f64>,
+    pub lookahead: Option<f64>,
+    pub stall_s: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -13,7 +13,8 @@ use mammoth_kinematics::{BodyPose, LEG_COUNT};
 use serde::Serialize;
 
 use super::run_loop::CycleView;
-use super::{Scenario, TaskSpec};
+use super::{PlanSource, Scenario, TaskSpec};
+use crate::plan_following::{FollowMeter, PlanFollowingMetrics};
 use crate::twin::{ActuatorId, ActuatorRole};
 
 /// The final body pose, in the JSON's units.
@@ -72,6 +73,9 @@ pub struct Metrics {
     pub stability_stops: u64,
     /// The controller's link counters.
     pub link: LinkStats,
+    /// A plan task's measurements (ch. 7).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan_following: Option<PlanFollowingMetrics>,
 }
 
 impl Metrics {
@@ -79,6 +83,9 @@ impl Metrics {
     pub fn value(&self, name: &str) -> Option<f64> {
         if let Some(actuator) = name.strip_prefix("energy_j.") {
             return self.energy_j.get(actuator).copied();
+        }
+        if let Some(v) = self.plan_following.as_ref().and_then(|p| p.value(name)) {
+            return v;
         }
         Some(match name {
             "body_drift_m" => self.body_drift_m,
@@ -121,6 +128,7 @@ pub struct Meter {
     telemetry_energy: BTreeMap<String, f64>,
     last_status_stamp: f64,
     last_linear_stamp: f64,
+    follow: Option<FollowMeter>,
 }
 
 impl Meter {
@@ -133,9 +141,28 @@ impl Meter {
                 let w = waypoints.last().expect("checked non-empty");
                 (None, Some((w.position, w.yaw)))
             }
+            TaskSpec::Plan(task) => match &task.source {
+                PlanSource::Ready(plan) => {
+                    let w = plan
+                        .steps
+                        .last()
+                        .expect("a checked plan has a goal")
+                        .waypoint;
+                    (None, Some((w.position, w.yaw)))
+                }
+                PlanSource::Planner(_) => (None, None),
+            },
             _ => (None, None),
         };
+        let follow = match &scenario.task {
+            TaskSpec::Plan(task) => match &task.source {
+                PlanSource::Ready(plan) => Some(FollowMeter::new(plan.clone(), task.stall_s)),
+                PlanSource::Planner(_) => None,
+            },
+            _ => None,
+        };
         Self {
+            follow,
             targets,
             goal,
             start: None,
@@ -198,6 +225,14 @@ impl Meter {
             self.parallelogram_max = Some(self.parallelogram_max.map_or(e, |m| m.max(e)));
         }
         self.integrate_telemetry(view.frame);
+        if let Some(f) = &mut self.follow {
+            f.observe(view);
+        }
+    }
+
+    /// Whether a plan task has ended: its goal reached or its follower stopped.
+    pub fn plan_finished(&self) -> bool {
+        self.follow.as_ref().is_some_and(FollowMeter::finished)
     }
 
     /// Eq. (5.1) from the reported currents and voltages, for runs without the twin in hand.
@@ -249,7 +284,9 @@ impl Meter {
         let final_yaw_error_deg = self
             .goal
             .map(|(_, yaw)| wrap(end.yaw - yaw).abs().to_degrees());
+        let plan_following = self.follow.map(|f| f.finish(&energy_j));
         Metrics {
+            plan_following,
             source,
             body_drift_m: (end.position - start.position).norm(),
             body_speed_mean_mps: if sim_time > 0.0 {

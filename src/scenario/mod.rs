@@ -10,6 +10,7 @@
 //! - [`metrics`] and [`criteria`]: what a run measures and how criteria judge it.
 
 pub(crate) mod check;
+mod check_plan;
 pub mod criteria;
 mod file;
 pub mod link_spec;
@@ -30,6 +31,7 @@ pub use link_spec::LinkSpec;
 pub use metrics::{FinalPose, Metrics};
 pub use run_loop::{CycleView, Observer};
 pub use runner::{CriterionResult, RunError, RunOptions, RunResult, run};
+pub use setup::prepare;
 
 use crate::twin::{RoverBuild, StartState};
 use file::ScenarioFile;
@@ -66,6 +68,8 @@ pub enum TaskSpec {
         /// Tolerance.
         epsilon: f64,
     },
+    /// Follow a plan (ch. 7).
+    Plan(Box<PlanTask>),
     /// A trial of sec. 5.1 on the square of side `side` from `t1`.
     Trial {
         /// 1..=5.
@@ -75,6 +79,27 @@ pub enum TaskSpec {
         /// Side (m).
         side: f64,
     },
+}
+
+/// Where a `plan` task's plan comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlanSource {
+    /// Planned before the run from the world's `[planning]` section.
+    Planner(crate::plan_following::PlanRequest),
+    /// A plan in hand (read from a file, or planned by [`prepare`]), made ready for the
+    /// follower.
+    Ready(std::sync::Arc<crate::plan_following::metrics::PreparedPlan>),
+}
+
+/// A `plan` task.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanTask {
+    /// The plan.
+    pub source: PlanSource,
+    /// The follower's tuning.
+    pub follower: mammoth_control::path_follower::FollowerConfig,
+    /// No progress for this long is a stop (s).
+    pub stall_s: f64,
 }
 
 /// One teleoperation request.
@@ -184,7 +209,7 @@ impl Scenario {
         let g = &rover.geometry;
         let start = check::start(&file.start, &world, g).map_err(bad)?;
         let controller = check::controller(file.controller.as_ref()).map_err(bad)?;
-        let task = check::task(&file.task, &world, g, duration).map_err(bad)?;
+        let task = check::task(&file.task, &world, g, duration, path).map_err(bad)?;
         let mut faults = Vec::new();
         for (i, f) in file.faults.iter().enumerate() {
             faults.push(check::fault(i, f, duration).map_err(bad)?);

@@ -219,7 +219,7 @@ pub fn run_loop<L: Link, C: CycleClock>(
         if t + half_cycle >= scenario.duration {
             break;
         }
-        if scenario.stop_when_done && controller.status().done {
+        if scenario.stop_when_done && (controller.status().done || meter.plan_finished()) {
             let at = *done_at.get_or_insert(t);
             if t - at >= SETTLE_AFTER_DONE {
                 break;

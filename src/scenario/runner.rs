@@ -40,6 +40,9 @@ pub enum RunError {
     /// An option is out of its range.
     #[error("{0}")]
     Options(String),
+    /// A plan task could not be planned.
+    #[error("{0}")]
+    Plan(String),
 }
 
 /// One criterion's verdict.
@@ -139,7 +142,7 @@ pub fn run(
     options: &RunOptions,
     observers: &mut [&mut dyn Observer],
 ) -> Result<RunResult, RunError> {
-    let scenario = options.apply(scenario);
+    let scenario = setup::prepare(&options.apply(scenario))?;
     let speed = options.speed()?;
     let wall = Instant::now();
     let mut controller = setup::controller(&scenario);

@@ -4,7 +4,8 @@ use mammoth_control::path_follower::{FollowerConfig, PathFollower};
 use mammoth_control::validation_trials::{Targets, trial};
 use mammoth_control::{Controller, Overlay, Task};
 
-use super::{Scenario, TaskSpec};
+use super::runner::RunError;
+use super::{PlanSource, Scenario, TaskSpec};
 use crate::hardware::HardwareBus;
 use crate::twin::sensors::SensorNoise;
 use crate::twin::{Twin, TwinError};
@@ -57,6 +58,17 @@ pub fn task_at(scenario: &Scenario, now: f64) -> Option<Task> {
                 Overlay::default(),
             ))
         }
+        TaskSpec::Plan(task) => {
+            // An unplanned task has nothing to follow yet: [`prepare`] plans it first.
+            let PlanSource::Ready(plan) = &task.source else {
+                return Some(Task::Hold);
+            };
+            let waypoints = plan.steps.iter().map(|s| s.waypoint).collect();
+            Some(Task::Follow(
+                Box::new(PathFollower::new(waypoints, task.follower)),
+                Overlay::default(),
+            ))
+        }
         TaskSpec::Trial { number, t1, side } => {
             let g = &scenario.rover.geometry;
             let t = trial(*number, Targets::square(*t1, *side), now, g)?;
@@ -66,4 +78,28 @@ pub fn task_at(scenario: &Scenario, now: f64) -> Option<Task> {
             ))
         }
     }
+}
+
+/// The scenario ready to run: a `plan` task that names a planner is planned now, before the
+/// traverse (sec. 7.1), from the world's `[planning]` section; anything else is as it was.
+pub fn prepare(scenario: &Scenario) -> Result<Scenario, RunError> {
+    let TaskSpec::Plan(task) = &scenario.task else {
+        return Ok(scenario.clone());
+    };
+    let PlanSource::Planner(request) = &task.source else {
+        return Ok(scenario.clone());
+    };
+    let plan = request
+        .plan(&scenario.world)
+        .map_err(|e| RunError::Plan(format!("{}: {e}", scenario.source.display())))?;
+    let g = &scenario.rover.geometry;
+    let limits = super::check_plan::limits(&task.follower, g);
+    let mut ready = scenario.clone();
+    ready.task = TaskSpec::Plan(Box::new(super::PlanTask {
+        source: PlanSource::Ready(std::sync::Arc::new(
+            crate::plan_following::metrics::PreparedPlan::new(plan, g, &limits),
+        )),
+        ..(**task).clone()
+    }));
+    Ok(ready)
 }

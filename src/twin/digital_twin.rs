@@ -25,7 +25,9 @@ use crate::twin::rapier_rover::{RapierRover, RoverContact, from_vector};
 use crate::twin::robot_description::RobotDescription;
 use crate::twin::rover_build::RoverBuild;
 use crate::twin::start_state::StartState;
+use crate::twin::touches::{Touch, TouchLog};
 use mammoth_control::actuators::{ActuatorId, ActuatorRole};
+use rapier3d_f64::prelude::ColliderHandle;
 
 /// Torsional stiffness of the thigh's actuator, screw and structure at the joint (N m/rad): a
 /// 6e7 N/m axial stiffness through the triangle's ~58 mm/rad lever. Under the standing load
@@ -86,6 +88,7 @@ pub struct Twin {
     bus: PowerBus,
     rng: ChaCha8Rng,
     steps: u64,
+    touches: TouchLog,
 }
 
 /// The gains the operator tuned (sec. 3.2.3: "manually tuned"), chosen here for stiff tracking
@@ -231,7 +234,23 @@ impl Twin {
             bus: PowerBus::default(),
             rng: ChaCha8Rng::seed_from_u64(seed),
             steps: 0,
+            touches: TouchLog::default(),
         };
+        let rover_colliders: Vec<(ColliderHandle, usize)> = twin
+            .rover
+            .links
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &body)| {
+                twin.physics.bodies[body]
+                    .colliders()
+                    .iter()
+                    .map(move |&c| (c, i))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let names = description.links.iter().map(|l| l.name.clone()).collect();
+        twin.touches = TouchLog::new(rover_colliders, names, &twin.physics.fixed);
         for (leg, thigh) in thighs.iter().enumerate() {
             let s = twin.slots[leg];
             let mb = &mut twin.physics.multibodies;
@@ -357,6 +376,14 @@ impl Twin {
         }
         self.physics.step();
         self.steps += 1;
+        let t = self.time();
+        self.touches.record(t, self.physics.drain_forces());
+    }
+
+    /// Every touch of a link with an obstacle or a wall, or of a link other than a wheel with
+    /// the ground, so far.
+    pub fn touches(&self) -> &[Touch] {
+        self.touches.touches()
     }
 
     /// Advance by `seconds` of simulated time.

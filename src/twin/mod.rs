@@ -17,6 +17,7 @@ pub mod robot_description;
 pub mod rover_build;
 pub mod sensors;
 mod start_state;
+pub mod touches;
 pub mod urdf_writer;
 
 pub use digital_twin::{

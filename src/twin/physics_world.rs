@@ -12,6 +12,49 @@ pub const GRAVITY: f64 = 9.81;
 /// resolved, and it divides into the bus periods (20 Hz rotary = 25 steps, 10 Hz linear = 50).
 pub const PHYSICS_DT: f64 = 0.002;
 
+/// A fixed collider of the world, with the name and role of the part it comes from.
+#[derive(Clone, Debug)]
+pub struct FixedPart {
+    /// Its collider.
+    pub collider: ColliderHandle,
+    /// The part's name (an obstacle's, a wall's, `floor`, a terrain patch's).
+    pub name: String,
+    /// What it is.
+    pub role: ShapeRole,
+}
+
+/// The contact forces rapier reports during a step (colliders with
+/// [`ActiveEvents::CONTACT_FORCE_EVENTS`]: every fixed part of the world), as (collider,
+/// collider, total force N).
+#[derive(Default)]
+struct ForceLog(std::sync::Mutex<Vec<(ColliderHandle, ColliderHandle, f64)>>);
+
+impl EventHandler for ForceLog {
+    fn handle_collision_event(
+        &self,
+        _bodies: &RigidBodySet,
+        _colliders: &ColliderSet,
+        _event: CollisionEvent,
+        _contact_pair: Option<&ContactPair>,
+    ) {
+    }
+
+    fn handle_contact_force_event(
+        &self,
+        _dt: f64,
+        _bodies: &RigidBodySet,
+        _colliders: &ColliderSet,
+        pair: &ContactPair,
+        total_force_magnitude: f64,
+    ) {
+        if let Ok(mut log) = self.0.lock() {
+            log.push((pair.collider1, pair.collider2, total_force_magnitude));
+        }
+    }
+
+    fn handle_soft_body_tear_event(&self, _soft_bodies: &SoftBodySet, _event: &SoftBodyTearEvent) {}
+}
+
 /// Everything rapier needs, owned together.
 pub struct PhysicsWorld {
     /// Rigid bodies.
@@ -30,6 +73,9 @@ pub struct PhysicsWorld {
     ccd: CCDSolver,
     /// Solver parameters.
     pub parameters: IntegrationParameters,
+    /// The world's fixed parts, in the order they were added.
+    pub fixed: Vec<FixedPart>,
+    forces: ForceLog,
 }
 
 impl PhysicsWorld {
@@ -56,22 +102,31 @@ impl PhysicsWorld {
             narrow_phase: NarrowPhase::new(),
             ccd: CCDSolver::new(),
             parameters,
+            fixed: Vec::new(),
+            forces: ForceLog::default(),
         }
     }
 
-    /// Add the world's floor, terrain patches, walls and obstacles as fixed colliders; the
-    /// terrain's friction is the world's wheel-soil coefficient.
+    /// Add the world's floor, terrain patches, walls and obstacles as fixed colliders (as they
+    /// are: the planner's inflation is its own margin); the terrain's friction is the world's
+    /// wheel-soil coefficient. Each reports its contact forces ([`PhysicsWorld::drain_forces`]).
     pub fn add_world(&mut self, world: &World) {
         for shape in world.collision_shapes(0.0) {
             let friction = match shape.role {
                 ShapeRole::Floor | ShapeRole::Terrain => world.terrain.friction,
                 ShapeRole::Wall | ShapeRole::Obstacle => 0.6,
             };
-            self.colliders.insert(
+            let collider = self.colliders.insert(
                 ColliderBuilder::new(shape.shape)
                     .position(shape.pose)
-                    .friction(friction),
+                    .friction(friction)
+                    .active_events(ActiveEvents::CONTACT_FORCE_EVENTS),
             );
+            self.fixed.push(FixedPart {
+                collider,
+                name: shape.name,
+                role: shape.role,
+            });
         }
     }
 
@@ -90,8 +145,18 @@ impl PhysicsWorld {
             &mut self.soft_bodies,
             &mut self.ccd,
             &(),
-            &(),
+            &self.forces,
         );
+    }
+
+    /// The contact forces with the world's fixed parts since the last call, drained: (collider,
+    /// collider, total force N) per touching pair and step.
+    pub fn drain_forces(&mut self) -> std::vec::Drain<'_, (ColliderHandle, ColliderHandle, f64)> {
+        let log = match self.forces.0.get_mut() {
+            Ok(log) => log,
+            Err(poisoned) => poisoned.into_inner(),
+        };
+        log.drain(..)
     }
 
     /// The least distance from the colliders of `body` to the world's fixed colliders, if one

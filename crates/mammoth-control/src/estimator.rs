@@ -70,10 +70,23 @@ pub struct Estimate {
     pub body_rates: Vector6<f64>,
     /// The body's height above the plane of its contacts, from the joints (m).
     pub clearance: f64,
+    /// Each thigh's load-cell force, positive compressing (N), as last read.
+    pub thigh_forces: [f64; LEG_COUNT],
     /// Standard deviation of the horizontal position estimate (m).
     pub position_sigma: f64,
     /// Time of the estimate (s).
     pub time: f64,
+}
+
+/// The body's height above the plane of its contacts (m): the negated mean height of the
+/// contacts `contacts` below the body origin, in `frames` computed with the body at the origin.
+pub fn clearance(frames: &RoverFrames, contacts: ContactSet) -> f64 {
+    let n = contacts.len().max(1) as f64;
+    -contacts
+        .iter()
+        .map(|leg| frames.legs[leg].contact.position.z)
+        .sum::<f64>()
+        / n
 }
 
 /// The estimator.
@@ -224,14 +237,7 @@ impl Estimator {
             pitch,
             self.yaw,
         );
-        let clearance = {
-            let n = contacts.len().max(1) as f64;
-            -contacts
-                .iter()
-                .map(|leg| frames.legs[leg].contact.position.z)
-                .sum::<f64>()
-                / n
-        };
+        let clearance = clearance(&frames, contacts);
         self.last_time = now;
         self.estimate = Some(Estimate {
             state,
@@ -239,6 +245,7 @@ impl Estimator {
             wheel_rates,
             body_rates,
             clearance,
+            thigh_forces: std::array::from_fn(|leg| frame.linear[leg].force),
             position_sigma: axes[0].variance.sqrt(),
             time: now,
         });

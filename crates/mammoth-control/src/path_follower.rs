@@ -62,6 +62,10 @@ pub struct FollowerConfig {
     /// Pure pursuit: the rates aim at the first waypoint at least this far ahead in the summed
     /// difference (m and rad), so that the heading does not swing as each waypoint is passed.
     pub lookahead: f64,
+    /// A gate (a leg lifted or set down, see `is_gate`) is passed only with its raised thigh
+    /// this near its goal as well (rad): 0.015 rad is 1 cm at the wheel, the twin's own test
+    /// of a wheel on the ground, where epsilon alone would leave a wheel set down 3.5 cm up.
+    pub gate_tolerance: f64,
 }
 
 impl Default for FollowerConfig {
@@ -82,6 +86,7 @@ impl Default for FollowerConfig {
             follow_hips: true,
             follow_height: true,
             lookahead: 0.15,
+            gate_tolerance: 0.015,
         }
     }
 }
@@ -118,6 +123,11 @@ impl PathFollower {
         self.next
     }
 
+    /// The waypoint the rates aim at (pure pursuit, see [`FollowerConfig::lookahead`]).
+    pub fn aim_index(&self) -> usize {
+        self.aim.max(self.next)
+    }
+
     /// Whether the last waypoint has been reached.
     pub fn done(&self) -> bool {
         self.next >= self.waypoints.len()
@@ -147,15 +157,38 @@ impl PathFollower {
         translation + height + yaw + hips + raised
     }
 
+    /// Whether waypoint `k` lifts, carries differently or sets down a leg: its raised leg or
+    /// thigh goal differs from the waypoint before. Such a waypoint is reached (within epsilon)
+    /// before the path goes on, and the follower neither skips nor aims past it: the wheel is
+    /// lifted clear where the plan lifts it before the body moves on, and set down where the
+    /// plan sets it down before all four wheels are counted on the ground.
+    fn is_gate(&self, k: usize) -> bool {
+        k > 0
+            && k < self.waypoints.len()
+            && self.waypoints[k].raised != self.waypoints[k - 1].raised
+    }
+
+    /// The end (exclusive) of the waypoints the follower may skip to or aim at from the next
+    /// one: the next alone when it is a gate, otherwise up to the first gate after it.
+    fn reachable_end(&self) -> usize {
+        if self.is_gate(self.next) {
+            return self.next + 1;
+        }
+        (self.next + 1..self.waypoints.len())
+            .find(|&k| self.is_gate(k))
+            .unwrap_or(self.waypoints.len())
+    }
+
     /// One control cycle of `dt` (s): the teleoperation request, or `None` when done.
     pub fn step(&mut self, estimate: &Estimate, dt: f64) -> Option<TeleopInput> {
-        // Progress: skip waypoints already passed, i.e. move on to the nearest of the next few.
-        let window =
-            (self.next..self.waypoints.len().min(self.next + PROGRESS_WINDOW)).min_by(|&a, &b| {
-                let da = self.difference(estimate, &self.waypoints[a]);
-                let db = self.difference(estimate, &self.waypoints[b]);
-                da.total_cmp(&db)
-            });
+        // Progress: skip waypoints already passed, i.e. move on to the nearest of the next few
+        // (up to the next gate, see `is_gate`).
+        let end = self.reachable_end();
+        let window = (self.next..end.min(self.next + PROGRESS_WINDOW)).min_by(|&a, &b| {
+            let da = self.difference(estimate, &self.waypoints[a]);
+            let db = self.difference(estimate, &self.waypoints[b]);
+            da.total_cmp(&db)
+        });
         if let Some(nearest) = window
             && nearest > self.next
         {
@@ -164,7 +197,11 @@ impl PathFollower {
             self.previous = None;
         }
         while let Some(w) = self.waypoints.get(self.next) {
-            if self.difference(estimate, w) < self.config.epsilon {
+            let thigh_there = !self.is_gate(self.next)
+                || w.raised.is_none_or(|(leg, q)| {
+                    (q - estimate.state.legs[leg].thigh).abs() < self.config.gate_tolerance
+                });
+            if thigh_there && self.difference(estimate, w) < self.config.epsilon {
                 self.next += 1;
                 self.integral = [0.0; 3 + LEG_COUNT];
                 self.previous = None;
@@ -177,9 +214,10 @@ impl PathFollower {
         // within epsilon (its yaw already turning to the next, say) would otherwise pull the aim
         // back each time the rover left it, and the rover would hover between the two. Such a
         // waypoint counts as passed once the one after it is nearer (the progress window above).
-        let aim = (self.aim.max(self.next)..self.waypoints.len())
+        let end = self.reachable_end();
+        let aim = (self.aim.max(self.next)..end)
             .find(|&k| self.difference(estimate, &self.waypoints[k]) >= self.config.lookahead)
-            .unwrap_or(self.waypoints.len() - 1);
+            .unwrap_or(end - 1);
         self.aim = aim;
         let w = self.waypoints[aim];
         let p = &estimate.state.pose;

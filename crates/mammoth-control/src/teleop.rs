@@ -4,7 +4,8 @@
 //! - Hips move towards their goals at their rate limits.
 //! - Thigh rates keep each wheel in contact on the ground, v_{C,z} = 0 (the z-row of eq. 4.19,
 //!   solved for q_U-dot as in eq. 4.45), while the body height follows its mode and the body is
-//!   kept level; a raised leg's thigh goes to its own goal.
+//!   kept level; the thighs' load cells share the weight among the wheels on the ground
+//!   ([`TeleopConfig::load_gain`]); a raised leg's thigh goes to its own goal.
 //! - Steering angles by eq. (4.21) from the resulting body and joint rates, taking of q_S and
 //!   q_S + 180 deg (with the wheel reversed) the one nearer the ankle's angle; the ankles turn at
 //!   most 60 deg/s (sec. 5.1.2).
@@ -94,6 +95,19 @@ pub struct TeleopConfig {
     pub raised_gain: f64,
     /// Largest body height rate (m/s).
     pub max_height_rate: f64,
+    /// Load sharing (rad/s per N), while the body's height is held: a wheel on the ground
+    /// whose thigh's load cell reads less
+    /// than the mean of the legs on the ground is pushed down, one that reads more is eased up.
+    /// The z-row of eq. 4.19 alone holds the wheels where the kinematics puts them; on firm
+    /// ground four wheels are one too many for that, and the thighs' small errors leave the
+    /// body on a diagonal pair with the other two wheels unloaded or lifting off (the fall onto
+    /// leg 1 of sec. 7.2.2 is one; in the twin, without it, trial 56's leg 1 drifts 8 deg up in
+    /// 140 s and the rover tips). 5e-6 rad/s per N makes the 750 N between a thigh that carries
+    /// its share and one that hangs 0.004 rad/s, four times that drift; four times more set the
+    /// loads rocking between the diagonals.
+    pub load_gain: f64,
+    /// The largest thigh rate load sharing adds (rad/s).
+    pub max_load_rate: f64,
 }
 
 impl Default for TeleopConfig {
@@ -106,6 +120,8 @@ impl Default for TeleopConfig {
             level_gain: 0.5,
             raised_gain: 1.0,
             max_height_rate: 0.02,
+            load_gain: 5e-6,
+            max_load_rate: 0.02,
         }
     }
 }
@@ -190,19 +206,37 @@ pub fn teleop(
     // Thigh rates: wheels in contact stay on the ground (z-row of eq. 4.19).
     let max_thigh_rate =
         |q: f64| crate::BALLSCREW_MAX_SPEED / g.thigh_triangle.stroke_per_radian(q);
+    let mean_load = {
+        let n = contacts.len().max(1) as f64;
+        contacts
+            .iter()
+            .map(|leg| estimate.thigh_forces[leg])
+            .sum::<f64>()
+            / n
+    };
     for (leg, rates) in leg_rates.iter_mut().enumerate() {
         let q = state.legs[leg].thigh;
+        // Only with a height to hold: the thighs' pushes up and eases down do not cancel
+        // exactly (the self-locking screw resists a push more than a release), and without a
+        // height goal the body would creep (5 cm in 45 s of `drive_highway`).
+        let sharing = match input.height {
+            HeightMode::Hold(_) => (config.load_gain * (mean_load - estimate.thigh_forces[leg]))
+                .clamp(-config.max_load_rate, config.max_load_rate),
+            HeightMode::Keep => 0.0,
+        };
         let rate = if contacts.contains(leg) {
             let j = g.leg_jacobian(state, &frames, leg, LegPoint::Contact);
             let mut others = *rates;
             others[1] = 0.0;
             let z_without_thigh = point_velocity(&j, &body_rates, &others)[2];
             let per_thigh = j[(2, 7)];
-            if per_thigh.abs() > 1e-6 {
+            let hold = if per_thigh.abs() > 1e-6 {
                 -z_without_thigh / per_thigh
             } else {
                 0.0
-            }
+            };
+            // q_U rising lowers the wheel.
+            hold + if sharing.is_finite() { sharing } else { 0.0 }
         } else {
             let goal = input.raised.map_or(q, |(_, goal)| goal);
             config.raised_gain * (goal - q)

@@ -15,6 +15,7 @@ fn estimate(x: f64, y: f64, yaw: f64, clearance: f64) -> Estimate {
         wheel_rates: [0.0; LEG_COUNT],
         body_rates: Vector6::zeros(),
         clearance,
+        thigh_forces: [0.0; LEG_COUNT],
         position_sigma: 0.05,
         time: 0.0,
     }
@@ -103,4 +104,69 @@ fn a_waypoint_passed_within_the_lookahead_does_not_hold_the_rover_back() {
     assert!(error < 0.05, "{error}");
     // 0.7 m at 0.1 m/s with the slow-down of the P gain near the end.
     assert!(t < 15.0, "{t} s");
+}
+
+#[test]
+fn a_leg_is_set_down_where_the_plan_sets_it_down_before_the_path_goes_on() {
+    // Leg 3 lifted at (0, 0), carried to (0.3, 0), set down there, then on to (0.6, 0). The set
+    // down at (0.3, 0) has the same pose as the waypoint after it, so without the stance gate
+    // the follower counts that one as nearer and goes on with the wheel still in the air.
+    let raised = |x: f64, q: f64| Waypoint {
+        raised: Some((2, q)),
+        ..waypoint(x, 0.0, 0.0)
+    };
+    let path = vec![
+        waypoint(0.0, 0.0, 0.0),
+        raised(0.0, -0.4),
+        raised(0.3, -0.4),
+        raised(0.3, 0.5),
+        waypoint(0.3, 0.0, 0.0),
+        waypoint(0.6, 0.0, 0.0),
+    ];
+    let mut follower = PathFollower::new(path, config());
+    let mut e = estimate(0.0, 0.0, 0.0, 0.7);
+    let mut lowered_at = None;
+    let mut past_set_down_with_leg_up = false;
+    let mut thigh_when_moving = None;
+    for k in 0..4000 {
+        let Some(input) = follower.step(&e, 0.05) else {
+            break;
+        };
+        integrate(&mut e, &input, 0.05);
+        if k % 200 == 0 {
+            eprintln!(
+                "{k} next {} x {:.3} thigh {:.3} raised {:?}",
+                follower.next_index(),
+                e.state.pose.position.x,
+                e.state.legs[2].thigh,
+                input.raised
+            );
+        }
+        if e.state.pose.position.x > 0.05 {
+            thigh_when_moving.get_or_insert(e.state.legs[2].thigh);
+        }
+        // The raised thigh moves towards its goal at 0.2 rad/s; a leg on the ground sits at 0.5.
+        let thigh = &mut e.state.legs[2].thigh;
+        match input.raised {
+            Some((2, goal)) => *thigh += (goal - *thigh).clamp(-0.01, 0.01),
+            _ => {
+                if (*thigh - 0.5).abs() > 0.015 {
+                    past_set_down_with_leg_up = true;
+                }
+                lowered_at.get_or_insert(k);
+            }
+        }
+    }
+    assert!(follower.done());
+    assert!(lowered_at.is_some());
+    let lifted = thigh_when_moving.unwrap();
+    assert!(
+        lifted < -0.35,
+        "the body moved with the thigh at {lifted} rad"
+    );
+    assert!(
+        !past_set_down_with_leg_up,
+        "the follower let the leg down unfinished"
+    );
+    assert!((e.state.pose.position.x - 0.6).abs() < 0.05);
 }

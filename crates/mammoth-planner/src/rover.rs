@@ -188,6 +188,61 @@ pub struct SubspaceCost {
 }
 
 impl SubspaceCost {
+    /// Eq. 6.2 term by term for the motion from `a` to `b` (the FACTS errata: M in the yaw term,
+    /// the thigh term per leg), kJ; the yaw difference is taken the short way round.
+    pub fn between(a: &Waypoint, b: &Waypoint) -> Self {
+        let dx = b.position[0] - a.position[0];
+        let dy = b.position[1] - a.position[1];
+        Self {
+            translation: W_XY * (dx * dx + dy * dy).sqrt(),
+            z: W_Z * (b.position[2] - a.position[2]).abs(),
+            yaw: W_YAW * crate::wrap_pi(b.yaw - a.yaw).abs(),
+            hips: std::array::from_fn(|leg| W_HIP * (b.hips[leg] - a.hips[leg]).abs()),
+            thighs: std::array::from_fn(|leg| W_THIGH * (b.thighs[leg] - a.thighs[leg]).abs()),
+        }
+    }
+
+    /// Eq. 6.2's weights: kJ per metre of translation, per metre of height, per radian of yaw,
+    /// of a hip and of a thigh.
+    pub const WEIGHTS: [f64; 5] = [W_XY, W_Z, W_YAW, W_HIP, W_THIGH];
+
+    /// Every part, in the order of [`SubspaceCost::NAMES`].
+    pub fn parts(&self) -> [f64; 11] {
+        let mut out = [0.0; 11];
+        out[0] = self.translation;
+        out[1] = self.z;
+        out[2] = self.yaw;
+        out[3..7].copy_from_slice(&self.hips);
+        out[7..11].copy_from_slice(&self.thighs);
+        out
+    }
+
+    /// The parts' names, as the plan JSON and the metrics write them.
+    pub const NAMES: [&'static str; 11] = [
+        "translation",
+        "z",
+        "yaw",
+        "q_h1",
+        "q_h2",
+        "q_h3",
+        "q_h4",
+        "q_u1",
+        "q_u2",
+        "q_u3",
+        "q_u4",
+    ];
+
+    /// From parts in the order of [`SubspaceCost::NAMES`].
+    pub fn from_parts(p: &[f64; 11]) -> Self {
+        Self {
+            translation: p[0],
+            z: p[1],
+            yaw: p[2],
+            hips: [p[3], p[4], p[5], p[6]],
+            thighs: [p[7], p[8], p[9], p[10]],
+        }
+    }
+
     /// The sum of every part.
     pub fn total(&self) -> f64 {
         self.translation

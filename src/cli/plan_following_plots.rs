@@ -1,0 +1,336 @@
+//! The plots of `mammoth report plan-following`, in the style of the thesis's: Fig. 7.4 (NRMSE
+//! and RMSE of the accumulated work per sub-space per trial), Fig. 7.5 (work per sub-space,
+//! plan beside twin, stacked), Fig. 7.6 (electrical energy per actuator group) and Fig. 7.7
+//! (x-y path of plan and twin; hip angles against tau) for each trial.
+
+use std::path::Path;
+
+use anyhow::{Result, anyhow};
+use mammoth_planner::SubspaceCost;
+use plotters::prelude::*;
+
+use super::plan_following_report::TrialRun;
+
+fn plot_error<E: std::fmt::Display>(path: &Path) -> impl FnOnce(E) -> anyhow::Error + '_ {
+    move |e| anyhow!("cannot draw {}: {e}", path.display())
+}
+
+/// A colour per index (tab10 and its lighter half).
+fn colour(i: usize) -> RGBColor {
+    const C: [(u8, u8, u8); 12] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+        (174, 199, 232),
+        (255, 187, 120),
+    ];
+    let (r, g, b) = C[i % C.len()];
+    RGBColor(r, g, b)
+}
+
+/// Every plot into `dir`.
+pub fn draw_all(dir: &Path, runs: &[TrialRun]) -> Result<()> {
+    super::planner_plots::register_font();
+    grouped(
+        &dir.join("fig7_4a_nrmse.png"),
+        "NRMSE of accumulated work per sub-space (eq. 7.1)",
+        "NRMSE [-]",
+        runs,
+        |r, i| {
+            r.plan()
+                .nrmse_by_subspace
+                .get(SubspaceCost::NAMES[i])
+                .copied()
+                .flatten()
+                .unwrap_or(0.0)
+        },
+    )?;
+    grouped(
+        &dir.join("fig7_4b_rmse.png"),
+        "RMSE of accumulated work per sub-space (eq. 7.1)",
+        "RMSE [J]",
+        runs,
+        |r, i| {
+            r.plan()
+                .rmse_by_subspace_j
+                .get(SubspaceCost::NAMES[i])
+                .copied()
+                .unwrap_or(0.0)
+        },
+    )?;
+    work_bars(&dir.join("fig7_5_work.png"), runs)?;
+    energy_bars(&dir.join("fig7_6_energy.png"), runs)?;
+    for r in runs {
+        path_and_hips(&dir.join(format!("fig7_7_trial{}.png", r.trial)), r)?;
+    }
+    Ok(())
+}
+
+/// Fig. 7.4: a bar per trial in each sub-space.
+fn grouped(
+    path: &Path,
+    title: &str,
+    y_desc: &str,
+    runs: &[TrialRun],
+    value: impl Fn(&TrialRun, usize) -> f64,
+) -> Result<()> {
+    let n = runs.len().max(1);
+    let y_max = (0..11)
+        .flat_map(|i| runs.iter().map(move |r| (r, i)))
+        .map(|(r, i)| value(r, i))
+        .fold(1e-6, f64::max)
+        * 1.1;
+    let root = BitMapBackend::new(path, (1100, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error(path))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..11.0, 0.0..y_max)
+        .map_err(plot_error(path))?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(11)
+        .x_label_formatter(&|x: &f64| {
+            SubspaceCost::NAMES
+                .get(x.floor() as usize)
+                .map_or(String::new(), |s| s.to_string())
+        })
+        .y_desc(y_desc)
+        .draw()
+        .map_err(plot_error(path))?;
+    let width = 0.8 / n as f64;
+    for (k, r) in runs.iter().enumerate() {
+        let c = colour(k);
+        chart
+            .draw_series((0..11).map(|i| {
+                let x0 = i as f64 + 0.1 + k as f64 * width;
+                Rectangle::new([(x0, 0.0), (x0 + width, value(r, i))], c.filled())
+            }))
+            .map_err(plot_error(path))?
+            .label(format!("trial {}", r.trial))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], c.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error(path))?;
+    root.present().map_err(plot_error(path))?;
+    Ok(())
+}
+
+/// Stacked bars: `bars` of (label, parts), the parts named by `names`.
+fn stacked(
+    path: &Path,
+    title: &str,
+    y_desc: &str,
+    names: &[&str],
+    bars: &[(String, Vec<f64>)],
+) -> Result<()> {
+    let y_max = bars
+        .iter()
+        .map(|(_, v)| v.iter().sum::<f64>())
+        .fold(1e-6, f64::max)
+        * 1.5;
+    let n = bars.len().max(1) as f64;
+    let root = BitMapBackend::new(path, (1100, 550)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error(path))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..n, 0.0..y_max)
+        .map_err(plot_error(path))?;
+    let labels: Vec<String> = bars.iter().map(|b| b.0.clone()).collect();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(bars.len().max(1))
+        .x_label_formatter(&|x: &f64| labels.get(x.floor() as usize).cloned().unwrap_or_default())
+        .y_desc(y_desc)
+        .draw()
+        .map_err(plot_error(path))?;
+    for (part, name) in names.iter().enumerate() {
+        let c = colour(part);
+        chart
+            .draw_series(bars.iter().enumerate().map(|(k, (_, v))| {
+                let below: f64 = v[..part].iter().sum();
+                let x0 = k as f64 + 0.15;
+                Rectangle::new([(x0, below), (x0 + 0.7, below + v[part])], c.filled())
+            }))
+            .map_err(plot_error(path))?
+            .label(*name)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], c.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error(path))?;
+    root.present().map_err(plot_error(path))?;
+    Ok(())
+}
+
+/// Fig. 7.5: work per sub-space, plan (P) beside twin (T).
+fn work_bars(path: &Path, runs: &[TrialRun]) -> Result<()> {
+    let mut bars = Vec::new();
+    for r in runs {
+        let p = r.plan();
+        let of = |m: &std::collections::BTreeMap<String, f64>| {
+            SubspaceCost::NAMES
+                .iter()
+                .map(|n| m.get(*n).copied().unwrap_or(0.0))
+                .collect::<Vec<f64>>()
+        };
+        bars.push((format!("P{}", r.trial), of(&p.plan_cost_by_subspace_kj)));
+        bars.push((
+            format!("T{}", r.trial),
+            of(&p.mechanical_work_kj_by_subspace),
+        ));
+    }
+    stacked(
+        path,
+        "Mechanical work by sub-space (eq. 6.2): P plan, T twin",
+        "work [kJ]",
+        &SubspaceCost::NAMES,
+        &bars,
+    )
+}
+
+/// Fig. 7.6: electrical energy per actuator group.
+fn energy_bars(path: &Path, runs: &[TrialRun]) -> Result<()> {
+    let bars: Vec<(String, Vec<f64>)> = runs
+        .iter()
+        .map(|r| {
+            let g = r.plan().electrical_energy_kj_by_group;
+            (
+                format!("{}", r.trial),
+                vec![g.hips, g.thighs, g.ankles, g.wheels],
+            )
+        })
+        .collect();
+    stacked(
+        path,
+        "Electrical energy per actuator group over the traverse (eq. 7.2)",
+        "energy [kJ]",
+        &["hips", "thighs", "ankles", "wheels"],
+        &bars,
+    )
+}
+
+/// Fig. 7.7: the x-y path of plan and twin, and the hips against tau.
+fn path_and_hips(path: &Path, r: &TrialRun) -> Result<()> {
+    let p = r.plan();
+    let root = BitMapBackend::new(path, (1200, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error(path))?;
+    let (left, right) = root.split_horizontally(600);
+    let all: Vec<&[f64; 6]> = p
+        .path_against_tau
+        .iter()
+        .chain(&p.plan_path_against_tau)
+        .collect();
+    let range = |i: usize| {
+        let lo = all.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min);
+        let hi = all.iter().map(|v| v[i]).fold(f64::NEG_INFINITY, f64::max);
+        if lo.is_finite() && hi > lo {
+            (lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo))
+        } else {
+            (0.0, 1.0)
+        }
+    };
+    let (x0, x1) = range(0);
+    let (y0, y1) = range(1);
+    let mut chart = ChartBuilder::on(&left)
+        .caption(
+            format!("trial {}: body path (plan dashed, twin solid)", r.trial),
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(plot_error(path))?;
+    chart
+        .configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .draw()
+        .map_err(plot_error(path))?;
+    let green = RGBColor(44, 160, 44);
+    let red = RGBColor(214, 39, 40);
+    chart
+        .draw_series(DashedLineSeries::new(
+            p.plan_path_against_tau.iter().map(|v| (v[0], v[1])),
+            6,
+            4,
+            green.stroke_width(2),
+        ))
+        .map_err(plot_error(path))?;
+    chart
+        .draw_series(LineSeries::new(
+            p.path_against_tau.iter().map(|v| (v[0], v[1])),
+            red.stroke_width(2),
+        ))
+        .map_err(plot_error(path))?;
+    let mut hips = ChartBuilder::on(&right)
+        .caption(
+            "hips against tau (plan dashed, twin solid)",
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..1.0, -140.0..140.0)
+        .map_err(plot_error(path))?;
+    hips.configure_mesh()
+        .x_desc("tau [-]")
+        .y_desc("q_H [deg]")
+        .draw()
+        .map_err(plot_error(path))?;
+    let tau = |k: usize, n: usize| k as f64 / (n.max(2) - 1) as f64;
+    for leg in 0..4 {
+        let c = colour(leg);
+        let n = p.plan_path_against_tau.len();
+        hips.draw_series(DashedLineSeries::new(
+            p.plan_path_against_tau
+                .iter()
+                .enumerate()
+                .map(|(k, v)| (tau(k, n), v[2 + leg])),
+            6,
+            4,
+            c.stroke_width(2),
+        ))
+        .map_err(plot_error(path))?;
+        let n = p.path_against_tau.len();
+        hips.draw_series(LineSeries::new(
+            p.path_against_tau
+                .iter()
+                .enumerate()
+                .map(|(k, v)| (tau(k, n), v[2 + leg])),
+            c.stroke_width(2),
+        ))
+        .map_err(plot_error(path))?
+        .label(format!("q_H{}", leg + 1))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    hips.configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error(path))?;
+    root.present().map_err(plot_error(path))?;
+    Ok(())
+}

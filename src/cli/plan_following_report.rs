@@ -1,0 +1,183 @@
+//! `mammoth report plan-following`: the ten successful traverses of Table 7.2 planned and
+//! followed in the twin, in parallel, and compared with the plan and with the thesis: a table
+//! (`plan_following.md`), every run's JSON, and the plots of Figs 7.4-7.7.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Mutex;
+
+use anyhow::{Context, Result, bail};
+use mammoth::plan_following::PlanFollowingMetrics;
+use mammoth::scenario::{RunOptions, RunResult, Scenario, run};
+
+use super::bench_progress::Progress;
+
+/// The trials of Table 7.2, in its order, with the thesis's figures where it gives them: plan,
+/// simulated and physical mechanical work (kJ).
+pub const TRIALS: [(u32, Option<[f64; 3]>); 10] = [
+    (10, None),
+    (29, None),
+    (47, None),
+    (56, Some([4.65, 4.71, 5.07])),
+    (55, None),
+    (32, None),
+    (49, None),
+    (38, None),
+    (61, Some([4.4, 4.2, 4.39])),
+    (66, None),
+];
+
+/// Arguments of `mammoth report plan-following`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlanFollowingArgs {
+    /// Where the scenario files are (`plan_following_trialN.toml`).
+    #[arg(long, value_name = "DIR", default_value = "scenarios")]
+    pub scenarios: PathBuf,
+    /// Only these trials, e.g. `56,61` (default: all ten of Table 7.2).
+    #[arg(long, value_delimiter = ',')]
+    pub trials: Option<Vec<u32>>,
+    /// Runs at once (default: one per core).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
+    pub jobs: Option<u64>,
+    /// Where to write the table, the JSON and the plots.
+    #[arg(long, value_name = "DIR", default_value = "reports/plan_following")]
+    pub out: PathBuf,
+}
+
+/// One trial's run.
+pub struct TrialRun {
+    /// Its number in Table 7.2.
+    pub trial: u32,
+    /// The world's name.
+    pub world: String,
+    /// The run.
+    pub result: RunResult,
+}
+
+impl TrialRun {
+    /// The plan-following metrics (every trial is a plan task).
+    pub fn plan(&self) -> &PlanFollowingMetrics {
+        self.result
+            .metrics
+            .plan_following
+            .as_ref()
+            .expect("a plan task reports plan following")
+    }
+}
+
+/// Run the report: exit 0 when every trial passes its criteria, 1 otherwise, 2 on bad input.
+pub fn run_report(args: &PlanFollowingArgs) -> Result<ExitCode> {
+    let wanted: Vec<(u32, Option<[f64; 3]>)> = match &args.trials {
+        None => TRIALS.to_vec(),
+        Some(list) => {
+            let mut v = Vec::new();
+            for n in list {
+                match TRIALS.iter().find(|t| t.0 == *n) {
+                    Some(t) => v.push(*t),
+                    None => bail!(
+                        "--trials: {n} is not one of Table 7.2's trials (10, 29, 47, 56, 55, 32, 49, 38, 61, 66)"
+                    ),
+                }
+            }
+            v
+        }
+    };
+    let mut scenarios = Vec::new();
+    for (n, _) in &wanted {
+        let path = args.scenarios.join(format!("plan_following_trial{n}.toml"));
+        scenarios.push((*n, Scenario::load(&path)?));
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let jobs = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |j| j as usize,
+    );
+    let progress = Progress::new(scenarios.len());
+    let queue = Mutex::new(scenarios.into_iter().enumerate().collect::<Vec<_>>());
+    let results: Mutex<Vec<(usize, Result<TrialRun>)>> = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                loop {
+                    let Some((i, (trial, scenario))) = queue.lock().expect("queue").pop() else {
+                        break;
+                    };
+                    let outcome = run(&scenario, &RunOptions::default(), &mut [])
+                        .map(|result| TrialRun {
+                            trial,
+                            world: scenario.world.name.clone(),
+                            result,
+                        })
+                        .with_context(|| scenario.source.display().to_string());
+                    results.lock().expect("results").push((i, outcome));
+                    progress.finished_one();
+                }
+            });
+        }
+    });
+    progress.finish();
+    let mut results = results.into_inner().expect("results");
+    results.sort_by_key(|r| r.0);
+    let mut runs = Vec::new();
+    for (_, r) in results {
+        runs.push(r?);
+    }
+    let thesis: Vec<Option<[f64; 3]>> = wanted.iter().map(|w| w.1).collect();
+    let table = table(&runs, &thesis);
+    super::write_file(&args.out.join("plan_following.md"), &table)?;
+    let json: Vec<&RunResult> = runs.iter().map(|r| &r.result).collect();
+    super::write_file(
+        &args.out.join("plan_following.json"),
+        &(serde_json::to_string_pretty(&json)? + "\n"),
+    )?;
+    super::plan_following_plots::draw_all(&args.out, &runs)?;
+    print!("{table}");
+    println!("wrote {}", args.out.display());
+    Ok(if runs.iter().all(|r| r.result.pass) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// The table: each trial's outcome, plan cost, twin work and energy, beside the thesis.
+pub fn table(runs: &[TrialRun], thesis: &[Option<[f64; 3]>]) -> String {
+    let mut s = String::from(
+        "| trial | world | outcome | contacts | tipped | traverse s | plan kJ | twin work kJ | twin/plan | hip NRMSE max (free) | electrical kJ | electrical/work | thesis plan / sim / physical kJ | thesis physical/plan | criteria |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (r, t) in runs.iter().zip(thesis) {
+        let p = r.plan();
+        let free_hips = r
+            .result
+            .criteria
+            .iter()
+            .filter(|c| c.name.starts_with("nrmse.q_h") || c.name.starts_with("hip_nrmse"))
+            .filter_map(|c| c.value)
+            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+        let opt =
+            |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |v| format!("{v:.digits$}"));
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {} | {:.1} | {:.0} | {} | {} | {} |\n",
+            r.trial,
+            r.world,
+            p.outcome.name(),
+            p.obstacle_contacts.len(),
+            if p.tipped_over { "yes" } else { "no" },
+            opt(p.traverse_time_s, 0),
+            p.plan_cost_kj,
+            p.mechanical_work_kj,
+            p.mechanical_work_kj / p.plan_cost_kj.max(1e-12),
+            opt(free_hips, 3),
+            p.electrical_energy_kj,
+            p.electrical_energy_kj / p.mechanical_work_kj.max(1e-12),
+            t.map_or("-".into(), |[a, b, c]| format!("{a} / {b} / {c}")),
+            t.map_or("-".into(), |[a, _, c]| format!("{:.3}", c / a)),
+            if r.result.pass { "pass" } else { "FAIL" },
+        );
+    }
+    s += "\nContacts: every touch of a rover link with an obstacle or a wall (link, part, time, peak force in plan_following.json). \
+          The thesis's absolute kJ cannot come from eq. 6.2's printed constants in a 17 m lab (FACTS.md); compare the ratios.\n";
+    s
+}

@@ -1,0 +1,272 @@
+//! Plan following in the twin (ch. 7), end to end and cheap enough for CI: HBFMT* plans across
+//! one step before the run (a leg lifted over it), the follower drives the plan in the twin, and
+//! the run's metrics come from the twin's truth: work by sub-space, eq. 7.1 against the plan,
+//! electrical energy, contacts and the outcome. A stuck hip spoils the same run.
+
+use mammoth::plan_following::Outcome;
+use mammoth::recording::{Recorder, read_store};
+use mammoth::scenario::{CycleView, Observer, RunOptions, Scenario, prepare, run};
+use mammoth::scenario::{Fault, FaultKind, PlanSource, TaskSpec};
+use mammoth::twin::{ActuatorId, ActuatorRole};
+use rerun::external::re_log_types::StoreKind;
+
+/// Watches which wheels the twin has off the ground while the follower carries a leg.
+#[derive(Default)]
+struct Lifted {
+    /// Per leg: cycles with its wheel off the ground.
+    off_ground: [u32; 4],
+}
+
+impl Observer for Lifted {
+    fn cycle(&mut self, view: &CycleView) {
+        for leg in 0..4 {
+            if !view.contacts.contains(leg) {
+                self.off_ground[leg] += 1;
+            }
+        }
+    }
+}
+
+fn scenario() -> Scenario {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/plan_one_step.toml");
+    prepare(&Scenario::load(path).unwrap()).unwrap()
+}
+
+#[test]
+fn a_plan_with_a_leg_raise_is_followed_to_the_goal_and_measured_on_the_twin() {
+    let scenario = scenario();
+    let TaskSpec::Plan(task) = &scenario.task else {
+        panic!("a plan task")
+    };
+    let PlanSource::Ready(plan) = &task.source else {
+        panic!("prepared")
+    };
+    let raised: Vec<usize> = plan.plan.path.iter().filter_map(|w| w.raised_leg).collect();
+    assert!(!raised.is_empty(), "the plan lifts a leg over the step");
+    let leg = raised[0] - 1;
+    // Each raise adds a lift and each lower a set-down and the final step on four wheels.
+    assert!(plan.steps.len() > plan.plan.path.len());
+    let mut lifted = Lifted::default();
+    let rrd = std::env::temp_dir().join(format!("mammoth-plan-{}.rrd", std::process::id()));
+    let mut recorder = Recorder::new(&scenario, Some(&rrd), None).unwrap();
+    let result = run(
+        &scenario,
+        &RunOptions::default(),
+        &mut [&mut lifted, &mut recorder],
+    )
+    .unwrap();
+    recorder.finish(&result).unwrap();
+    // The recording shows the plan (path, ghosted poses) and the work of plan and twin over tau.
+    let store = read_store(&rrd, StoreKind::Recording).unwrap();
+    let entities: Vec<String> = store.iter().map(|c| c.entity_path().to_string()).collect();
+    for e in [
+        "/world/plan/path",
+        "/world/plan/poses",
+        "/plots/plan_work/plan/translation",
+        "/plots/plan_work/twin/q_u1",
+    ] {
+        assert!(entities.iter().any(|x| x == e), "no {e} in {entities:?}");
+    }
+    std::fs::remove_file(&rrd).ok();
+    let m = result.metrics.plan_following.as_ref().unwrap();
+    println!("{}", serde_json::to_string_pretty(m).unwrap());
+    assert!(result.pass, "{:?}", result.criteria);
+    assert_eq!(m.outcome, Outcome::Success, "{:?}", m.obstacle_contacts);
+    assert!(!m.tipped_over);
+    // The wheel the plan lifts is off the ground in the twin for a while (5 s at least), and no
+    // other is.
+    assert!(lifted.off_ground[leg] > 100, "{:?}", lifted.off_ground);
+    for other in (0..4).filter(|&l| l != leg && !raised.contains(&(l + 1))) {
+        assert!(lifted.off_ground[other] < 10, "{:?}", lifted.off_ground);
+    }
+    // Eq. 6.2 on the twin's trajectory, near the plan's cost; the split covers every sub-space.
+    let plan_cost = plan.plan.cost_kj.unwrap();
+    assert!((m.plan_cost_kj - plan_cost).abs() < 1e-12);
+    let ratio = m.mechanical_work_kj / plan_cost;
+    assert!((0.85..1.25).contains(&ratio), "work/plan {ratio}");
+    assert_eq!(m.mechanical_work_kj_by_subspace.len(), 11);
+    let split: f64 = m.mechanical_work_kj_by_subspace.values().sum();
+    assert!((split - m.mechanical_work_kj).abs() < 1e-9);
+    // The raised thigh's work is in its own sub-space: up and down again, at least 2 x 20 deg.
+    let thigh = m.mechanical_work_kj_by_subspace[&format!("q_u{}", leg + 1)];
+    assert!(thigh > 0.034 * 2.0 * 20f64.to_radians(), "{thigh}");
+    // Eq. 7.1 is computed for every sub-space; the translation follows the plan closely.
+    assert!(m.rmse_by_subspace_j.values().all(|v| v.is_finite()));
+    assert!(m.nrmse_by_subspace["translation"].unwrap() < 0.2);
+    // Electrical energy far above the mechanical work, and every group spends some.
+    assert!(m.electrical_energy_kj > 3.0 * m.mechanical_work_kj);
+    let g = m.electrical_energy_kj_by_group;
+    assert!(g.hips > 0.0 && g.thighs > 0.0 && g.ankles > 0.0 && g.wheels > 0.0);
+    let t = m.traverse_time_s.unwrap();
+    assert!(t > 60.0 && t < result.sim_time_s, "{t}");
+}
+
+#[test]
+fn a_stuck_hip_stops_the_follower_and_spoils_the_match_with_the_plan() {
+    let good = scenario();
+    let mut bad = good.clone();
+    // The hip that turns most in the plan seizes after 5 s.
+    let TaskSpec::Plan(task) = &good.task else {
+        panic!("a plan task")
+    };
+    let PlanSource::Ready(plan) = &task.source else {
+        panic!("prepared")
+    };
+    let travel = |leg: usize| {
+        plan.plan
+            .path
+            .windows(2)
+            .map(|w| (w[1].hips_deg[leg] - w[0].hips_deg[leg]).abs())
+            .sum::<f64>()
+    };
+    let leg = (0..4)
+        .max_by(|&a, &b| travel(a).total_cmp(&travel(b)))
+        .unwrap();
+    bad.faults = vec![Fault {
+        at: 5.0,
+        kind: FaultKind::ActuatorStuck(ActuatorId::new(leg, ActuatorRole::Hip)),
+    }];
+    let rmse = |s: &Scenario| {
+        let r = run(s, &RunOptions::default(), &mut []).unwrap();
+        let m = r.metrics.plan_following.unwrap();
+        (
+            m.rmse_by_subspace_j.values().sum::<f64>(),
+            m.outcome,
+            m.stopped_because,
+        )
+    };
+    let (ok, ok_outcome, _) = rmse(&good);
+    let (stuck, outcome, why) = rmse(&bad);
+    println!("rmse {ok:.1} J -> {stuck:.1} J, {outcome:?}: {why:?}");
+    assert_eq!(ok_outcome, Outcome::Success);
+    assert_eq!(outcome, Outcome::Stopped);
+    assert!(why.is_some());
+    assert!(stuck > 1.5 * ok, "{stuck} vs {ok}");
+}
+
+#[test]
+fn a_plan_written_by_mammoth_plan_is_read_back_by_a_plan_task_and_bad_ones_are_refused() {
+    let dir = std::env::temp_dir().join(format!("mammoth-plan-file-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args([
+            "plan",
+            "--world",
+            &format!("{data}/one_step.toml"),
+            "--seed",
+            "1",
+        ])
+        .arg("--json")
+        .arg(dir.join("plan.json"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    let scenario = |task: &str| {
+        format!(
+            "name = \"from_file\"\nworld = \"{data}/one_step.toml\"\nduration_s = 10.0\n\
+             [start]\nposition = [1.2, 1.05]\nheight_m = 0.6\n[task]\nkind = \"plan\"\n{task}\n"
+        )
+    };
+    let path = dir.join("s.toml");
+    let from_file = Scenario::from_toml(&scenario("plan_file = \"plan.json\""), &path).unwrap();
+    let planned = prepare(
+        &Scenario::from_toml(&scenario("planner = \"hbfmt\"\nplanner_seed = 1"), &path).unwrap(),
+    )
+    .unwrap();
+    let steps = |s: &Scenario| match &s.task {
+        TaskSpec::Plan(t) => match &t.source {
+            PlanSource::Ready(p) => p.steps.clone(),
+            PlanSource::Planner(_) => panic!("not planned"),
+        },
+        _ => panic!("a plan task"),
+    };
+    // The file and the planner give the same follower path.
+    assert_eq!(steps(&from_file), steps(&planned));
+    // Bad input: each names the field, and the file and line where it can.
+    std::fs::write(dir.join("broken.json"), "{\n  \"world\": 3\n}\n").unwrap();
+    let failed = std::fs::read_to_string(dir.join("plan.json"))
+        .unwrap()
+        .replace("\"success\": true", "\"success\": false");
+    std::fs::write(dir.join("failed.json"), failed).unwrap();
+    for (task, wanted) in [
+        (
+            "plan_file = \"missing.json\"",
+            "missing.json: cannot read the plan",
+        ),
+        ("plan_file = \"broken.json\"", "broken.json:2"),
+        ("plan_file = \"failed.json\"", "found no path"),
+        (
+            "plan_file = \"plan.json\"\nsamples = 10",
+            "field `task.samples`",
+        ),
+        (
+            "planner = \"hbfmt\"\nfix = { q_h9 = 0.0 }",
+            "field `task.fix.q_h9`",
+        ),
+        ("planner = \"astar\"", "field `task.planner`"),
+        ("planner = \"hbfmt\"\nsamples = 1", "field `task.samples`"),
+        (
+            "planner = \"hbfmt\"\nr_tunnel_kj = nan",
+            "field `task.r_tunnel_kj`",
+        ),
+        ("", "needs plan_file"),
+    ] {
+        let e = Scenario::from_toml(&scenario(task), &path).unwrap_err();
+        assert!(e.to_string().contains(wanted), "{task}: {e}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_report_runs_its_trials_and_writes_the_table_the_json_and_the_figures() {
+    // The report's machinery on a cheap stand-in for trial 56: the one-step corridor.
+    let dir = std::env::temp_dir().join(format!("mammoth-report-{}", std::process::id()));
+    let scenarios = dir.join("scenarios");
+    std::fs::create_dir_all(&scenarios).unwrap();
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data");
+    let text = std::fs::read_to_string(format!("{data}/plan_one_step.toml"))
+        .unwrap()
+        .replace(
+            "world = \"one_step.toml\"",
+            &format!("world = \"{data}/one_step.toml\""),
+        );
+    std::fs::write(scenarios.join("plan_following_trial56.toml"), text).unwrap();
+    let out_dir = dir.join("out");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args(["report", "plan-following", "--trials", "56", "--scenarios"])
+        .arg(&scenarios)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    println!("{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(0));
+    assert!(
+        stdout.contains("| 56 | One step | success | 0 | no |"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("4.65 / 4.71 / 5.07"));
+    for file in [
+        "plan_following.md",
+        "plan_following.json",
+        "fig7_4a_nrmse.png",
+        "fig7_4b_rmse.png",
+        "fig7_5_work.png",
+        "fig7_6_energy.png",
+        "fig7_7_trial56.png",
+    ] {
+        let len = std::fs::metadata(out_dir.join(file)).map_or(0, |m| m.len());
+        assert!(len > 500, "{file}: {len} bytes");
+    }
+    // A trial the table does not have is refused, naming the flag.
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args(["report", "plan-following", "--trials", "57", "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--trials: 57"));
+    std::fs::remove_dir_all(&dir).ok();
+}
