@@ -122,8 +122,10 @@ fn bench_planners_writes_an_ompl_log_a_csv_and_two_plots() {
         "2",
         "--samples",
         "400:400:800",
+        // RRT* runs to the limit; its first path comes at 2.0-2.7 s here, so 2 s (as this was)
+        // left no progress lines to check whenever the machine was busy. 8 s allows it 3x.
         "--time-limit",
-        "2",
+        "8",
         "--out",
         dir.to_str().unwrap(),
     ]);
