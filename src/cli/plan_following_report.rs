@@ -8,7 +8,7 @@ use std::sync::Mutex;
 
 use anyhow::{Context, Result, bail};
 use mammoth::plan_following::PlanFollowingMetrics;
-use mammoth::scenario::{RunOptions, RunResult, Scenario, run};
+use mammoth::scenario::{RunOptions, RunResult, Scenario, TaskSpec, run};
 
 use super::bench_progress::Progress;
 
@@ -61,7 +61,7 @@ impl TrialRun {
             .metrics
             .plan_following
             .as_ref()
-            .expect("a plan task reports plan following")
+            .expect("the report runs only plan tasks, which report plan following")
     }
 }
 
@@ -85,7 +85,14 @@ pub fn run_report(args: &PlanFollowingArgs) -> Result<ExitCode> {
     let mut scenarios = Vec::new();
     for (n, _) in &wanted {
         let path = args.scenarios.join(format!("plan_following_trial{n}.toml"));
-        scenarios.push((*n, Scenario::load(&path)?));
+        let scenario = Scenario::load(&path)?;
+        if !matches!(scenario.task, TaskSpec::Plan(_)) {
+            bail!(
+                "{}: the report's trials are plan tasks ([task] kind = \"plan\")",
+                path.display()
+            );
+        }
+        scenarios.push((*n, scenario));
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;

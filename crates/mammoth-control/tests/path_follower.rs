@@ -133,15 +133,6 @@ fn a_leg_is_set_down_where_the_plan_sets_it_down_before_the_path_goes_on() {
             break;
         };
         integrate(&mut e, &input, 0.05);
-        if k % 200 == 0 {
-            eprintln!(
-                "{k} next {} x {:.3} thigh {:.3} raised {:?}",
-                follower.next_index(),
-                e.state.pose.position.x,
-                e.state.legs[2].thigh,
-                input.raised
-            );
-        }
         if e.state.pose.position.x > 0.05 {
             thigh_when_moving.get_or_insert(e.state.legs[2].thigh);
         }
