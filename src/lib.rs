@@ -8,7 +8,8 @@
 //!   link, `mammoth serve` on UDP, the lossy channel and the timed faults.
 //! - [`scenario`]: scenario files, the one closed-loop run over any link with its metrics and
 //!   criteria.
-//! - [`recording`]: rerun recordings of a run, with their default viewer layout.
+//! - `recording`: rerun recordings of a run, with their default viewer layout (the `rerun`
+//!   feature, on by default; `--no-default-features` builds everything else without it).
 //!
 //! ```
 //! use mammoth::scenario::{RunOptions, run};
@@ -35,6 +36,7 @@
 pub mod hardware;
 pub mod output_file;
 pub mod plan_following;
+#[cfg(feature = "rerun")]
 pub mod recording;
 pub mod scenario;
 pub mod twin;

@@ -4,11 +4,9 @@
 //! electrical energy, contacts and the outcome. A stuck hip spoils the same run.
 
 use mammoth::plan_following::Outcome;
-use mammoth::recording::{Recorder, read_store};
 use mammoth::scenario::{CycleView, Observer, RunOptions, Scenario, prepare, run};
 use mammoth::scenario::{Fault, FaultKind, PlanSource, TaskSpec};
 use mammoth::twin::{ActuatorId, ActuatorRole};
-use rerun::external::re_log_types::StoreKind;
 
 /// Watches which wheels the twin has off the ground while the follower carries a leg.
 #[derive(Default)]
@@ -47,27 +45,33 @@ fn a_plan_with_a_leg_raise_is_followed_to_the_goal_and_measured_on_the_twin() {
     // Each raise adds a lift and each lower a set-down and the final step on four wheels.
     assert!(plan.steps.len() > plan.plan.path.len());
     let mut lifted = Lifted::default();
+    #[cfg(feature = "rerun")]
     let rrd = std::env::temp_dir().join(format!("mammoth-plan-{}.rrd", std::process::id()));
-    let mut recorder = Recorder::new(&scenario, Some(&rrd), None).unwrap();
-    let result = run(
-        &scenario,
-        &RunOptions::default(),
-        &mut [&mut lifted, &mut recorder],
-    )
-    .unwrap();
-    recorder.finish(&result).unwrap();
+    #[cfg(feature = "rerun")]
+    let mut recorder = mammoth::recording::Recorder::new(&scenario, Some(&rrd), None).unwrap();
+    let result = {
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut lifted];
+        #[cfg(feature = "rerun")]
+        observers.push(&mut recorder);
+        run(&scenario, &RunOptions::default(), &mut observers).unwrap()
+    };
     // The recording shows the plan (path, ghosted poses) and the work of plan and twin over tau.
-    let store = read_store(&rrd, StoreKind::Recording).unwrap();
-    let entities: Vec<String> = store.iter().map(|c| c.entity_path().to_string()).collect();
-    for e in [
-        "/world/plan/path",
-        "/world/plan/poses",
-        "/plots/plan_work/plan/translation",
-        "/plots/plan_work/twin/q_u1",
-    ] {
-        assert!(entities.iter().any(|x| x == e), "no {e} in {entities:?}");
+    #[cfg(feature = "rerun")]
+    {
+        use rerun::external::re_log_types::StoreKind;
+        recorder.finish(&result).unwrap();
+        let store = mammoth::recording::read_store(&rrd, StoreKind::Recording).unwrap();
+        let entities: Vec<String> = store.iter().map(|c| c.entity_path().to_string()).collect();
+        for e in [
+            "/world/plan/path",
+            "/world/plan/poses",
+            "/plots/plan_work/plan/translation",
+            "/plots/plan_work/twin/q_u1",
+        ] {
+            assert!(entities.iter().any(|x| x == e), "no {e} in {entities:?}");
+        }
+        std::fs::remove_file(&rrd).ok();
     }
-    std::fs::remove_file(&rrd).ok();
     let m = result.metrics.plan_following.as_ref().unwrap();
     println!("{}", serde_json::to_string_pretty(m).unwrap());
     assert!(result.pass, "{:?}", result.criteria);

@@ -106,6 +106,7 @@ fn every_shipped_scenario_meets_its_criteria() {
 }
 
 #[test]
+#[cfg(feature = "rerun")]
 fn the_same_scenario_and_seed_give_the_same_metrics_and_recording() {
     let dir = temp_dir("determinism");
     let stand = scenarios_dir().join("drive_highway.toml");
@@ -165,6 +166,7 @@ fn the_same_scenario_and_seed_give_the_same_metrics_and_recording() {
 }
 
 #[test]
+#[cfg(feature = "rerun")]
 fn a_recording_that_cannot_be_written_fails_with_2_after_the_json_is_written() {
     let dir = temp_dir("unwritable");
     let json = dir.join("metrics.json");
@@ -188,6 +190,7 @@ fn a_recording_that_cannot_be_written_fails_with_2_after_the_json_is_written() {
 }
 
 #[test]
+#[cfg(feature = "rerun")]
 fn every_recording_carries_its_viewer_layout() {
     use mammoth::recording::{read_messages, read_store};
     use rerun::external::re_log_types::{LogMsg, StoreKind};
@@ -492,6 +495,26 @@ fn run_exits_0_when_the_criteria_hold_1_when_one_fails_and_2_for_bad_input() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--link"));
+}
+
+#[test]
+#[cfg(not(feature = "rerun"))]
+fn without_the_rerun_feature_a_recording_is_refused_naming_the_feature() {
+    for flag in [&["--rrd", "run.rrd"][..], &["--connect"][..]] {
+        let out = mammoth()
+            .arg("run")
+            .arg(scenarios_dir().join("stand.toml"))
+            .args(flag)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(flag[0])
+                && err.contains("built without the rerun feature: rebuild with --features rerun"),
+            "{err}"
+        );
+    }
 }
 
 #[test]

@@ -6,7 +6,9 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+#[cfg(feature = "rerun")]
+use anyhow::Context;
+use anyhow::Result;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use mammoth::scenario::{CycleView, Observer, RunOptions, RunResult, run};
@@ -57,6 +59,16 @@ impl Observer for Progress {
 
 /// Run `mammoth run`.
 pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
+    #[cfg(not(feature = "rerun"))]
+    if let Some(flag) = [
+        (args.rrd.is_some(), "--rrd"),
+        (args.connect.is_some(), "--connect"),
+    ]
+    .into_iter()
+    .find_map(|(given, flag)| given.then_some(flag))
+    {
+        anyhow::bail!("{flag}: built without the rerun feature: rebuild with --features rerun");
+    }
     let dash = |p: &Option<PathBuf>| p.as_ref().is_some_and(|p| p.as_os_str() == "-");
     if dash(&args.json) && dash(&args.rrd) {
         anyhow::bail!("--json and --rrd cannot both be `-` (standard output)");
@@ -84,6 +96,7 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
     } else {
         None
     };
+    #[cfg(feature = "rerun")]
     let mut recorder = match (&args.rrd, &args.connect) {
         (None, None) => None,
         (file, url) => Some(
@@ -96,6 +109,7 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
     if let Some(b) = bar.as_mut() {
         observers.push(b);
     }
+    #[cfg(feature = "rerun")]
     if let Some(r) = recorder.as_mut() {
         observers.push(r);
     }
@@ -116,6 +130,7 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
             print!("{}", summary(&result));
         }
     }
+    #[cfg(feature = "rerun")]
     if let Some(r) = recorder {
         r.finish(&result).context("cannot finish the recording")?;
     }
