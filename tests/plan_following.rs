@@ -5,7 +5,7 @@
 
 use mammoth::plan_following::Outcome;
 use mammoth::scenario::{CycleView, Observer, RunOptions, Scenario, prepare, run};
-use mammoth::scenario::{Fault, FaultKind, PlanSource, TaskSpec};
+use mammoth::scenario::{Fault, FaultKind};
 use mammoth::twin::{ActuatorId, ActuatorRole};
 
 /// Watches which wheels the twin has off the ground while the follower carries a leg.
@@ -33,12 +33,7 @@ fn scenario() -> Scenario {
 #[test]
 fn a_plan_with_a_leg_raise_is_followed_to_the_goal_and_measured_on_the_twin() {
     let scenario = scenario();
-    let TaskSpec::Plan(task) = &scenario.task else {
-        panic!("a plan task")
-    };
-    let PlanSource::Ready(plan) = &task.source else {
-        panic!("prepared")
-    };
+    let (_, plan) = scenario.task.prepared_plan().expect("a prepared plan task");
     let raised: Vec<usize> = plan.plan.path.iter().filter_map(|w| w.raised_leg).collect();
     assert!(!raised.is_empty(), "the plan lifts a leg over the step");
     let leg = raised[0] - 1;
@@ -110,12 +105,7 @@ fn a_stuck_hip_stops_the_follower_and_spoils_the_match_with_the_plan() {
     let good = scenario();
     let mut bad = good.clone();
     // The hip that turns most in the plan seizes after 5 s.
-    let TaskSpec::Plan(task) = &good.task else {
-        panic!("a plan task")
-    };
-    let PlanSource::Ready(plan) = &task.source else {
-        panic!("prepared")
-    };
+    let (_, plan) = good.task.prepared_plan().expect("a prepared plan task");
     let travel = |leg: usize| {
         plan.plan
             .path
@@ -178,13 +168,7 @@ fn a_plan_written_by_mammoth_plan_is_read_back_by_a_plan_task_and_bad_ones_are_r
         &Scenario::from_toml(&scenario("planner = \"hbfmt\"\nplanner_seed = 1"), &path).unwrap(),
     )
     .unwrap();
-    let steps = |s: &Scenario| match &s.task {
-        TaskSpec::Plan(t) => match &t.source {
-            PlanSource::Ready(p) => p.steps.clone(),
-            PlanSource::Planner(_) => panic!("not planned"),
-        },
-        _ => panic!("a plan task"),
-    };
+    let steps = |s: &Scenario| s.task.prepared_plan().expect("planned").1.steps.clone();
     // The file and the planner give the same follower path.
     assert_eq!(steps(&from_file), steps(&planned));
     // Bad input: each names the field, and the file and line where it can.

@@ -5,15 +5,12 @@
 
 use std::path::Path;
 
-use anyhow::{Result, anyhow};
+use anyhow::Result;
 use mammoth_planner::SubspaceCost;
 use plotters::prelude::*;
 
 use super::plan_following_report::TrialRun;
-
-fn plot_error<E: std::fmt::Display>(path: &Path) -> impl FnOnce(E) -> anyhow::Error + '_ {
-    move |e| anyhow!("cannot draw {}: {e}", path.display())
-}
+use super::planner_plots::{legend_and_present, plot_error};
 
 /// A colour per index (tab10 and its lighter half).
 fn colour(i: usize) -> RGBColor {
@@ -120,14 +117,7 @@ fn grouped(
             .label(format!("trial {}", r.trial))
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], c.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(plot_error(path))?;
-    root.present().map_err(plot_error(path))?;
-    Ok(())
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::MiddleRight, path)
 }
 
 /// Stacked bars: `bars` of (label, parts), the parts named by `names`.
@@ -174,14 +164,7 @@ fn stacked(
             .label(*name)
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], c.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(plot_error(path))?;
-    root.present().map_err(plot_error(path))?;
-    Ok(())
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::MiddleRight, path)
 }
 
 /// Fig. 7.5: work per sub-space, plan (P) beside twin (T).
@@ -326,11 +309,5 @@ fn path_and_hips(path: &Path, r: &TrialRun) -> Result<()> {
         .label(format!("q_H{}", leg + 1))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
-    hips.configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(plot_error(path))?;
-    root.present().map_err(plot_error(path))?;
-    Ok(())
+    legend_and_present(&mut hips, &root, SeriesLabelPosition::MiddleRight, path)
 }

@@ -30,8 +30,31 @@ fn colour(kind: PlannerKind) -> RGBColor {
     }
 }
 
-fn plot_error<E: std::fmt::Display>(path: &Path) -> impl FnOnce(E) -> anyhow::Error + '_ {
+pub fn plot_error<E: std::fmt::Display>(path: &Path) -> impl FnOnce(E) -> anyhow::Error + '_ {
     move |e| anyhow!("cannot draw {}: {e}", path.display())
+}
+
+/// Draw `chart`'s legend at `position` (white, black border) and write `root` to `path`: how
+/// every plot of the project ends.
+pub fn legend_and_present<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    position: SeriesLabelPosition,
+    path: &Path,
+) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+        .map_err(plot_error(path))?;
+    root.present().map_err(plot_error(path))?;
+    Ok(())
 }
 
 /// Every successful run's (time, cost), coloured by planner; for the anytime planners the best
@@ -82,14 +105,7 @@ pub fn cost_vs_time(path: &Path, world: &str, runs: &PlannerRuns<'_>) -> Result<
             .label(kind.label())
             .legend(move |(x, y)| Circle::new((x, y), 4, c.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(plot_error(path))?;
-    root.present().map_err(plot_error(path))?;
-    Ok(())
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::MiddleRight, path)
 }
 
 /// Success rate against time: one point per batch (median time) for the FMT* family, the
@@ -164,13 +180,5 @@ pub fn success_vs_time(
                 .map_err(plot_error(path))?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(plot_error(path))?;
-    root.present().map_err(plot_error(path))?;
-    Ok(())
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::LowerRight, path)
 }

@@ -6,7 +6,7 @@
 
 use mammoth_control::path_follower::{FollowerConfig, Waypoint as FollowerWaypoint};
 use mammoth_kinematics::{BodyPose, ContactSet, LEG_COUNT, LegJoints, RoverGeometry, RoverState};
-use mammoth_planner::{SubspaceCost, Waypoint};
+use mammoth_planner::Waypoint;
 
 /// The body's clearance above its wheels in contact at `w` (m), as the controller's estimator
 /// measures it: the negated mean height of the contacts below the body origin.
@@ -136,21 +136,10 @@ pub fn nominal_times(steps: &[Step], limits: &RateLimits) -> Vec<f64> {
     out
 }
 
-/// The plan's accumulated work by sub-space (kJ, in the order of [`SubspaceCost::NAMES`]) at
-/// each step.
+/// The plan's accumulated work by sub-space at each step (kJ, in the order of
+/// [`mammoth_planner::SubspaceCost::NAMES`]).
 pub fn accumulated_work(steps: &[Step]) -> Vec<[f64; 11]> {
-    let mut total = [0.0; 11];
-    let mut out = Vec::with_capacity(steps.len());
-    for (i, s) in steps.iter().enumerate() {
-        if i > 0 {
-            let d = SubspaceCost::between(&steps[i - 1].planned, &s.planned).parts();
-            for (t, v) in total.iter_mut().zip(d) {
-                *t += v;
-            }
-        }
-        out.push(total);
-    }
-    out
+    super::plan_file::running_work(steps.iter().map(|s| &s.planned))
 }
 
 #[cfg(test)]

@@ -349,7 +349,16 @@ impl FollowMeter {
             names.iter().map(|n| n.to_string()).zip(*v).collect()
         };
         let plan_split = self.plan.plan.split().parts();
-        let (rmse_j, nrmse) = rmse(series, start, end, &self.plan.times, &self.plan.work);
+        let twin_times: Vec<f64> = series.iter().map(|s| s.0).collect();
+        let twin_values: Vec<[f64; 11]> = series.iter().map(|s| s.1).collect();
+        let (rmse_j, nrmse) = rmse(
+            &twin_times,
+            &twin_values,
+            start,
+            end,
+            &self.plan.times,
+            &self.plan.work,
+        );
         let energy: BTreeMap<String, f64> = match (&self.energy_at_start, &self.energy_at_end) {
             (Some(a), Some(b)) => b
                 .iter()
@@ -402,19 +411,7 @@ impl FollowMeter {
         };
         let along = |times: &[f64], values: &[[f64; 6]], t0: f64, t1: f64| {
             (0..=100)
-                .map(|k| {
-                    let t = t0 + (t1 - t0) * k as f64 / 100.0;
-                    let i = times.partition_point(|&s| s <= t);
-                    match (i.checked_sub(1).and_then(|j| values.get(j)), values.get(i)) {
-                        (Some(a), Some(b)) if times[i] > times[i - 1] => {
-                            let f = (t - times[i - 1]) / (times[i] - times[i - 1]);
-                            std::array::from_fn(|j| a[j] + f * (b[j] - a[j]))
-                        }
-                        (Some(a), _) => *a,
-                        (None, Some(b)) => *b,
-                        (None, None) => [0.0; 6],
-                    }
-                })
+                .map(|k| super::work::at_tau(times, values, t0, t1, k as f64 / 100.0))
                 .collect::<Vec<[f64; 6]>>()
         };
         let path_t: Vec<f64> = self.path.iter().map(|p| p.0).collect();
@@ -429,8 +426,6 @@ impl FollowMeter {
                 [w.position[0], w.position[1], h[0], h[1], h[2], h[3]]
             })
             .collect();
-        let twin_times: Vec<f64> = series.iter().map(|s| s.0).collect();
-        let twin_values: Vec<[f64; 11]> = series.iter().map(|s| s.1).collect();
         let from = twin_times.partition_point(|&s| s < start);
         let plan_end = self.plan.times.last().copied().unwrap_or(0.0);
         PlanFollowingMetrics {

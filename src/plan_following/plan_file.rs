@@ -241,12 +241,24 @@ impl PlanFile {
 
 /// Eq. 6.3 split by sub-space along a path of waypoints.
 pub fn accumulate(path: &[Waypoint]) -> SubspaceCost {
+    let running = running_work(path);
+    SubspaceCost::from_parts(running.last().unwrap_or(&[0.0; 11]))
+}
+
+/// The work by sub-space accumulated along `path` up to each of its waypoints (kJ, in the order
+/// of [`SubspaceCost::NAMES`]; 0 at the first).
+pub fn running_work<'a>(path: impl IntoIterator<Item = &'a Waypoint>) -> Vec<[f64; 11]> {
     let mut total = [0.0; 11];
-    for w in path.windows(2) {
-        let step = SubspaceCost::between(&w[0], &w[1]).parts();
-        for (t, s) in total.iter_mut().zip(step) {
-            *t += s;
+    let mut previous: Option<&Waypoint> = None;
+    let mut out = Vec::new();
+    for w in path {
+        if let Some(p) = previous {
+            for (t, v) in total.iter_mut().zip(SubspaceCost::between(p, w).parts()) {
+                *t += v;
+            }
         }
+        out.push(total);
+        previous = Some(w);
     }
-    SubspaceCost::from_parts(&total)
+    out
 }

@@ -95,16 +95,22 @@ impl WorkMeter {
     }
 }
 
-/// A series sampled at `tau` in [0, 1] (linear between samples): `times` the sample times, the
-/// traverse running from `start` to `end`.
-pub fn at_tau(times: &[f64], values: &[[f64; 11]], start: f64, end: f64, tau: f64) -> [f64; 11] {
+/// A series sampled at `tau` in [0, 1] (linear between samples, held beyond them): `times` the
+/// sample times, `values` the samples, the traverse running from `start` to `end`.
+pub fn at_tau<const N: usize>(
+    times: &[f64],
+    values: &[[f64; N]],
+    start: f64,
+    end: f64,
+    tau: f64,
+) -> [f64; N] {
     let t = start + tau * (end - start);
     let k = times.partition_point(|&s| s <= t);
     if k == 0 {
-        return values.first().copied().unwrap_or([0.0; 11]);
+        return values.first().copied().unwrap_or([0.0; N]);
     }
     if k >= times.len() {
-        return values.last().copied().unwrap_or([0.0; 11]);
+        return values.last().copied().unwrap_or([0.0; N]);
     }
     let (t0, t1) = (times[k - 1], times[k]);
     let f = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
@@ -114,27 +120,27 @@ pub fn at_tau(times: &[f64], values: &[[f64; 11]], start: f64, end: f64, tau: f6
 /// Samples of tau for eq. 7.1's expectation.
 pub const TAU_SAMPLES: usize = 201;
 
-/// Eq. 7.1 per sub-space: the RMSE (J) between the twin's accumulated work `twin` (time, kJ)
-/// over its traverse `[start, end]` and the plan's `plan` (nominal time, kJ), each over its own
-/// tau in [0, 1], and the NRMSE (the RMSE over the range of the twin's accumulated work; `None`
-/// where that range is zero). Both accumulate from the traverse's start.
+/// Eq. 7.1 per sub-space: the RMSE (J) between the twin's accumulated work `twin_v` (kJ, at
+/// times `twin_t`) over its traverse `[start, end]` and the plan's `plan` (kJ, at nominal times
+/// `plan_times`), each over its own tau in [0, 1], and the NRMSE (the RMSE over the range of the
+/// twin's accumulated work; `None` where that range is zero). Both accumulate from the
+/// traverse's start.
 pub fn rmse(
-    twin: &[(f64, [f64; 11])],
+    twin_t: &[f64],
+    twin_v: &[[f64; 11]],
     start: f64,
     end: f64,
     plan_times: &[f64],
     plan: &[[f64; 11]],
 ) -> ([f64; 11], [Option<f64>; 11]) {
-    let twin_t: Vec<f64> = twin.iter().map(|s| s.0).collect();
-    let twin_v: Vec<[f64; 11]> = twin.iter().map(|s| s.1).collect();
-    let base = at_tau(&twin_t, &twin_v, start, end, 0.0);
+    let base = at_tau(twin_t, twin_v, start, end, 0.0);
     let plan_end = plan_times.last().copied().unwrap_or(0.0);
     let mut sum = [0.0; 11];
     let mut lo = [f64::INFINITY; 11];
     let mut hi = [f64::NEG_INFINITY; 11];
     for k in 0..TAU_SAMPLES {
         let tau = k as f64 / (TAU_SAMPLES - 1) as f64;
-        let c_hat = at_tau(&twin_t, &twin_v, start, end, tau);
+        let c_hat = at_tau(twin_t, twin_v, start, end, tau);
         let c = at_tau(plan_times, plan, 0.0, plan_end, tau);
         for i in 0..11 {
             let ours = c_hat[i] - base[i];
@@ -193,13 +199,15 @@ mod tests {
                 (t, v)
             })
             .collect();
-        let (rmse, nrmse) = rmse(&twin, 5.0, 45.0, &plan_t, &plan);
+        let twin_t: Vec<f64> = twin.iter().map(|s| s.0).collect();
+        let twin_v: Vec<[f64; 11]> = twin.iter().map(|s| s.1).collect();
+        let (rmse, nrmse) = rmse(&twin_t, &twin_v, 5.0, 45.0, &plan_t, &plan);
         assert!(rmse[2] < 1.0, "{rmse:?}");
         assert!(nrmse[2].unwrap() < 1e-3);
         assert!(nrmse[0].is_none());
         // Half the work done: a large error.
-        let half: Vec<_> = twin.iter().map(|(t, v)| (*t, v.map(|x| 0.5 * x))).collect();
-        let (rmse, _) = super::rmse(&half, 5.0, 45.0, &plan_t, &plan);
+        let half: Vec<[f64; 11]> = twin_v.iter().map(|v| v.map(|x| 0.5 * x)).collect();
+        let (rmse, _) = super::rmse(&twin_t, &half, 5.0, 45.0, &plan_t, &plan);
         assert!(rmse[2] > 200.0, "{rmse:?}");
     }
 }

@@ -10,15 +10,12 @@ use rerun::{TimeCell, TimePoint, Timeline};
 
 use super::{Recorder, RecordingError, f};
 use crate::plan_following::PlanFollowingMetrics;
-use crate::scenario::{CycleView, PlanSource, Scenario, TaskSpec};
+use crate::scenario::{CycleView, Scenario};
 
 impl Recorder {
     /// The plan of a plan task (nothing for other tasks).
     pub(super) fn log_plan(&mut self, scenario: &Scenario) -> Result<(), RecordingError> {
-        let TaskSpec::Plan(task) = &scenario.task else {
-            return Ok(());
-        };
-        let PlanSource::Ready(plan) = &task.source else {
+        let Some((_, plan)) = scenario.task.prepared_plan() else {
             return Ok(());
         };
         let path: Vec<[f32; 3]> = plan

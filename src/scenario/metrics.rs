@@ -13,7 +13,7 @@ use mammoth_kinematics::{BodyPose, LEG_COUNT};
 use serde::Serialize;
 
 use super::run_loop::CycleView;
-use super::{PlanSource, Scenario, TaskSpec};
+use super::{Scenario, TaskSpec};
 use crate::plan_following::{FollowMeter, PlanFollowingMetrics};
 use crate::twin::{ActuatorId, ActuatorRole};
 
@@ -141,8 +141,8 @@ impl Meter {
                 let w = waypoints.last().expect("checked non-empty");
                 (None, Some((w.position, w.yaw)))
             }
-            TaskSpec::Plan(task) => match &task.source {
-                PlanSource::Ready(plan) => {
+            TaskSpec::Plan(_) => match scenario.task.prepared_plan() {
+                Some((_, plan)) => {
                     let w = plan
                         .steps
                         .last()
@@ -150,17 +150,14 @@ impl Meter {
                         .waypoint;
                     (None, Some((w.position, w.yaw)))
                 }
-                PlanSource::Planner(_) => (None, None),
+                None => (None, None),
             },
             _ => (None, None),
         };
-        let follow = match &scenario.task {
-            TaskSpec::Plan(task) => match &task.source {
-                PlanSource::Ready(plan) => Some(FollowMeter::new(plan.clone(), task.stall_s)),
-                PlanSource::Planner(_) => None,
-            },
-            _ => None,
-        };
+        let follow = scenario
+            .task
+            .prepared_plan()
+            .map(|(task, plan)| FollowMeter::new(plan.clone(), task.stall_s));
         Self {
             follow,
             targets,

@@ -102,6 +102,25 @@ pub struct PlanTask {
     pub stall_s: f64,
 }
 
+impl TaskSpec {
+    /// A plan task's plan, once it is in hand (read from its file, or planned by [`prepare`]),
+    /// with the task.
+    pub fn prepared_plan(
+        &self,
+    ) -> Option<(
+        &PlanTask,
+        &std::sync::Arc<crate::plan_following::metrics::PreparedPlan>,
+    )> {
+        match self {
+            Self::Plan(task) => match &task.source {
+                PlanSource::Ready(plan) => Some((task, plan)),
+                PlanSource::Planner(_) => None,
+            },
+            _ => None,
+        }
+    }
+}
+
 /// One teleoperation request.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TeleopStep {

@@ -58,9 +58,9 @@ pub fn task_at(scenario: &Scenario, now: f64) -> Option<Task> {
                 Overlay::default(),
             ))
         }
-        TaskSpec::Plan(task) => {
+        TaskSpec::Plan(_) => {
             // An unplanned task has nothing to follow yet: [`prepare`] plans it first.
-            let PlanSource::Ready(plan) = &task.source else {
+            let Some((task, plan)) = scenario.task.prepared_plan() else {
                 return Some(Task::Hold);
             };
             let waypoints = plan.steps.iter().map(|s| s.waypoint).collect();
