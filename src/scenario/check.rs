@@ -4,6 +4,7 @@
 
 use mammoth_control::path_follower::{FollowerConfig, Waypoint};
 use mammoth_control::{ControllerConfig, DXL_NO_LOAD_SPEED};
+use mammoth_control::mobility_modes::{Extent, Inchworming, MobilityMode, Rowing, rowing};
 use mammoth_kinematics::{BodyPose, LEG_COUNT, RoverGeometry};
 use mammoth_world::World;
 use toml::Spanned;
@@ -394,6 +395,41 @@ fn check_task(
                 epsilon,
             })
         }
+        TaskFile::Rowing {
+            direction_deg,
+            cycles,
+            distance_m,
+            hip_rate_dps,
+        } => {
+            let psi = in_range("task.direction_deg", *direction_deg, -360.0, 360.0, "deg")?;
+            let extent = mode_extent(*cycles, *distance_m)?;
+            let rate = match hip_rate_dps {
+                Some(r) => positive("task.hip_rate_dps", *r, MAX_HIP_RATE_DPS, "deg/s")?,
+                None => rowing::HIP_RATE_MAX.to_degrees(),
+            };
+            Ok(TaskSpec::Mode(Box::new(MobilityMode::Rowing(Rowing::new(
+                psi.to_radians(),
+                rate.to_radians(),
+                extent,
+            )))))
+        }
+        TaskFile::Inchworming {
+            direction_deg,
+            cycles,
+            distance_m,
+            thigh_rate_mm_s,
+        } => {
+            let psi = in_range("task.direction_deg", *direction_deg, -360.0, 360.0, "deg")?;
+            let extent = mode_extent(*cycles, *distance_m)?;
+            let max_mm_s = mammoth_control::BALLSCREW_MAX_SPEED * 1e3;
+            let rate = match thigh_rate_mm_s {
+                Some(r) => positive("task.thigh_rate_mm_s", *r, max_mm_s, "mm/s")?,
+                None => max_mm_s,
+            };
+            Ok(TaskSpec::Mode(Box::new(MobilityMode::Inchworming(
+                Inchworming::new(psi.to_radians(), rate * 1e-3, extent),
+            ))))
+        }
         TaskFile::Trial { number, t1, side_m } => {
             if !(1..=5).contains(number) {
                 return Err(Bad::new(
@@ -420,6 +456,25 @@ fn check_task(
                 side,
             })
         }
+    }
+}
+
+/// A mode's `cycles` (a whole number from 1) or `distance_m`: exactly one.
+fn mode_extent(cycles: Option<f64>, distance: Option<f64>) -> Checked<Extent> {
+    match (cycles, distance) {
+        (Some(n), None) => {
+            let n = in_range("task.cycles", n, 1.0, 10_000.0, "cycles")?;
+            if n.fract() != 0.0 {
+                return Err(Bad::new("task.cycles", format!("{n} is not a whole number")));
+            }
+            Ok(Extent::Cycles(n as u32))
+        }
+        (None, Some(d)) => Ok(Extent::Distance(positive("task.distance_m", d, 100.0, "m")?)),
+        (Some(_), Some(_)) => Err(Bad::new(
+            "task.cycles",
+            "give cycles or distance_m, not both",
+        )),
+        (None, None) => Err(Bad::new("task.cycles", "give cycles or distance_m")),
     }
 }
 

@@ -76,7 +76,11 @@ pub const METRICS: &[&str] = &[
     "final_x_m",
     "final_y_m",
     "final_z_m",
+    "energy_per_distance_kj_m",
 ];
+
+/// The scalars a rowing or inchworming task adds; `slip_m.leg1` .. `slip_m.leg4` name a wheel.
+pub const MODE_METRICS: &[&str] = &["cycles", "distance_per_cycle_m", "distance_along_m"];
 
 /// Parse a criterion as written in a scenario file.
 pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
@@ -99,15 +103,18 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
         || metric
             .strip_prefix("energy_j.")
             .is_some_and(|a| ActuatorId::from_name(a).is_some())
+        || MODE_METRICS.contains(&metric)
+        || matches!(metric, "slip_m.leg1" | "slip_m.leg2" | "slip_m.leg3" | "slip_m.leg4")
         || subspace("nrmse.")
         || subspace("rmse_j.");
     if !known {
         return Err(format!(
             "unknown metric `{metric}`; known: {}, energy_j.leg1_hip .. energy_j.leg4_wheel; \
              for a plan task {}, nrmse.SUBSPACE and rmse_j.SUBSPACE (translation, z, yaw, \
-             q_h1 .. q_u4)",
+             q_h1 .. q_u4); for rowing and inchworming {}, slip_m.leg1 .. slip_m.leg4",
             METRICS.join(", "),
-            plan.join(", ")
+            plan.join(", "),
+            MODE_METRICS.join(", ")
         ));
     }
     let op = match op {

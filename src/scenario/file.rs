@@ -76,6 +76,20 @@ pub(crate) enum TaskFile {
         side_m: Option<f64>,
     },
     Plan(Box<PlanTaskFile>),
+    Rowing {
+        #[serde(default)]
+        direction_deg: f64,
+        cycles: Option<f64>,
+        distance_m: Option<f64>,
+        hip_rate_dps: Option<f64>,
+    },
+    Inchworming {
+        #[serde(default)]
+        direction_deg: f64,
+        cycles: Option<f64>,
+        distance_m: Option<f64>,
+        thigh_rate_mm_s: Option<f64>,
+    },
 }
 
 /// A `plan` task: a plan file, or a planner with the settings of `mammoth plan` over the

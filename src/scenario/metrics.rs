@@ -12,6 +12,7 @@ use mammoth_control::validation_trials::{Segment, Targets, expected_heading, seg
 use mammoth_kinematics::{BodyPose, LEG_COUNT};
 use serde::Serialize;
 
+use super::mobility_metrics::{ModeMeter, ModeMetrics};
 use super::run_loop::CycleView;
 use super::{Scenario, TaskSpec};
 use crate::plan_following::{FollowMeter, PlanFollowingMetrics};
@@ -73,9 +74,15 @@ pub struct Metrics {
     pub stability_stops: u64,
     /// The controller's link counters.
     pub link: LinkStats,
+    /// `energy_j_total` per metre along the direction of travel (kJ/m): a mode's direction, or
+    /// for any other task the line from the start to the end; absent under 1 cm.
+    pub energy_per_distance_kj_m: Option<f64>,
     /// A plan task's measurements (ch. 7).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plan_following: Option<PlanFollowingMetrics>,
+    /// A rowing or inchworming task's measurements (sec. 5.2).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mobility: Option<ModeMetrics>,
 }
 
 impl Metrics {
@@ -86,6 +93,9 @@ impl Metrics {
         }
         if let Some(v) = self.plan_following.as_ref().and_then(|p| p.value(name)) {
             return v;
+        }
+        if let Some(leg) = name.strip_prefix("slip_m.") {
+            return self.mobility.as_ref()?.slip_m.get(leg).copied();
         }
         Some(match name {
             "body_drift_m" => self.body_drift_m,
@@ -105,6 +115,10 @@ impl Metrics {
             "final_x_m" => self.final_pose.x,
             "final_y_m" => self.final_pose.y,
             "final_z_m" => self.final_pose.z,
+            "energy_per_distance_kj_m" => self.energy_per_distance_kj_m?,
+            "cycles" => f64::from(self.mobility.as_ref()?.cycles),
+            "distance_per_cycle_m" => self.mobility.as_ref()?.distance_per_cycle_m?,
+            "distance_along_m" => self.mobility.as_ref()?.distance_along_m,
             _ => return None,
         })
     }
@@ -129,6 +143,7 @@ pub struct Meter {
     last_status_stamp: f64,
     last_linear_stamp: f64,
     follow: Option<FollowMeter>,
+    mode: Option<ModeMeter>,
 }
 
 impl Meter {
@@ -160,6 +175,7 @@ impl Meter {
             .map(|(task, plan)| FollowMeter::new(plan.clone(), task.stall_s));
         Self {
             follow,
+            mode: matches!(scenario.task, TaskSpec::Mode(_)).then(ModeMeter::default),
             targets,
             goal,
             start: None,
@@ -225,6 +241,9 @@ impl Meter {
         if let Some(f) = &mut self.follow {
             f.observe(view);
         }
+        if let Some(m) = &mut self.mode {
+            m.observe(view);
+        }
     }
 
     /// Whether a plan task has ended: its goal reached or its follower stopped.
@@ -282,8 +301,16 @@ impl Meter {
             .goal
             .map(|(_, yaw)| wrap(end.yaw - yaw).abs().to_degrees());
         let plan_following = self.follow.map(|f| f.finish(&energy_j));
+        let mobility = self.mode.as_ref().map(ModeMeter::finish);
+        let energy_j_total: f64 = energy_j.values().sum();
+        let along = match &mobility {
+            Some(m) => m.distance_along_m,
+            None => (end.position - start.position).xy().norm(),
+        };
         Metrics {
             plan_following,
+            mobility,
+            energy_per_distance_kj_m: (along > 0.01).then(|| energy_j_total / 1e3 / along),
             source,
             body_drift_m: (end.position - start.position).norm(),
             body_speed_mean_mps: if sim_time > 0.0 {
@@ -311,7 +338,7 @@ impl Meter {
             final_yaw_error_deg,
             heading_error_max_deg: self.heading_max,
             parallelogram_error_max_deg: self.parallelogram_max,
-            energy_j_total: energy_j.values().sum(),
+            energy_j_total,
             energy_j,
             task_done: self.done,
             link_timeouts: self.link_timeouts,

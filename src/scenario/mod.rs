@@ -15,6 +15,7 @@ pub mod criteria;
 mod file;
 pub mod link_spec;
 pub mod metrics;
+pub mod mobility_metrics;
 pub mod run_loop;
 pub mod runner;
 pub mod setup;
@@ -70,6 +71,8 @@ pub enum TaskSpec {
     },
     /// Follow a plan (ch. 7).
     Plan(Box<PlanTask>),
+    /// Row or inchworm (sec. 4.4), as set up before the first cycle.
+    Mode(Box<mammoth_control::mobility_modes::MobilityMode>),
     /// A trial of sec. 5.1 on the square of side `side` from `t1`.
     Trial {
         /// 1..=5.

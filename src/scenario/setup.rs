@@ -69,6 +69,7 @@ pub fn task_at(scenario: &Scenario, now: f64) -> Option<Task> {
                 Overlay::default(),
             ))
         }
+        TaskSpec::Mode(mode) => Some(Task::Mode(mode.clone())),
         TaskSpec::Trial { number, t1, side } => {
             let g = &scenario.rover.geometry;
             let t = trial(*number, Targets::square(*t1, *side), now, g)?;

@@ -1,5 +1,5 @@
-//! The on-board controller: estimation, the task (hold, teleoperation or path following, with
-//! joint programs over it), the embedded kinematics and the safety layer. Time comes in as an
+//! The on-board controller: estimation, the task (hold, teleoperation, path following with
+//! joint programs over it, or a mobility mode), the embedded kinematics and the safety layer. Time comes in as an
 //! argument; the controller never reads a clock.
 //!
 //! Safety, every cycle, in this order: when any sensor stream (rotary, linear, IMU, localisation)
@@ -13,7 +13,10 @@ use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, Estimator, EstimatorConfig};
 use crate::messages::{ActuatorCommands, SensorFrame, rotary_index};
 use crate::path_follower::PathFollower;
-use crate::teleop::{HeightMode, HipGoal, TeleopConfig, TeleopInput, hold_commands, teleop};
+use crate::mobility_modes::{MobilityMode, ModeStatus, aligned_first};
+use crate::teleop::{
+    HeightMode, HipGoal, TeleopConfig, TeleopInput, commands_from_rates, hold_commands, teleop,
+};
 use crate::transport::{Transport, TransportError};
 
 /// A triangle wave between `low` and `high` at `rate`, starting at `start` (s) from `from`, first
@@ -64,6 +67,8 @@ pub enum Task {
     Teleop(TeleopInput),
     /// Follow a path, with joint programs over it.
     Follow(Box<PathFollower>, Overlay),
+    /// Row or inchworm (sec. 4.4).
+    Mode(Box<MobilityMode>),
 }
 
 /// A sensor stream the controller needs, each watched for silence on its own.
@@ -220,6 +225,10 @@ pub struct ControllerStatus {
     pub estimate: Option<Estimate>,
     /// Path progress: (next waypoint, waypoints).
     pub waypoint: Option<(usize, usize)>,
+    /// A mobility mode's primitive and cycles.
+    pub mode: Option<ModeStatus>,
+    /// Whether a mobility mode's motion waits for its ankles to turn.
+    pub aligning: bool,
     /// Whether the task is finished.
     pub done: bool,
 }
@@ -252,6 +261,8 @@ impl Controller {
                 beta: None,
                 estimate: None,
                 waypoint: None,
+                mode: None,
+                aligning: false,
                 done: false,
             },
         }
@@ -287,7 +298,7 @@ impl Controller {
                 .get(f.next_index().min(f.waypoints.len().saturating_sub(1)))
                 .and_then(|w| w.raised)
                 .map_or(ContactSet::ALL, |(leg, _)| ContactSet::all_but(leg)),
-            Task::Hold => ContactSet::ALL,
+            Task::Hold | Task::Mode(_) => ContactSet::ALL,
         }
     }
 
@@ -312,14 +323,43 @@ impl Controller {
             beta,
             estimate: Some(estimate),
             waypoint: None,
+            mode: None,
+            aligning: false,
             done: false,
         };
         if let Some((stream, silence)) = self.config.timeouts.expired(now, frame) {
             self.status.stop = Some(StopReason::LinkTimeout { stream, silence });
             return Some(self.clamp(hold_commands(g, &estimate)));
         }
+        if let Task::Mode(mode) = &mut self.task {
+            let rates = mode.step(g, &estimate, self.config.teleop.lead);
+            self.status.mode = Some(mode.status());
+            let Some(rates) = rates else {
+                self.status.done = true;
+                return Some(self.clamp(hold_commands(g, &estimate)));
+            };
+            if let Some(b) = beta
+                && b < self.config.beta_min
+            {
+                self.status.stop = Some(StopReason::Stability(b));
+                return Some(self.clamp(hold_commands(g, &estimate)));
+            }
+            let frames = g.forward_kinematics(&estimate.state);
+            let (commands, report) = commands_from_rates(
+                g,
+                &estimate,
+                &frames,
+                ContactSet::ALL,
+                &rates.body,
+                &rates.legs,
+                &self.config.teleop,
+            );
+            let (commands, aligning) = aligned_first(g, &estimate, commands, &report);
+            self.status.aligning = aligning;
+            return Some(self.clamp(commands));
+        }
         let mut input = match &mut self.task {
-            Task::Hold => None,
+            Task::Hold | Task::Mode(_) => None,
             Task::Teleop(i) => Some(*i),
             Task::Follow(follower, overlay) => {
                 let next = follower.step(&estimate, dt);

@@ -34,6 +34,7 @@ pub mod controller;
 pub mod estimator;
 pub mod link_stats;
 pub mod messages;
+pub mod mobility_modes;
 pub mod path_follower;
 pub mod protocol;
 pub mod teleop;

@@ -14,7 +14,9 @@
 
 use std::f64::consts::PI;
 
-use mammoth_kinematics::{ContactSet, LEG_COUNT, LegPoint, RoverGeometry, point_velocity};
+use mammoth_kinematics::{
+    ContactSet, LEG_COUNT, LegPoint, RoverFrames, RoverGeometry, point_velocity,
+};
 use nalgebra::{Vector4, Vector6};
 
 use crate::actuators::ActuatorRole;
@@ -133,6 +135,8 @@ pub struct TeleopReport {
     pub steer_targets: [f64; LEG_COUNT],
     /// Whether each wheel is held while its ankle turns.
     pub drive_held: [bool; LEG_COUNT],
+    /// Each wheel's commanded ground speed (m/s): the contact point's speed in the ground plane.
+    pub contact_speeds: [f64; LEG_COUNT],
     /// The body rates asked for.
     pub body_rates: Vector6<f64>,
     /// Each leg's joint rates.
@@ -244,10 +248,30 @@ pub fn teleop(
         let limit = max_thigh_rate(q);
         rates[1] = rate.clamp(-limit, limit);
     }
+    commands_from_rates(g, estimate, &frames, contacts, &body_rates, &leg_rates, config)
+}
+
+/// The second half of the embedded kinematics: body and joint rates in, the 16 actuator commands
+/// out. Hip and thigh goals a lead ahead on their rates; for each wheel in `contacts` the steering
+/// angle of eq. (4.21) and the drive rate of eq. (4.23), the wheel held while its ankle has
+/// [`TeleopConfig::drive_hold_angle`] or more to turn. The mobility modes (rowing, inchworming)
+/// compute their own rates and share this.
+pub fn commands_from_rates(
+    geometry: &RoverGeometry,
+    estimate: &Estimate,
+    frames: &RoverFrames,
+    contacts: ContactSet,
+    body_rates: &Vector6<f64>,
+    leg_rates: &[Vector4<f64>; LEG_COUNT],
+    config: &TeleopConfig,
+) -> (ActuatorCommands, TeleopReport) {
+    let g = geometry;
+    let state = &estimate.state;
+    let body_rates = *body_rates;
     let mut commands = ActuatorCommands::default();
     let mut report = TeleopReport {
         body_rates,
-        leg_rates,
+        leg_rates: *leg_rates,
         ..TeleopReport::default()
     };
     let t = &g.thigh_triangle;
@@ -288,6 +312,7 @@ pub fn teleop(
                 steer_target = joints.steer + turn;
                 let j = g.leg_jacobian(state, &frames, leg, LegPoint::Contact);
                 let v_c = point_velocity(&j, &body_rates, &rates);
+                report.contact_speeds[leg] = v_c.x.hypot(v_c.y);
                 // The rolling direction y_C at the target angle: R_S (-sin q_S, cos q_S, 0).
                 let r_s = frames.legs[leg].steering.rotation;
                 let rolling =

@@ -1,0 +1,322 @@
+//! Inchworming (sec. 4.4.2, Fig. 4.7): with the hips fixed along the direction of travel, the
+//! thighs raise the body with the front wheels anchored and lower it with the rear wheels
+//! anchored; the free wheels roll along the ground.
+
+use mammoth_kinematics::{LEG_COUNT, LegPoint, RoverGeometry};
+use nalgebra::{DMatrix, DVector, Vector3, Vector4, Vector6};
+
+use super::{
+    Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, hip_rates_towards, hips_at,
+    progress,
+};
+use crate::estimator::Estimate;
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// Eq. 4.35's base hip vector (deg): every leg along the direction of travel.
+pub const HIP_BASE: [f64; LEG_COUNT] = [-45.0, 45.0, -45.0, 45.0];
+/// q_U at the start of a raise and the end of a lower (sec. 4.4.2), rad.
+pub const THIGH_LOW: f64 = 10.0 * DEG;
+/// q_U at the end of a raise and the start of a lower, rad.
+pub const THIGH_HIGH: f64 = 50.0 * DEG;
+/// A thigh counts as at its terminal within this (rad).
+pub const THIGH_TOLERANCE: f64 = 0.5 * DEG;
+/// Hips count as in place within this (rad).
+const HIP_TOLERANCE: f64 = 0.5 * DEG;
+/// The hips' rate while the posture is taken (rad/s): rowing's 6 deg/s.
+const POSTURE_HIP_RATE: f64 = 6.0 * DEG;
+
+/// The primitive running.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InchwormPhase {
+    /// Hips to eq. 4.35 with the body still.
+    PostureHips,
+    /// Thighs to q_U = 10 deg, every wheel free along the ground.
+    PostureThighs,
+    /// q_U 10 -> 50 deg, the front wheels anchored.
+    Raise,
+    /// q_U 50 -> 10 deg, the rear wheels anchored.
+    Lower,
+}
+
+/// How a wheel is constrained (eqs 4.39, 4.40).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Anchor {
+    /// S_A: the contact may not move at all.
+    Fixed,
+    /// S_B: the contact may move along the ground but not off it.
+    Free,
+}
+
+/// Each leg's constraint in a primitive: the wheels at the front of the direction of travel
+/// (the roles of legs 1 and 4) are anchored while raising, those at the rear (roles 2 and 3)
+/// while lowering; in the posture every wheel is free.
+pub fn anchors(direction: &TravelDirection, phase: InchwormPhase) -> [Anchor; LEG_COUNT] {
+    let roles = direction.roles();
+    std::array::from_fn(|leg| {
+        let front = matches!(roles[leg], 0 | 3);
+        match phase {
+            InchwormPhase::Raise if front => Anchor::Fixed,
+            InchwormPhase::Lower if !front => Anchor::Fixed,
+            _ => Anchor::Free,
+        }
+    })
+}
+
+/// The body velocity of eq. 4.38, v_B = (-S P_vB)^+ S Q_qU q_U-dot, for thigh rates
+/// `thigh_rates` (rad/s) with the body's rotation and the hips held.
+pub fn body_velocity(
+    geometry: &RoverGeometry,
+    estimate: &Estimate,
+    anchors: &[Anchor; LEG_COUNT],
+    thigh_rates: &[f64; LEG_COUNT],
+) -> Vector3<f64> {
+    let state = &estimate.state;
+    let frames = geometry.forward_kinematics(state);
+    let mut rows: Vec<(Vector3<f64>, f64)> = Vec::with_capacity(3 * LEG_COUNT);
+    for leg in 0..LEG_COUNT {
+        let j = geometry.leg_jacobian(state, &frames, leg, LegPoint::Contact);
+        let axes: &[usize] = match anchors[leg] {
+            Anchor::Fixed => &[0, 1, 2],
+            Anchor::Free => &[2],
+        };
+        for &a in axes {
+            let p_vb = Vector3::new(j[(a, 0)], j[(a, 1)], j[(a, 2)]);
+            rows.push((p_vb, j[(a, 7)] * thigh_rates[leg]));
+        }
+    }
+    let minus_s_p = DMatrix::from_fn(rows.len(), 3, |r, c| -rows[r].0[c]);
+    let s_q = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
+    let v = minus_s_p
+        .pseudo_inverse(1e-12)
+        .expect("the SVD of an 8 x 3 matrix converges")
+        * s_q;
+    Vector3::new(v[0], v[1], v[2])
+}
+
+/// The thigh rates of a primitive towards `goal` (rad): each leg's ballscrew at `stroke_rate`
+/// (m/s) through A.20, slowed to arrive within `lead` (s), zero once there.
+pub fn thigh_rates(
+    geometry: &RoverGeometry,
+    estimate: &Estimate,
+    goal: f64,
+    stroke_rate: f64,
+    lead: f64,
+) -> [f64; LEG_COUNT] {
+    std::array::from_fn(|leg| {
+        let q = estimate.state.legs[leg].thigh;
+        let remaining = goal - q;
+        if remaining.abs() <= THIGH_TOLERANCE / 4.0 {
+            return 0.0;
+        }
+        let rate = geometry.thigh_triangle.angle_rate(q, stroke_rate).abs();
+        remaining.signum() * rate.min(remaining.abs() / lead)
+    })
+}
+
+/// The inchworming task.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inchworming {
+    /// The direction of travel psi in I (rad).
+    pub psi: f64,
+    /// The ballscrews' rate (m/s): q_Th,max of sec. 4.4.2 by default.
+    pub stroke_rate: f64,
+    /// How far to go.
+    pub extent: Extent,
+    direction: Option<TravelDirection>,
+    phase: InchwormPhase,
+    cycles: u32,
+    origin: Option<[f64; 2]>,
+    finished: bool,
+}
+
+impl Inchworming {
+    /// Inchworm along `psi` (rad) with the ballscrews at `stroke_rate` (m/s) for `extent`.
+    pub fn new(psi: f64, stroke_rate: f64, extent: Extent) -> Self {
+        Self {
+            psi,
+            stroke_rate,
+            extent,
+            direction: None,
+            phase: InchwormPhase::PostureHips,
+            cycles: 0,
+            origin: None,
+            finished: false,
+        }
+    }
+
+    /// The primitive running.
+    pub fn phase(&self) -> InchwormPhase {
+        self.phase
+    }
+
+    /// Its state.
+    pub fn status(&self) -> ModeStatus {
+        ModeStatus {
+            phase: match self.phase {
+                InchwormPhase::PostureHips | InchwormPhase::PostureThighs => ModePhase::Posture,
+                InchwormPhase::Raise => ModePhase::Raise,
+                InchwormPhase::Lower => ModePhase::Lower,
+            },
+            cycles: self.cycles,
+            cycling: self.origin.is_some(),
+            direction: self.direction,
+            anchored: match self.direction {
+                Some(d) => anchors(&d, self.phase).map(|a| a == Anchor::Fixed),
+                None => [false; LEG_COUNT],
+            },
+        }
+    }
+
+    /// The hips of eq. 4.35 for `direction` (rad).
+    pub fn hips(direction: &TravelDirection) -> [f64; LEG_COUNT] {
+        direction.hips(HIP_BASE.map(|d| d * DEG))
+    }
+
+    /// One cycle: the rates, or `None` when gone as far as asked.
+    pub fn step(
+        &mut self,
+        geometry: &RoverGeometry,
+        estimate: &Estimate,
+        lead: f64,
+    ) -> Option<ModeRates> {
+        if self.finished {
+            return None;
+        }
+        let state = &estimate.state;
+        let psi = self.psi;
+        let direction = *self
+            .direction
+            .get_or_insert_with(|| TravelDirection::new(psi, state.pose.yaw));
+        let hips = Self::hips(&direction);
+        if let (Extent::Distance(d), Some(origin)) = (self.extent, self.origin)
+            && progress(estimate, origin, &direction) >= d
+        {
+            self.finished = true;
+            return None;
+        }
+        let thighs_at = |goal: f64| {
+            state
+                .legs
+                .iter()
+                .all(|l| (l.thigh - goal).abs() <= THIGH_TOLERANCE)
+        };
+        match self.phase {
+            InchwormPhase::PostureHips if hips_at(estimate, &hips, HIP_TOLERANCE) => {
+                self.phase = InchwormPhase::PostureThighs;
+            }
+            InchwormPhase::PostureThighs if thighs_at(THIGH_LOW) => {
+                let p = state.pose.position;
+                self.origin = Some([p.x, p.y]);
+                self.phase = InchwormPhase::Raise;
+            }
+            InchwormPhase::Raise if thighs_at(THIGH_HIGH) => self.phase = InchwormPhase::Lower,
+            InchwormPhase::Lower if thighs_at(THIGH_LOW) => {
+                self.cycles += 1;
+                if let Extent::Cycles(n) = self.extent
+                    && self.cycles >= n
+                {
+                    self.finished = true;
+                    return None;
+                }
+                self.phase = InchwormPhase::Raise;
+            }
+            _ => {}
+        }
+        let hold_hips = hip_rates_towards(estimate, &hips, POSTURE_HIP_RATE, lead);
+        let (hip_rates, thighs, body) = match self.phase {
+            InchwormPhase::PostureHips => (hold_hips, [0.0; LEG_COUNT], Vector3::zeros()),
+            phase => {
+                let goal = match phase {
+                    InchwormPhase::Raise => THIGH_HIGH,
+                    _ => THIGH_LOW,
+                };
+                let thighs = thigh_rates(geometry, estimate, goal, self.stroke_rate, lead);
+                let v = body_velocity(geometry, estimate, &anchors(&direction, phase), &thighs);
+                (hold_hips, thighs, v)
+            }
+        };
+        Some(ModeRates {
+            body: Vector6::new(body.x, body.y, body.z, 0.0, 0.0, 0.0),
+            legs: std::array::from_fn(|l| Vector4::new(hip_rates[l], thighs[l], 0.0, 0.0)),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mammoth_kinematics::{BodyPose, RoverState, point_velocity};
+
+    fn estimate_at(hips: [f64; LEG_COUNT], thigh: f64) -> Estimate {
+        let g = RoverGeometry::default();
+        let z = g.standing_height(thigh);
+        let mut state = RoverState::uniform(BodyPose::new(0.0, 0.0, z, 0.0, 0.0, 0.0), 0.0, thigh);
+        for (leg, h) in state.legs.iter_mut().zip(hips) {
+            leg.hip = h;
+        }
+        Estimate {
+            state,
+            leg_rates: [Vector4::zeros(); LEG_COUNT],
+            wheel_rates: [0.0; LEG_COUNT],
+            body_rates: Vector6::zeros(),
+            clearance: z,
+            thigh_forces: [0.0; LEG_COUNT],
+            position_sigma: 0.0,
+            time: 0.0,
+        }
+    }
+
+    #[test]
+    fn hips_and_anchors_in_each_quadrant() {
+        // psi 0: every leg along x; legs 1 and 4 in front.
+        let d = TravelDirection::new(0.0, 0.0);
+        let hips = Inchworming::hips(&d).map(|h| (h / DEG).round());
+        assert_eq!(hips, [-45.0, 45.0, -45.0, 45.0]);
+        use Anchor::{Fixed, Free};
+        assert_eq!(anchors(&d, InchwormPhase::Raise), [Fixed, Free, Free, Fixed]);
+        assert_eq!(anchors(&d, InchwormPhase::Lower), [Free, Fixed, Fixed, Free]);
+        // psi 90: legs 1 and 2 (the left side) in front.
+        let d = TravelDirection::new(90.0 * DEG, 0.0);
+        assert_eq!(anchors(&d, InchwormPhase::Raise), [Fixed, Fixed, Free, Free]);
+        // psi 180: legs 2 and 3 in front.
+        let d = TravelDirection::new(180.0 * DEG, 0.0);
+        assert_eq!(anchors(&d, InchwormPhase::Raise), [Free, Fixed, Fixed, Free]);
+        // psi -90: legs 3 and 4 in front.
+        let d = TravelDirection::new(-90.0 * DEG, 0.0);
+        assert_eq!(anchors(&d, InchwormPhase::Raise), [Free, Free, Fixed, Fixed]);
+        assert_eq!(anchors(&d, InchwormPhase::PostureThighs), [Free; 4]);
+    }
+
+    /// In both primitives the anchored contacts stand still, the free ones stay on the ground,
+    /// and the body moves along psi, in every quadrant.
+    #[test]
+    fn anchored_wheels_stand_still_and_free_wheels_stay_on_the_ground() {
+        let g = RoverGeometry::default();
+        for psi_deg in [0.0, 30.0, 90.0, 180.0, -45.0, -90.0, -150.0] {
+            let d = TravelDirection::new(psi_deg * DEG, 0.0);
+            for (phase, thigh) in [(InchwormPhase::Raise, 20.0), (InchwormPhase::Lower, 35.0)] {
+                let e = estimate_at(Inchworming::hips(&d), thigh * DEG);
+                let goal = if phase == InchwormPhase::Raise { THIGH_HIGH } else { THIGH_LOW };
+                let rates = thigh_rates(&g, &e, goal, 0.0112, 0.5);
+                let a = anchors(&d, phase);
+                let v = body_velocity(&g, &e, &a, &rates);
+                let along = v.x * d.axis().x + v.y * d.axis().y;
+                assert!(along > 0.01, "psi {psi_deg} {phase:?}: {along}");
+                let body = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
+                let frames = g.forward_kinematics(&e.state);
+                for leg in 0..LEG_COUNT {
+                    let j = g.leg_jacobian(&e.state, &frames, leg, LegPoint::Contact);
+                    let c = point_velocity(&j, &body, &Vector4::new(0.0, rates[leg], 0.0, 0.0));
+                    assert!(c.z.abs() < 1e-9, "psi {psi_deg} leg {leg} z {}", c.z);
+                    if a[leg] == Anchor::Fixed {
+                        assert!(c.x.hypot(c.y) < 1e-9, "psi {psi_deg} leg {leg} anchored");
+                    }
+                }
+                // The thighs run at the ballscrew's rate (A.20).
+                let stroke = g.thigh_triangle.stroke_rate(thigh * DEG, rates[0]).abs();
+                assert!((stroke - 0.0112).abs() < 1e-12);
+            }
+        }
+    }
+}

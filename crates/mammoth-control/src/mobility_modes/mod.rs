@@ -1,0 +1,203 @@
+//! The alternative mobility modes of sec. 4.4: rowing (4.4.1) and inchworming (4.4.2).
+//!
+//! Each mode is a finite state machine over motion primitives whose body and joint rates come
+//! from the velocity kinematics (eq. 4.19) with the mode's constraints; the rates become
+//! ordinary actuator commands through the embedded kinematics
+//! ([`crate::teleop::commands_from_rates`]), so a mode runs in-process, over UDP and on
+//! hardware alike, under the controller's joint limits, stability floor and link timeouts.
+//!
+//! - [`direction`]: psi, zeta, V^zeta and iota (eqs 4.26-4.30).
+//! - [`rowing`]: hip motion -> body motion -> hip motion ... (Fig. 4.6, eqs 4.28-4.34).
+//! - [`inchworming`]: raise -> lower -> raise ... (Fig. 4.7, eqs 4.35-4.40).
+//!
+//! Two readings of the printed equations differ from the thesis's own text; both are chosen so
+//! the body moves along +x_I', and tests pin it for every quadrant of psi:
+//!
+//! - Eq. 4.28's q'_H,o and q'_H,f are swapped for Table 4.1's hip sign (q_H turns a leg
+//!   counter-clockwise): from the printed q'_H,o the body motion drives the body along -x_I'.
+//!   Fig. 5.7 agrees with the swap: hips 1 and 4, along the direction of travel at the start of
+//!   the body motion, start at the rate limit while hips 2 and 3 accelerate.
+//! - The S_A / S_B lists after eq. 4.40 anchor the rear wheels while raising, which pushes the
+//!   body backwards; the text (the front wheels anchored while raising, the rear while
+//!   lowering) is what moves it forwards, and is what runs here.
+
+pub mod direction;
+pub mod inchworming;
+pub mod rowing;
+
+use mammoth_kinematics::{LEG_COUNT, RoverGeometry};
+use nalgebra::{Vector4, Vector6};
+
+use crate::actuators::ActuatorRole;
+use crate::estimator::{Estimate, wrap};
+use crate::messages::{ActuatorCommands, rotary_index};
+use crate::teleop::{TeleopReport, hold_commands};
+
+pub use direction::TravelDirection;
+pub use inchworming::{Inchworming, InchwormPhase};
+pub use rowing::{Rowing, RowingPhase};
+
+/// How far a mode goes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Extent {
+    /// This many complete cycles.
+    Cycles(u32),
+    /// Until the body has moved this far along the direction of travel (m).
+    Distance(f64),
+}
+
+/// Body and joint rates of one cycle of a mode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModeRates {
+    /// p-dot: body velocity in I and roll, pitch, yaw rates.
+    pub body: Vector6<f64>,
+    /// Each leg's (q_H, q_U, q_S, delta) rates.
+    pub legs: [Vector4<f64>; LEG_COUNT],
+}
+
+/// A mode's primitive, for the status and the recording.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModePhase {
+    /// Rowing: the hips reset with the body still.
+    HipMotion,
+    /// Rowing: the hips propel the body.
+    BodyMotion,
+    /// Inchworming: hips and thighs go to the start posture.
+    Posture,
+    /// Inchworming: the thighs raise the body, front wheels anchored.
+    Raise,
+    /// Inchworming: the thighs lower the body, rear wheels anchored.
+    Lower,
+}
+
+impl ModePhase {
+    /// Its name in files and logs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::HipMotion => "hip_motion",
+            Self::BodyMotion => "body_motion",
+            Self::Posture => "posture",
+            Self::Raise => "raise",
+            Self::Lower => "lower",
+        }
+    }
+
+    /// A small integer for time series: 0 posture, 1 hip motion, 2 body motion, 3 raise,
+    /// 4 lower.
+    pub fn index(self) -> u8 {
+        match self {
+            Self::Posture => 0,
+            Self::HipMotion => 1,
+            Self::BodyMotion => 2,
+            Self::Raise => 3,
+            Self::Lower => 4,
+        }
+    }
+}
+
+/// What a mode reports each cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModeStatus {
+    /// The primitive running.
+    pub phase: ModePhase,
+    /// Completed cycles.
+    pub cycles: u32,
+    /// Whether the first cycle has begun (the start posture is reached).
+    pub cycling: bool,
+    /// The direction of travel, once the mode has started.
+    pub direction: Option<TravelDirection>,
+    /// The wheels that should stand still in this primitive (inchworming's S_A legs).
+    pub anchored: [bool; LEG_COUNT],
+}
+
+/// A mobility mode as a controller task.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MobilityMode {
+    /// Rowing.
+    Rowing(Rowing),
+    /// Inchworming.
+    Inchworming(Inchworming),
+}
+
+impl MobilityMode {
+    /// One cycle's rates, or `None` once the mode has gone as far as asked.
+    pub fn step(
+        &mut self,
+        geometry: &RoverGeometry,
+        estimate: &Estimate,
+        lead: f64,
+    ) -> Option<ModeRates> {
+        match self {
+            Self::Rowing(r) => r.step(geometry, estimate, lead),
+            Self::Inchworming(i) => i.step(geometry, estimate, lead),
+        }
+    }
+
+    /// Its state.
+    pub fn status(&self) -> ModeStatus {
+        match self {
+            Self::Rowing(r) => r.status(),
+            Self::Inchworming(i) => i.status(),
+        }
+    }
+}
+
+/// Largest ankle error (rad) at which a mode's motion runs: beyond it the hips, thighs and
+/// wheels hold while the ankles turn, so no wheel is dragged sideways across the ground
+/// (the 45 deg drive hold of sec. 5.1.2 leaves the hips moving).
+pub const STEER_ALIGNMENT: f64 = 0.15;
+
+/// Below this commanded ground speed (m/s) a wheel's rolling direction is not watched: a contact
+/// that barely moves (a hip at the end of its stroke, an anchored wheel) has no direction to
+/// speak of, and its target angle swings with the estimate's noise.
+pub const ALIGNMENT_SPEED: f64 = 0.003;
+
+/// A mode's commands with the motion held until every wheel that moves faster than
+/// [`ALIGNMENT_SPEED`] has its ankle within [`STEER_ALIGNMENT`] of its target: meanwhile only
+/// the ankles move.
+pub fn aligned_first(
+    geometry: &RoverGeometry,
+    estimate: &Estimate,
+    commands: ActuatorCommands,
+    report: &TeleopReport,
+) -> (ActuatorCommands, bool) {
+    let misaligned = (0..LEG_COUNT).any(|leg| {
+        report.contact_speeds[leg] > ALIGNMENT_SPEED
+            && wrap(report.steer_targets[leg] - estimate.state.legs[leg].steer).abs()
+                > STEER_ALIGNMENT
+    });
+    if !misaligned {
+        return (commands, false);
+    }
+    let mut held = hold_commands(geometry, estimate);
+    for leg in 0..LEG_COUNT {
+        let i = rotary_index(leg, ActuatorRole::Steer);
+        held.rotary[i] = commands.rotary[i];
+    }
+    (held, true)
+}
+
+/// Rates that take each hip towards `goals` at up to `max_rate`, arriving within `lead`
+/// (the body still): the hip motion of rowing and of the inchworming posture.
+pub fn hip_rates_towards(
+    estimate: &Estimate,
+    goals: &[f64; LEG_COUNT],
+    max_rate: f64,
+    lead: f64,
+) -> [f64; LEG_COUNT] {
+    std::array::from_fn(|leg| {
+        ((goals[leg] - estimate.state.legs[leg].hip) / lead).clamp(-max_rate, max_rate)
+    })
+}
+
+/// Whether every hip is within `tolerance` of its goal (rad).
+pub fn hips_at(estimate: &Estimate, goals: &[f64; LEG_COUNT], tolerance: f64) -> bool {
+    (0..LEG_COUNT).all(|leg| (goals[leg] - estimate.state.legs[leg].hip).abs() <= tolerance)
+}
+
+/// The body's displacement from `origin` along `direction` (m).
+pub fn progress(estimate: &Estimate, origin: [f64; 2], direction: &TravelDirection) -> f64 {
+    let p = estimate.state.pose.position;
+    let a = direction.axis();
+    (p.x - origin[0]) * a.x + (p.y - origin[1]) * a.y
+}
