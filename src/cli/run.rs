@@ -39,6 +39,11 @@ pub struct RunArgs {
     /// Over UDP: the server's speed factor (its `--speed`), in (0, 100].
     #[arg(long, value_name = "X", default_value_t = 1.0, value_parser = super::serve::speed)]
     pub speed: f64,
+    /// Run the controller against the kinematic model alone (ideal actuators, wheels rolling
+    /// without slip, eq. 4.20) instead of the twin: the thesis's kinematic simulation. The JSON's
+    /// `source` says `kinematic`; there is no energy.
+    #[arg(long)]
+    pub kinematic: bool,
     /// No progress bar and no summary table.
     #[arg(long)]
     pub quiet: bool,
@@ -77,6 +82,7 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
         seed: args.seed,
         link: args.link.clone(),
         speed: Some(args.speed),
+        kinematic: args.kinematic,
         ..RunOptions::default()
     };
     // The scenario as run: the recording and the summary show the seed and link in force.

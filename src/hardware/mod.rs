@@ -11,6 +11,7 @@
 pub mod bus;
 pub mod faults;
 pub mod inprocess_link;
+pub mod kinematic_rover;
 pub mod lossy_channel;
 pub mod server;
 

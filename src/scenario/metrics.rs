@@ -38,7 +38,8 @@ pub struct FinalPose {
 /// What a run measured.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Metrics {
-    /// Where the numbers come from: `truth` (in-process) or `estimate` (over UDP).
+    /// Where the numbers come from: `truth` (the twin in-process), `estimate` (over UDP) or
+    /// `kinematic` (`--kinematic`: the kinematic model alone, no energy).
     pub source: &'static str,
     /// Distance between the start and final body positions (m).
     pub body_drift_m: f64,
@@ -292,6 +293,8 @@ impl Meter {
         let end = self.last.unwrap_or_default();
         let energy_j: BTreeMap<String, f64> = match energy {
             Some(e) => e.into_iter().collect(),
+            // The kinematic model has no currents: no energy to speak of.
+            None if source == "kinematic" => BTreeMap::new(),
             None => self.telemetry_energy,
         };
         let final_position_error_m = self
@@ -310,7 +313,8 @@ impl Meter {
         Metrics {
             plan_following,
             mobility,
-            energy_per_distance_kj_m: (along > 0.01).then(|| energy_j_total / 1e3 / along),
+            energy_per_distance_kj_m: (along > 0.01 && !energy_j.is_empty())
+                .then(|| energy_j_total / 1e3 / along),
             source,
             body_drift_m: (end.position - start.position).norm(),
             body_speed_mean_mps: if sim_time > 0.0 {

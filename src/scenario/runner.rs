@@ -90,6 +90,9 @@ pub struct RunOptions {
     pub speed: Option<f64>,
     /// For UDP runs: how long to wait for the first packet (s; default [`ANSWER_WITHIN_S`]).
     pub answer_within_s: Option<f64>,
+    /// Run against the kinematic model alone ([`crate::hardware::kinematic_rover`]) instead of
+    /// the twin.
+    pub kinematic: bool,
 }
 
 impl RunOptions {
@@ -148,6 +151,22 @@ pub fn run(
     let mut controller = setup::controller(&scenario);
     let cycle = controller.config().cycle;
     let (meter, end, link_stats, energy) = match scenario.link.clone() {
+        _ if options.kinematic => {
+            if scenario.link != LinkSpec::InProcess {
+                return Err(RunError::Options(
+                    "--kinematic runs the model in this process: it takes no --link".into(),
+                ));
+            }
+            let mut link = crate::hardware::kinematic_rover::KinematicRover::new(
+                scenario.rover.geometry.clone(),
+                scenario.world.clone(),
+                &scenario.start,
+            )?;
+            let mut clock = Lockstep::new(cycle);
+            let (meter, end) =
+                run_loop(&scenario, &mut link, &mut clock, &mut controller, observers)?;
+            (meter, end, link.stats(), None)
+        }
         LinkSpec::InProcess => {
             let bus = setup::hardware(&scenario)?;
             let mut link = InProcessLink::new(bus, LinkFaults::default(), scenario.seed);
@@ -171,7 +190,9 @@ pub fn run(
             (meter, end, link.stats(), None)
         }
     };
-    let source = if energy.is_some() {
+    let source = if options.kinematic {
+        "kinematic"
+    } else if energy.is_some() {
         "truth"
     } else {
         "estimate"

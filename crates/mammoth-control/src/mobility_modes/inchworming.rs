@@ -23,6 +23,9 @@ pub const THIGH_HIGH: f64 = 50.0 * DEG;
 pub const THIGH_TOLERANCE: f64 = 0.5 * DEG;
 /// Hips count as in place within this (rad).
 const HIP_TOLERANCE: f64 = 0.5 * DEG;
+/// A body turned this far from the heading its hips were laid out for gets them laid out again
+/// (rad).
+const RELAY_YAW: f64 = 2.0 * DEG;
 /// The hips' rate while the posture is taken (rad/s): rowing's 6 deg/s.
 const POSTURE_HIP_RATE: f64 = 6.0 * DEG;
 
@@ -207,7 +210,7 @@ impl Inchworming {
             }
             InchwormPhase::PostureThighs if thighs_at(THIGH_LOW) => {
                 let p = state.pose.position;
-                self.origin = Some([p.x, p.y]);
+                self.origin.get_or_insert([p.x, p.y]);
                 self.phase = InchwormPhase::Raise;
             }
             InchwormPhase::Raise if thighs_at(THIGH_HIGH) => self.phase = InchwormPhase::Lower,
@@ -219,7 +222,14 @@ impl Inchworming {
                     self.finished = true;
                     return None;
                 }
-                self.phase = InchwormPhase::Raise;
+                // Slipping wheels turn the body, and its legs with it; once it has turned
+                // RELAY_YAW the hips are laid along psi again before the next raise.
+                if crate::estimator::wrap(state.pose.yaw - direction.body_yaw).abs() > RELAY_YAW {
+                    self.direction = Some(TravelDirection::new(psi, state.pose.yaw));
+                    self.phase = InchwormPhase::PostureHips;
+                } else {
+                    self.phase = InchwormPhase::Raise;
+                }
             }
             _ => {}
         }

@@ -195,6 +195,21 @@ pub fn hips_at(estimate: &Estimate, goals: &[f64; LEG_COUNT], tolerance: f64) ->
     (0..LEG_COUNT).all(|leg| (goals[leg] - estimate.state.legs[leg].hip).abs() <= tolerance)
 }
 
+/// Gain of the heading hold (1/s).
+pub const HEADING_GAIN: f64 = 0.5;
+/// Largest yaw rate of the heading hold (rad/s).
+pub const HEADING_RATE_MAX: f64 = 2.0 * std::f64::consts::PI / 180.0;
+
+/// The yaw rate that holds the body at the heading it had when the mode started, in the
+/// primitives that move the body (rowing's body motion, inchworming's raise and lower). The modes'
+/// kinematics hold the body's rotation at zero (eqs 4.31, 4.37), but wheels that slip turn the
+/// body, and a turned body moves its legs off the direction of travel (20 inchworming cycles in
+/// the twin drift 34 deg without it); this small feedback on the estimate's yaw keeps it.
+pub fn heading_hold(estimate: &Estimate, direction: &TravelDirection) -> f64 {
+    (-HEADING_GAIN * wrap(estimate.state.pose.yaw - direction.body_yaw))
+        .clamp(-HEADING_RATE_MAX, HEADING_RATE_MAX)
+}
+
 /// The body's displacement from `origin` along `direction` (m).
 pub fn progress(estimate: &Estimate, origin: [f64; 2], direction: &TravelDirection) -> f64 {
     let p = estimate.state.pose.position;

@@ -6,8 +6,8 @@ use mammoth_kinematics::{LEG_COUNT, LegPoint, RoverGeometry};
 use nalgebra::{DMatrix, DVector, Vector4, Vector6};
 
 use super::{
-    Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, hip_rates_towards, hips_at,
-    progress,
+    Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, heading_hold, hip_rates_towards,
+    hips_at, progress,
 };
 use crate::estimator::Estimate;
 
@@ -269,6 +269,10 @@ impl Rowing {
                 )
             }
         };
+        let mut body = body;
+        if self.phase == RowingPhase::BodyMotion {
+            body[5] = heading_hold(estimate, &direction);
+        }
         Some(ModeRates {
             body,
             legs: std::array::from_fn(|l| Vector4::new(hips[l], thigh_rates[l], 0.0, 0.0)),
