@@ -30,17 +30,24 @@ fn every_shipped_scenario_meets_its_criteria() {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     files.sort();
-    // The plan-following trials of Table 7.2 are minutes each: `mammoth report plan-following`
-    // runs them (its shortened cut is tests/plan_following.rs). Here they must load.
+    // The plan-following trials of Table 7.2 and the rowing and inchworming trials of Table
+    // 5.1 are minutes each: `mammoth report plan-following` and `mammoth report mobility-modes`
+    // run them (their shortened cuts are tests/plan_following.rs and tests/mobility_modes.rs).
+    // Here they must load.
+    let long = ["plan_following_trial", "rowing_trial", "inchworming_trial"];
     let (trials, files): (Vec<PathBuf>, Vec<PathBuf>) = files.into_iter().partition(|p| {
         p.file_name()
-            .is_some_and(|n| n.to_string_lossy().starts_with("plan_following_trial"))
+            .is_some_and(|n| long.iter().any(|l| n.to_string_lossy().starts_with(l)))
     });
-    assert_eq!(trials.len(), 10, "Table 7.2's ten trials: {trials:?}");
+    assert_eq!(
+        trials.len(),
+        15,
+        "Table 7.2's ten trials and Table 5.1's five: {trials:?}"
+    );
     for t in &trials {
         Scenario::load(t).unwrap_or_else(|e| panic!("{e}"));
     }
-    assert!(files.len() >= 9, "{files:?}");
+    assert!(files.len() >= 15, "{files:?}");
     // Two at a time: CI has two cores.
     let results: Vec<(PathBuf, mammoth::scenario::runner::RunResult)> = std::thread::scope(|s| {
         let chunks: Vec<Vec<PathBuf>> = vec![
@@ -218,7 +225,7 @@ fn every_recording_carries_its_viewer_layout() {
     };
     assert!(entities.iter().any(|e| e == "/viewport"), "{entities:?}");
     assert_eq!(count("/container/", ""), 4, "{entities:?}");
-    assert_eq!(count("/view/", "/ViewContents"), 12, "{entities:?}");
+    assert_eq!(count("/view/", "/ViewContents"), 13, "{entities:?}");
     assert_eq!(count("/view/", "/EyeControls3D"), 1, "{entities:?}");
     // The 3D view, its eye following the body, and the grouped time series by name.
     let text: String = layout.iter().map(|c| format!("{c}")).collect();

@@ -5,7 +5,10 @@ use clap::{Parser, Subcommand};
 pub mod bench_progress;
 pub mod kin;
 pub mod list_arg;
+pub mod mobility_plots;
+pub mod mobility_report;
 pub mod ompl_log;
+pub mod parallel;
 pub mod partial_csv;
 pub mod plan;
 pub mod plan_following_plots;
@@ -50,7 +53,8 @@ pub enum Command {
     /// `mammoth bench soak` soaks `mammoth serve` over a lossy link.
     Bench(planner_bench::BenchArgs),
     /// Reports that reproduce the thesis's experiments: `mammoth report plan-following` plans
-    /// and follows the ten traverses of Table 7.2 (ch. 7) and compares them with the plans.
+    /// and follows the ten traverses of Table 7.2 (ch. 7) and compares them with the plans;
+    /// `mammoth report mobility-modes` runs the rowing, inchworming and driving trials of sec. 5.2.
     Report(ReportArgs),
 }
 
@@ -67,6 +71,9 @@ pub struct ReportArgs {
 pub enum ReportWhat {
     /// Table 7.2's traverses planned with HBFMT* and followed in the twin (Figs 7.4-7.7).
     PlanFollowing(plan_following_report::PlanFollowingArgs),
+    /// Tables 5.1 and 5.2: rowing, inchworming and driving in the twin and in the kinematic
+    /// model, beside the thesis (Figs 5.5, 5.7, 5.9).
+    MobilityModes(mobility_report::MobilityArgs),
 }
 
 /// Arguments of `mammoth urdf`.

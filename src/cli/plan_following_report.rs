@@ -4,13 +4,10 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Mutex;
 
 use anyhow::{Context, Result, bail};
 use mammoth::plan_following::PlanFollowingMetrics;
 use mammoth::scenario::{RunOptions, RunResult, Scenario, TaskSpec, run};
-
-use super::bench_progress::Progress;
 
 /// The trials of Table 7.2, in its order, with the thesis's figures where it gives them: plan,
 /// simulated and physical mechanical work (kJ).
@@ -96,38 +93,21 @@ pub fn run_report(args: &PlanFollowingArgs) -> Result<ExitCode> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let jobs = args.jobs.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        |j| j as usize,
+    let results = super::parallel::in_parallel(
+        scenarios,
+        super::parallel::jobs_or_cores(args.jobs),
+        |(trial, scenario)| {
+            run(&scenario, &RunOptions::default(), &mut [])
+                .map(|result| TrialRun {
+                    trial,
+                    world: scenario.world.name.clone(),
+                    result,
+                })
+                .with_context(|| scenario.source.display().to_string())
+        },
     );
-    let progress = Progress::new(scenarios.len());
-    let queue = Mutex::new(scenarios.into_iter().enumerate().collect::<Vec<_>>());
-    let results: Mutex<Vec<(usize, Result<TrialRun>)>> = Mutex::new(Vec::new());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs {
-            scope.spawn(|| {
-                loop {
-                    let Some((i, (trial, scenario))) = queue.lock().expect("queue").pop() else {
-                        break;
-                    };
-                    let outcome = run(&scenario, &RunOptions::default(), &mut [])
-                        .map(|result| TrialRun {
-                            trial,
-                            world: scenario.world.name.clone(),
-                            result,
-                        })
-                        .with_context(|| scenario.source.display().to_string());
-                    results.lock().expect("results").push((i, outcome));
-                    progress.finished_one();
-                }
-            });
-        }
-    });
-    progress.finish();
-    let mut results = results.into_inner().expect("results");
-    results.sort_by_key(|r| r.0);
     let mut runs = Vec::new();
-    for (_, r) in results {
+    for r in results {
         runs.push(r?);
     }
     let thesis: Vec<Option<[f64; 3]>> = wanted.iter().map(|w| w.1).collect();

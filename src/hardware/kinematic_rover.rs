@@ -39,7 +39,11 @@ fn towards(from: f64, to: f64, rate: f64, dt: f64) -> f64 {
 
 impl KinematicRover {
     /// The rover at `start` on `world`'s terrain (thighs solved onto it when not given).
-    pub fn new(geometry: RoverGeometry, world: World, start: &StartState) -> Result<Self, TwinError> {
+    pub fn new(
+        geometry: RoverGeometry,
+        world: World,
+        start: &StartState,
+    ) -> Result<Self, TwinError> {
         geometry.limits.check_hips(&start.hips)?;
         let thighs = match start.thighs {
             Some(t) => t,
@@ -51,10 +55,10 @@ impl KinematicRover {
         };
         geometry.limits.check_thighs(&thighs)?;
         let mut state = RoverState::uniform(start.pose, 0.0, 0.0);
-        for leg in 0..LEG_COUNT {
-            state.legs[leg].hip = start.hips[leg];
-            state.legs[leg].thigh = thighs[leg];
-            state.legs[leg].steer = start.steer[leg];
+        for (leg, joints) in state.legs.iter_mut().enumerate() {
+            joints.hip = start.hips[leg];
+            joints.thigh = thighs[leg];
+            joints.steer = start.steer[leg];
         }
         let t = &geometry.thigh_triangle;
         Ok(Self {
@@ -85,15 +89,25 @@ impl KinematicRover {
         let (s_lo, s_hi) = g.thigh_stroke_range();
         let mut rates = [Vector4::zeros(); LEG_COUNT];
         let before = self.state;
-        for leg in 0..LEG_COUNT {
+        for (leg, rate) in rates.iter_mut().enumerate() {
             let j = &mut self.state.legs[leg];
-            let full = |v: f64| if v > 0.0 { v } else { mammoth_control::DXL_NO_LOAD_SPEED };
+            let full = |v: f64| {
+                if v > 0.0 {
+                    v
+                } else {
+                    mammoth_control::DXL_NO_LOAD_SPEED
+                }
+            };
             let hip = c.rotary[rotary_index(leg, ActuatorRole::Hip)];
             j.hip = towards(j.hip, hip.position, full(hip.velocity.abs()), dt);
             let steer = c.rotary[rotary_index(leg, ActuatorRole::Steer)];
             j.steer = towards(j.steer, steer.position, full(steer.velocity.abs()), dt);
             let lin = c.linear[leg];
-            let speed = if lin.speed > 0.0 { lin.speed } else { mammoth_control::BALLSCREW_MAX_SPEED };
+            let speed = if lin.speed > 0.0 {
+                lin.speed
+            } else {
+                mammoth_control::BALLSCREW_MAX_SPEED
+            };
             self.strokes[leg] = towards(self.strokes[leg], lin.stroke.clamp(s_lo, s_hi), speed, dt);
             if let Ok(q) = t.angle_from_stroke(self.strokes[leg]) {
                 j.thigh = q;
@@ -101,7 +115,7 @@ impl KinematicRover {
             self.wheel_rates[leg] = c.rotary[rotary_index(leg, ActuatorRole::Wheel)].velocity;
             self.wheel_angles[leg] += self.wheel_rates[leg] * dt;
             let b = before.legs[leg];
-            rates[leg] = Vector4::new(
+            *rate = Vector4::new(
                 (j.hip - b.hip) / dt,
                 (j.thigh - b.thigh) / dt,
                 (j.steer - b.steer) / dt,
@@ -149,7 +163,11 @@ impl KinematicRover {
             for (role, position, velocity) in [
                 (ActuatorRole::Hip, j.hip, 0.0),
                 (ActuatorRole::Steer, j.steer, 0.0),
-                (ActuatorRole::Wheel, self.wheel_angles[leg], self.wheel_rates[leg]),
+                (
+                    ActuatorRole::Wheel,
+                    self.wheel_angles[leg],
+                    self.wheel_rates[leg],
+                ),
             ] {
                 let r = &mut f.rotary[rotary_index(leg, role)];
                 r.position = position;

@@ -82,6 +82,11 @@ fn series_views() -> Vec<ViewSpec> {
             "Plan following: accumulated work (kJ), plan and twin, on the tau_percent timeline",
             vec!["+ /plots/plan_work/**".into()],
         ),
+        series(
+            "Mobility mode: primitive (1 hip motion, 2 body motion, 3 raise, 4 lower, 0 posture) \
+             and completed cycles",
+            vec!["+ /plots/mode/**".into()],
+        ),
     ]
 }
 

@@ -3,7 +3,8 @@
 //! - `scene`: the world and the rover's solids, logged once; the terrain lit and coloured by
 //!   height.
 //! - `series`: every logged cycle (10 Hz) on the `sim_time` timeline: the links posed, the
-//!   trajectory, contacts, support polygon and centre of mass, and the time series.
+//!   trajectory, contacts, support polygon and centre of mass, and the time series; for a
+//!   rowing or inchworming task its primitive and cycles, and the wheels' tracks (Fig. 5.4).
 //! - `plan`: for a plan task, the planned path and the planned poses at its waypoints
 //!   (ghosted), contacts with obstacles as marked events, and the accumulated work of plan and
 //!   twin by sub-space on the `tau_percent` timeline.
@@ -105,6 +106,7 @@ pub struct Recorder {
     cycles: u64,
     logs: u64,
     trail: Vec<[f32; 3]>,
+    wheel_tracks: [Vec<[f32; 3]>; mammoth_kinematics::LEG_COUNT],
     touches_logged: usize,
     contact_marks: Vec<[f32; 3]>,
 }
@@ -165,6 +167,7 @@ impl Recorder {
             cycles: 0,
             logs: 0,
             trail: Vec::new(),
+            wheel_tracks: Default::default(),
             touches_logged: 0,
             contact_marks: Vec::new(),
         };

@@ -15,6 +15,34 @@ const TRAIL_POINT_EVERY: u64 = 5;
 const TRAIL_EVERY: u64 = 50;
 
 impl Recorder {
+    /// A mobility mode's primitive and cycles as time series, and the wheels' tracks on the
+    /// ground as line strips (Fig. 5.4).
+    fn record_mode(&mut self, view: &CycleView) -> Result<(), RecordingError> {
+        let Some(mode) = view.controller.status().mode else {
+            return Ok(());
+        };
+        let t = view.time;
+        self.scalar("plots/mode/primitive", t, f64::from(mode.phase.index()))?;
+        self.scalar("plots/mode/cycles", t, f64::from(mode.cycles))?;
+        if self.logs.is_multiple_of(TRAIL_POINT_EVERY) {
+            for (leg, track) in self.wheel_tracks.iter_mut().enumerate() {
+                let c = view.evaluation.frames.legs[leg].contact.position;
+                track.push([f(c.x), f(c.y), f(c.z) + 0.005]);
+            }
+        }
+        if self.logs.is_multiple_of(TRAIL_EVERY) {
+            let tracks = self.wheel_tracks.clone();
+            self.log(
+                "world/wheel_tracks",
+                Some(t),
+                &rerun::LineStrips3D::new(tracks)
+                    .with_colors([rerun::Color::from_rgb(120, 90, 60)])
+                    .with_radii([0.01]),
+            )?;
+        }
+        Ok(())
+    }
+
     pub(super) fn record(&mut self, view: &CycleView) -> Result<(), RecordingError> {
         let t = view.time;
         self.record_touches(view)?;
@@ -46,6 +74,7 @@ impl Recorder {
         if self.logs.is_multiple_of(TRAIL_POINT_EVERY) {
             self.trail.push([f(p.x), f(p.y), f(p.z)]);
         }
+        self.record_mode(view)?;
         if self.logs.is_multiple_of(TRAIL_EVERY) {
             let trail = self.trail.clone();
             self.log(

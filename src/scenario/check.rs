@@ -2,9 +2,9 @@
 //! refused everywhere), every pose against the world and the joint limits, before anything runs.
 //! An error names the field (`task.timeline[2].hip_rate_dps`) and where it is in the file.
 
+use mammoth_control::mobility_modes::{Extent, Inchworming, MobilityMode, Rowing, rowing};
 use mammoth_control::path_follower::{FollowerConfig, Waypoint};
 use mammoth_control::{ControllerConfig, DXL_NO_LOAD_SPEED};
-use mammoth_control::mobility_modes::{Extent, Inchworming, MobilityMode, Rowing, rowing};
 use mammoth_kinematics::{BodyPose, LEG_COUNT, RoverGeometry};
 use mammoth_world::World;
 use toml::Spanned;
@@ -465,11 +465,19 @@ fn mode_extent(cycles: Option<f64>, distance: Option<f64>) -> Checked<Extent> {
         (Some(n), None) => {
             let n = in_range("task.cycles", n, 1.0, 10_000.0, "cycles")?;
             if n.fract() != 0.0 {
-                return Err(Bad::new("task.cycles", format!("{n} is not a whole number")));
+                return Err(Bad::new(
+                    "task.cycles",
+                    format!("{n} is not a whole number"),
+                ));
             }
             Ok(Extent::Cycles(n as u32))
         }
-        (None, Some(d)) => Ok(Extent::Distance(positive("task.distance_m", d, 100.0, "m")?)),
+        (None, Some(d)) => Ok(Extent::Distance(positive(
+            "task.distance_m",
+            d,
+            100.0,
+            "m",
+        )?)),
         (Some(_), Some(_)) => Err(Bad::new(
             "task.cycles",
             "give cycles or distance_m, not both",

@@ -104,7 +104,10 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
             .strip_prefix("energy_j.")
             .is_some_and(|a| ActuatorId::from_name(a).is_some())
         || MODE_METRICS.contains(&metric)
-        || matches!(metric, "slip_m.leg1" | "slip_m.leg2" | "slip_m.leg3" | "slip_m.leg4")
+        || matches!(
+            metric,
+            "slip_m.leg1" | "slip_m.leg2" | "slip_m.leg3" | "slip_m.leg4"
+        )
         || subspace("nrmse.")
         || subspace("rmse_j.");
     if !known {

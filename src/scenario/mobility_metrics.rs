@@ -63,9 +63,8 @@ impl ModeMeter {
             self.last_cycle_at = Some(position);
         }
         // Each wheel that should stand still: its contact where the primitive began.
-        let still: [bool; LEG_COUNT] = std::array::from_fn(|l| {
-            status.phase == ModePhase::BodyMotion || status.anchored[l]
-        });
+        let still: [bool; LEG_COUNT] =
+            std::array::from_fn(|l| status.phase == ModePhase::BodyMotion || status.anchored[l]);
         let x = self.direction.map_or(Vector3::x(), |d| d.axis());
         for leg in 0..LEG_COUNT {
             match (&self.held_from[leg], still[leg]) {

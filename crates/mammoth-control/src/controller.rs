@@ -12,8 +12,8 @@ use mammoth_kinematics::{ContactSet, LEG_COUNT, RoverGeometry};
 use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, Estimator, EstimatorConfig};
 use crate::messages::{ActuatorCommands, SensorFrame, rotary_index};
+use crate::mobility_modes::{MobilityMode, ModeStatus, aligned_first, thighs_to_targets};
 use crate::path_follower::PathFollower;
-use crate::mobility_modes::{MobilityMode, ModeStatus, aligned_first};
 use crate::teleop::{
     HeightMode, HipGoal, TeleopConfig, TeleopInput, commands_from_rates, hold_commands, teleop,
 };
@@ -354,6 +354,7 @@ impl Controller {
                 &rates.legs,
                 &self.config.teleop,
             );
+            let commands = thighs_to_targets(g, &estimate, &rates, commands);
             let (commands, aligning) = aligned_first(g, &estimate, commands, &report);
             self.status.aligning = aligning;
             return Some(self.clamp(commands));

@@ -248,7 +248,15 @@ pub fn teleop(
         let limit = max_thigh_rate(q);
         rates[1] = rate.clamp(-limit, limit);
     }
-    commands_from_rates(g, estimate, &frames, contacts, &body_rates, &leg_rates, config)
+    commands_from_rates(
+        g,
+        estimate,
+        &frames,
+        contacts,
+        &body_rates,
+        &leg_rates,
+        config,
+    )
 }
 
 /// The second half of the embedded kinematics: body and joint rates in, the 16 actuator commands
@@ -297,7 +305,7 @@ pub fn commands_from_rates(
         let mut steer_target = joints.steer;
         let mut wheel_rate = 0.0;
         if contacts.contains(leg) {
-            let v_s = g.steering_frame_velocity(state, &frames, leg, &body_rates, &rates);
+            let v_s = g.steering_frame_velocity(state, frames, leg, &body_rates, &rates);
             if v_s.x.hypot(v_s.y) > 1e-4 {
                 let wanted = -v_s.x.atan2(v_s.y);
                 // q_S or q_S + pi, whichever the ankle is nearer; the latter drives backwards
@@ -310,7 +318,7 @@ pub fn commands_from_rates(
                     backward
                 };
                 steer_target = joints.steer + turn;
-                let j = g.leg_jacobian(state, &frames, leg, LegPoint::Contact);
+                let j = g.leg_jacobian(state, frames, leg, LegPoint::Contact);
                 let v_c = point_velocity(&j, &body_rates, &rates);
                 report.contact_speeds[leg] = v_c.x.hypot(v_c.y);
                 // The rolling direction y_C at the target angle: R_S (-sin q_S, cos q_S, 0).

@@ -6,8 +6,7 @@ use mammoth_kinematics::{LEG_COUNT, LegPoint, RoverGeometry};
 use nalgebra::{DMatrix, DVector, Vector3, Vector4, Vector6};
 
 use super::{
-    Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, hip_rates_towards, hips_at,
-    progress,
+    Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, hip_rates_towards, hips_at, progress,
 };
 use crate::estimator::Estimate;
 
@@ -98,22 +97,20 @@ pub fn body_velocity(
 }
 
 /// The thigh rates of a primitive towards `goal` (rad): each leg's ballscrew at `stroke_rate`
-/// (m/s) through A.20, slowed to arrive within `lead` (s), zero once there.
+/// (m/s) through A.20, zero once within half the tolerance.
 pub fn thigh_rates(
     geometry: &RoverGeometry,
     estimate: &Estimate,
     goal: f64,
     stroke_rate: f64,
-    lead: f64,
 ) -> [f64; LEG_COUNT] {
     std::array::from_fn(|leg| {
         let q = estimate.state.legs[leg].thigh;
         let remaining = goal - q;
-        if remaining.abs() <= THIGH_TOLERANCE / 4.0 {
+        if remaining.abs() <= THIGH_TOLERANCE / 2.0 {
             return 0.0;
         }
-        let rate = geometry.thigh_triangle.angle_rate(q, stroke_rate).abs();
-        remaining.signum() * rate.min(remaining.abs() / lead)
+        remaining.signum() * geometry.thigh_triangle.angle_rate(q, stroke_rate).abs()
     })
 }
 
@@ -233,22 +230,23 @@ impl Inchworming {
             }
             _ => {}
         }
-        let hold_hips = hip_rates_towards(estimate, &hips, POSTURE_HIP_RATE, lead);
-        let (hip_rates, thighs, body) = match self.phase {
-            InchwormPhase::PostureHips => (hold_hips, [0.0; LEG_COUNT], Vector3::zeros()),
+        let (thighs, body, targets) = match self.phase {
+            InchwormPhase::PostureHips => ([0.0; LEG_COUNT], Vector3::zeros(), None),
             phase => {
                 let goal = match phase {
                     InchwormPhase::Raise => THIGH_HIGH,
                     _ => THIGH_LOW,
                 };
-                let thighs = thigh_rates(geometry, estimate, goal, self.stroke_rate, lead);
+                let thighs = thigh_rates(geometry, estimate, goal, self.stroke_rate);
                 let v = body_velocity(geometry, estimate, &anchors(&direction, phase), &thighs);
-                (hold_hips, thighs, v)
+                (thighs, v, Some([goal; LEG_COUNT]))
             }
         };
+        let hip_rates = hip_rates_towards(estimate, &hips, POSTURE_HIP_RATE, lead);
         Some(ModeRates {
             body: Vector6::new(body.x, body.y, body.z, 0.0, 0.0, 0.0),
             legs: std::array::from_fn(|l| Vector4::new(hip_rates[l], thighs[l], 0.0, 0.0)),
+            thigh_targets: targets,
         })
     }
 }
@@ -284,17 +282,32 @@ mod tests {
         let hips = Inchworming::hips(&d).map(|h| (h / DEG).round());
         assert_eq!(hips, [-45.0, 45.0, -45.0, 45.0]);
         use Anchor::{Fixed, Free};
-        assert_eq!(anchors(&d, InchwormPhase::Raise), [Fixed, Free, Free, Fixed]);
-        assert_eq!(anchors(&d, InchwormPhase::Lower), [Free, Fixed, Fixed, Free]);
+        assert_eq!(
+            anchors(&d, InchwormPhase::Raise),
+            [Fixed, Free, Free, Fixed]
+        );
+        assert_eq!(
+            anchors(&d, InchwormPhase::Lower),
+            [Free, Fixed, Fixed, Free]
+        );
         // psi 90: legs 1 and 2 (the left side) in front.
         let d = TravelDirection::new(90.0 * DEG, 0.0);
-        assert_eq!(anchors(&d, InchwormPhase::Raise), [Fixed, Fixed, Free, Free]);
+        assert_eq!(
+            anchors(&d, InchwormPhase::Raise),
+            [Fixed, Fixed, Free, Free]
+        );
         // psi 180: legs 2 and 3 in front.
         let d = TravelDirection::new(180.0 * DEG, 0.0);
-        assert_eq!(anchors(&d, InchwormPhase::Raise), [Free, Fixed, Fixed, Free]);
+        assert_eq!(
+            anchors(&d, InchwormPhase::Raise),
+            [Free, Fixed, Fixed, Free]
+        );
         // psi -90: legs 3 and 4 in front.
         let d = TravelDirection::new(-90.0 * DEG, 0.0);
-        assert_eq!(anchors(&d, InchwormPhase::Raise), [Free, Free, Fixed, Fixed]);
+        assert_eq!(
+            anchors(&d, InchwormPhase::Raise),
+            [Free, Free, Fixed, Fixed]
+        );
         assert_eq!(anchors(&d, InchwormPhase::PostureThighs), [Free; 4]);
     }
 
@@ -307,8 +320,12 @@ mod tests {
             let d = TravelDirection::new(psi_deg * DEG, 0.0);
             for (phase, thigh) in [(InchwormPhase::Raise, 20.0), (InchwormPhase::Lower, 35.0)] {
                 let e = estimate_at(Inchworming::hips(&d), thigh * DEG);
-                let goal = if phase == InchwormPhase::Raise { THIGH_HIGH } else { THIGH_LOW };
-                let rates = thigh_rates(&g, &e, goal, 0.0112, 0.5);
+                let goal = if phase == InchwormPhase::Raise {
+                    THIGH_HIGH
+                } else {
+                    THIGH_LOW
+                };
+                let rates = thigh_rates(&g, &e, goal, 0.0112);
                 let a = anchors(&d, phase);
                 let v = body_velocity(&g, &e, &a, &rates);
                 let along = v.x * d.axis().x + v.y * d.axis().y;

@@ -30,11 +30,11 @@ use nalgebra::{Vector4, Vector6};
 
 use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, wrap};
-use crate::messages::{ActuatorCommands, rotary_index};
+use crate::messages::{ActuatorCommands, LinearActuatorCommand, rotary_index};
 use crate::teleop::{TeleopReport, hold_commands};
 
 pub use direction::TravelDirection;
-pub use inchworming::{Inchworming, InchwormPhase};
+pub use inchworming::{InchwormPhase, Inchworming};
 pub use rowing::{Rowing, RowingPhase};
 
 /// How far a mode goes.
@@ -53,6 +53,11 @@ pub struct ModeRates {
     pub body: Vector6<f64>,
     /// Each leg's (q_H, q_U, q_S, delta) rates.
     pub legs: [Vector4<f64>; LEG_COUNT],
+    /// Thigh angles the ballscrews run to at their rates (rad), where the primitive has them:
+    /// the stroke goal is the terminal itself rather than a lead ahead, so the screw keeps its
+    /// speed to the end (below about 10 mm/s a loaded screw moves in fits and starts, sec.
+    /// 3.2.3).
+    pub thigh_targets: Option<[f64; LEG_COUNT]>,
 }
 
 /// A mode's primitive, for the status and the recording.
@@ -175,6 +180,36 @@ pub fn aligned_first(
         held.rotary[i] = commands.rotary[i];
     }
     (held, true)
+}
+
+/// `commands` with each thigh sent straight to its target at the stroke rate of its commanded
+/// q_U rate (A.19).
+pub fn thighs_to_targets(
+    geometry: &RoverGeometry,
+    estimate: &Estimate,
+    rates: &ModeRates,
+    mut commands: ActuatorCommands,
+) -> ActuatorCommands {
+    let Some(targets) = rates.thigh_targets else {
+        return commands;
+    };
+    let t = &geometry.thigh_triangle;
+    for (leg, target) in targets.iter().enumerate() {
+        let q = estimate.state.legs[leg].thigh;
+        let rate = rates.legs[leg][1];
+        commands.linear[leg] = if rate == 0.0 {
+            LinearActuatorCommand {
+                stroke: t.stroke_from_angle(q),
+                speed: 0.0,
+            }
+        } else {
+            LinearActuatorCommand {
+                stroke: t.stroke_from_angle(*target),
+                speed: t.stroke_rate(q, rate).abs(),
+            }
+        };
+    }
+    commands
 }
 
 /// Rates that take each hip towards `goals` at up to `max_rate`, arriving within `lead`

@@ -231,8 +231,7 @@ impl Rowing {
                 self.phase = RowingPhase::BodyMotion;
             }
             RowingPhase::BodyMotion
-                if (0..LEG_COUNT)
-                    .any(|l| (end[l] - state.legs[l].hip).abs() <= HIP_TOLERANCE) =>
+                if (0..LEG_COUNT).any(|l| (end[l] - state.legs[l].hip).abs() <= HIP_TOLERANCE) =>
             {
                 self.phase = RowingPhase::HipMotion;
             }
@@ -276,6 +275,7 @@ impl Rowing {
         Some(ModeRates {
             body,
             legs: std::array::from_fn(|l| Vector4::new(hips[l], thigh_rates[l], 0.0, 0.0)),
+            thigh_targets: None,
         })
     }
 }
@@ -338,7 +338,11 @@ mod tests {
                     std::array::from_fn(|l| start[l] + fraction * (end[l] - start[l]));
                 let e = estimate_at(hips, 40.0 * DEG);
                 let m = body_motion(&g, &e, &direction, &end, HIP_RATE_MAX, 0.5);
-                assert!(m.speed > 0.0, "psi {psi_deg} at {fraction}: speed {}", m.speed);
+                assert!(
+                    m.speed > 0.0,
+                    "psi {psi_deg} at {fraction}: speed {}",
+                    m.speed
+                );
                 let largest = m.hip_rates.iter().fold(0.0f64, |a, r| a.max(r.abs()));
                 assert!((largest - HIP_RATE_MAX).abs() < 1e-12, "eq. 4.33 binds");
                 let x = direction.axis();
@@ -363,7 +367,14 @@ mod tests {
         let g = RoverGeometry::default();
         let direction = TravelDirection::new(0.0, 0.0);
         let (start, end) = Rowing::terminals(&direction);
-        let m = body_motion(&g, &estimate_at(start, 40.0 * DEG), &direction, &end, HIP_RATE_MAX, 0.5);
+        let m = body_motion(
+            &g,
+            &estimate_at(start, 40.0 * DEG),
+            &direction,
+            &end,
+            HIP_RATE_MAX,
+            0.5,
+        );
         assert_eq!(m.speed, 0.0);
         assert!((m.hip_rates[0] - HIP_RATE_MAX).abs() < 1e-12);
         assert_eq!(m.hip_rates[1], 0.0);
