@@ -95,8 +95,8 @@ fn every_shipped_scenario_meets_its_criteria() {
     // What the trial files state: with the thighs sharing the load, trials 3 and 4 keep all four
     // wheels down (without it they rode on a diagonal pair, beta -9.6 and -5.5 deg).
     for (name, beta, attitude) in [
-        ("kinematic_validation_trial3", 52.1, 0.24),
-        ("kinematic_validation_trial4", 42.2, 0.09),
+        ("kinematic_validation_trial3", 52.25, 0.11),
+        ("kinematic_validation_trial4", 42.12, 0.11),
     ] {
         let (_, r) = results
             .iter()

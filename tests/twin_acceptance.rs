@@ -245,6 +245,20 @@ fn thigh_hard_stops_hold_and_the_parallelogram_tracks_at_full_load() {
     let g = RoverGeometry::mammoth();
     let mut range = (f64::INFINITY, f64::NEG_INFINITY);
     let mut worst_parallelogram: f64 = 0.0;
+    // The wheels turned to roll along their legs and left free, as the embedded kinematics
+    // steers them for a change of height: the soil holds a wheel dragged sideways with up to
+    // mu N, more than the screws can push through the legs at full height.
+    for leg in 0..LEG_COUNT {
+        t.command_rotary(
+            id(leg, ActuatorRole::Steer),
+            DxlCommand {
+                position: std::f64::consts::FRAC_PI_2,
+                velocity: 0.0,
+            },
+        );
+        t.set_powered(id(leg, ActuatorRole::Wheel), false);
+    }
+    t.advance(3.0);
     // Up past q_U max (body to its highest, the actuators at their largest force), then down
     // past q_U min.
     for stroke in [0.5, -0.5] {
@@ -385,10 +399,10 @@ fn ankles_and_hips_of_the_standing_rover_follow_their_profile_velocity() {
     // and loaded, and hip 1 by 0.5 rad with its wheel rolling free (q_S = 0 rolls it along the
     // hip's arc), at 0.3, 1.0 and 3 rad/s. The servo tracks its profile under load: at 0.3 and
     // 1.0 rad/s within 10 % of distance / velocity (less the last degree). At 3 rad/s, 86 % of
-    // the no-load speed, the motor's torque-speed line leaves 3.2 N m (L54) and 8.8 N m (H54),
-    // too little to hold 3 rad/s against the scrubbing tyre or to swing the leg up to speed at
-    // once, so the move is slower than its
-    // profile but done within three times its time.
+    // the no-load speed, the motor's torque-speed line leaves 3.2 N m (L54) and 8.8 N m (H54):
+    // enough for an ankle scrubbing its tyre in the soil, not to swing the leg up to speed at
+    // once, so the move is done within three times its profile's time (and not before it, but
+    // for the last degree's share).
     let start = StartState::table_7_1();
     let ankles = [-45f64, 45.0, 135.0, -135.0];
     for v in [0.3, 1.0, 3.0] {
@@ -418,7 +432,7 @@ fn ankles_and_hips_of_the_standing_rover_follow_their_profile_velocity() {
                 );
             } else {
                 assert!(
-                    time >= profile && time < 3.0 * profile,
+                    time >= 0.98 * profile && time < 3.0 * profile,
                     "{time} vs {profile}"
                 );
             }

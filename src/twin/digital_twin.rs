@@ -21,9 +21,10 @@ use crate::twin::actuators::linear_actuator::{
     LinearActuator, LinearActuatorSpec, LinearCommand, LinearReading,
 };
 use crate::twin::physics_world::{PHYSICS_DT, PhysicsWorld};
-use crate::twin::rapier_rover::{RapierRover, RoverContact, from_vector};
+use crate::twin::rapier_rover::{RapierRover, RoverContact, from_vector, to_vector};
 use crate::twin::robot_description::RobotDescription;
 use crate::twin::rover_build::RoverBuild;
+use crate::twin::soil::{SoilContact, WheelShear};
 use crate::twin::start_state::StartState;
 use crate::twin::touches::{Touch, TouchLog};
 use mammoth_control::actuators::{ActuatorId, ActuatorRole};
@@ -84,6 +85,7 @@ pub struct Twin {
     wheels: [DxlPro; LEG_COUNT],
     thighs: [LinearActuator; LEG_COUNT],
     thigh_load: [f64; LEG_COUNT],
+    soil: [WheelShear; LEG_COUNT],
     unpowered: Vec<ActuatorId>,
     bus: PowerBus,
     rng: ChaCha8Rng,
@@ -175,7 +177,8 @@ impl Twin {
         };
         let contact = RoverContact {
             tyre_suffix: "_wheel",
-            tyre_friction: world.terrain.friction,
+            // The solver's friction does not hold the tyres: the soil model does.
+            tyre_friction: 0.0,
             structure_friction: 0.5,
         };
         let rover = RapierRover::insert(
@@ -230,6 +233,7 @@ impl Twin {
             wheels,
             thighs: thigh_actuators,
             thigh_load: [0.0; LEG_COUNT],
+            soil: [WheelShear::default(); LEG_COUNT],
             unpowered: Vec::new(),
             bus: PowerBus::default(),
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -374,10 +378,42 @@ impl Twin {
                 rest,
             );
         }
+        self.apply_soil(dt);
         self.physics.step();
         self.steps += 1;
         let t = self.time();
         self.touches.record(t, self.physics.drain_forces());
+    }
+
+    /// The soil's grip on each wheel ([`crate::twin::soil`]) from its contact in the last step.
+    fn apply_soil(&mut self, dt: f64) {
+        for leg in 0..LEG_COUNT {
+            let slot = &self.rover.joints[self.slots[leg].wheel];
+            let wheel = slot.child;
+            let axle = from_vector(self.physics.bodies[wheel].rotation() * slot.axis);
+            let contact = self.physics.ground_contact(wheel);
+            let soil = contact.map(|c| {
+                let n = from_vector(c.normal);
+                let ahead = n
+                    .cross(&axle)
+                    .try_normalize(1e-9)
+                    .unwrap_or_else(Vector3::zeros);
+                SoilContact {
+                    normal: n,
+                    load: c.load,
+                    friction: c.friction,
+                    slip: from_vector(c.velocity),
+                    rolling: ahead * ahead.dot(&from_vector(c.centre_velocity)),
+                }
+            });
+            let force = self.soil[leg].force(soil.as_ref(), dt);
+            if let Some(c) = contact {
+                let body = &mut self.physics.bodies[wheel];
+                body.add_force_at_point(to_vector(&force.grip), c.point, false);
+                // Through the axle: the wheel link's centre of mass is on it.
+                body.add_force(to_vector(&force.resistance), false);
+            }
+        }
     }
 
     /// Every touch of a link with an obstacle or a wall, or of a link other than a wheel with

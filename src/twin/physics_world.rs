@@ -55,6 +55,24 @@ impl EventHandler for ForceLog {
     fn handle_soft_body_tear_event(&self, _soft_bodies: &SoftBodySet, _event: &SoftBodyTearEvent) {}
 }
 
+/// A body's contact with the world's fixed parts over one step (see
+/// [`PhysicsWorld::ground_contact`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GroundContact {
+    /// Load-weighted contact point (m).
+    pub point: Vector,
+    /// The normal into the body (unit).
+    pub normal: Vector,
+    /// Normal force (N).
+    pub load: f64,
+    /// Friction coefficient of the fixed part(s) touched, load-weighted.
+    pub friction: f64,
+    /// The body's velocity at the point (m/s).
+    pub velocity: Vector,
+    /// The body's centre-of-mass velocity (m/s).
+    pub centre_velocity: Vector,
+}
+
 /// Everything rapier needs, owned together.
 pub struct PhysicsWorld {
     /// Rigid bodies.
@@ -187,6 +205,68 @@ impl PhysicsWorld {
             }
         }
         best
+    }
+
+    /// The contact of `body` with the world's fixed parts in the last step, for the soil model:
+    /// the load-weighted contact point (m), the normal into the body, the normal force (N), the
+    /// fixed part's friction coefficient, the body's velocity at the point and at its centre of
+    /// mass (m/s). `None` when it touches nothing fixed.
+    pub fn ground_contact(&self, body: RigidBodyHandle) -> Option<GroundContact> {
+        let rb = self.bodies.get(body)?;
+        let (mut load, mut point, mut normal, mut friction) =
+            (0.0, Vector::ZERO, Vector::ZERO, 0.0);
+        for &collider in rb.colliders() {
+            for pair in self.narrow_phase.contact_pairs_with(collider) {
+                let Some(rigid) = pair.rigid() else {
+                    continue;
+                };
+                let ours_first = pair.collider1 == collider;
+                let other = if ours_first {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                let (Some(ours), Some(theirs)) =
+                    (self.colliders.get(collider), self.colliders.get(other))
+                else {
+                    continue;
+                };
+                if theirs.parent().is_some() {
+                    continue;
+                }
+                for manifold in &rigid.manifolds {
+                    // The manifold's normal points from collider 1 to collider 2.
+                    let into_us = if ours_first {
+                        -manifold.data.normal
+                    } else {
+                        manifold.data.normal
+                    };
+                    for p in manifold.points.iter().filter(|p| p.dist <= 1e-3) {
+                        let f = p.data.impulse / self.parameters.dt;
+                        if f <= 0.0 {
+                            continue;
+                        }
+                        let local = if ours_first { p.local_p1 } else { p.local_p2 };
+                        point += ours.position().transform_point(local) * f;
+                        normal += into_us * f;
+                        friction += theirs.friction() * f;
+                        load += f;
+                    }
+                }
+            }
+        }
+        if load <= 0.0 {
+            return None;
+        }
+        let point = point / load;
+        Some(GroundContact {
+            point,
+            normal: normal.normalize_or_zero(),
+            load,
+            friction: friction / load,
+            velocity: rb.velocity_at_point(point),
+            centre_velocity: rb.linvel(),
+        })
     }
 
     /// The touching contact points of the colliders of `body` (world frame, m), each with the

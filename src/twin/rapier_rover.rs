@@ -85,7 +85,8 @@ pub struct RapierRover {
 pub struct RoverContact {
     /// The links whose colliders are tyres (by name suffix, e.g. `_wheel`).
     pub tyre_suffix: &'static str,
-    /// Tyre friction coefficient.
+    /// Tyre friction coefficient, combined with the ground's by the smaller (so 0 leaves the
+    /// tyres' grip to [`crate::twin::soil`]).
     pub tyre_friction: f64,
     /// Friction of every other part.
     pub structure_friction: f64,
@@ -126,10 +127,11 @@ impl RapierRover {
                     .additional_mass_properties(mprops)
                     .can_sleep(false),
             );
-            let friction = if link.name.ends_with(contact.tyre_suffix) {
-                contact.tyre_friction
+            let tyre = link.name.ends_with(contact.tyre_suffix);
+            let (friction, rule) = if tyre {
+                (contact.tyre_friction, CoefficientCombineRule::Min)
             } else {
-                contact.structure_friction
+                (contact.structure_friction, CoefficientCombineRule::Average)
             };
             for (at, solid) in &link.collisions {
                 // parry's cylinders stand along y; URDF's along z.
@@ -152,7 +154,8 @@ impl RapierRover {
                     shape
                         .position(to_pose(&local))
                         .density(0.0)
-                        .friction(friction),
+                        .friction(friction)
+                        .friction_combine_rule(rule),
                     body,
                     bodies,
                 );
