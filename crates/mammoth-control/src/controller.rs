@@ -1,6 +1,6 @@
 //! The on-board controller: estimation, the task (hold, teleoperation, path following with
-//! joint programs over it, or a mobility mode), the embedded kinematics and the safety layer. Time comes in as an
-//! argument; the controller never reads a clock.
+//! joint programs over it, or a mobility mode), the embedded kinematics and the safety layer.
+//! Time comes in as an argument; the controller never reads a clock.
 //!
 //! Safety, every cycle, in this order: when any sensor stream (rotary, linear, IMU, localisation)
 //! has been silent for longer than its own timeout every joint is commanded to stop where it is

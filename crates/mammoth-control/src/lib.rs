@@ -11,8 +11,8 @@
 //!   package.
 //! - [`Controller`]: the state [`estimator`] (odometry, eq. 4.20, fused with localisation), the
 //!   embedded kinematics for teleoperation ([`teleop`], eqs 4.21-4.23), the [`path_follower`] of
-//!   sec. 3.3.2, and the safety layer (joint limits, stability floor, and a silence limit per
-//!   sensor stream, [`StreamTimeouts`]).
+//!   sec. 3.3.2, the [`mobility_modes`] of sec. 4.4 (rowing, inchworming), and the safety layer
+//!   (joint limits, stability floor, and a silence limit per sensor stream, [`StreamTimeouts`]).
 //! - [`validation_trials`]: the five trials of sec. 5.1 as manoeuvres.
 //!
 //! Time is always passed in; nothing here reads a clock, so the same code runs in lockstep with
