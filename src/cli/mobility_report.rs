@@ -10,7 +10,6 @@ use anyhow::{Context, Result, bail};
 use mammoth::scenario::run_loop::{CycleView, Observer};
 use mammoth::scenario::{RunOptions, RunResult, Scenario, TaskSpec, run};
 use mammoth_control::messages::rotary_index;
-use mammoth_control::mobility_modes::MobilityMode;
 use mammoth_kinematics::LEG_COUNT;
 
 use mammoth::twin::ActuatorRole;
@@ -150,10 +149,7 @@ pub struct Series {
 impl Series {
     fn new(scenario: &Scenario) -> Self {
         let psi = match &scenario.task {
-            TaskSpec::Mode(m) => match m.as_ref() {
-                MobilityMode::Rowing(r) => r.psi,
-                MobilityMode::Inchworming(i) => i.psi,
-            },
+            TaskSpec::Mode(m) => m.psi(),
             _ => 0.0,
         };
         Self {

@@ -227,8 +227,6 @@ pub struct ControllerStatus {
     pub waypoint: Option<(usize, usize)>,
     /// A mobility mode's primitive and cycles.
     pub mode: Option<ModeStatus>,
-    /// Whether a mobility mode's motion waits for its ankles to turn.
-    pub aligning: bool,
     /// Whether the task is finished.
     pub done: bool,
 }
@@ -262,7 +260,6 @@ impl Controller {
                 estimate: None,
                 waypoint: None,
                 mode: None,
-                aligning: false,
                 done: false,
             },
         }
@@ -324,7 +321,6 @@ impl Controller {
             estimate: Some(estimate),
             waypoint: None,
             mode: None,
-            aligning: false,
             done: false,
         };
         if let Some((stream, silence)) = self.config.timeouts.expired(now, frame) {
@@ -355,9 +351,7 @@ impl Controller {
                 &self.config.teleop,
             );
             let commands = thighs_to_targets(g, &estimate, &rates, commands);
-            let (commands, aligning) = aligned_first(g, &estimate, commands, &report);
-            self.status.aligning = aligning;
-            return Some(self.clamp(commands));
+            return Some(self.clamp(aligned_first(g, &estimate, commands, &report)));
         }
         let mut input = match &mut self.task {
             Task::Hold | Task::Mode(_) => None,

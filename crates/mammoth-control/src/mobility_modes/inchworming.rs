@@ -6,7 +6,7 @@ use mammoth_kinematics::{LEG_COUNT, LegPoint, RoverGeometry};
 use nalgebra::{DMatrix, DVector, Vector3, Vector4, Vector6};
 
 use super::{
-    Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, hip_rates_towards, hips_at, progress,
+    Course, Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, hip_rates_towards, hips_at,
 };
 use crate::estimator::Estimate;
 
@@ -121,13 +121,9 @@ pub struct Inchworming {
     pub psi: f64,
     /// The ballscrews' rate (m/s): q_Th,max of sec. 4.4.2 by default.
     pub stroke_rate: f64,
-    /// How far to go.
-    pub extent: Extent,
+    course: Course,
     direction: Option<TravelDirection>,
     phase: InchwormPhase,
-    cycles: u32,
-    origin: Option<[f64; 2]>,
-    finished: bool,
 }
 
 impl Inchworming {
@@ -136,12 +132,9 @@ impl Inchworming {
         Self {
             psi,
             stroke_rate,
-            extent,
+            course: Course::new(extent),
             direction: None,
             phase: InchwormPhase::PostureHips,
-            cycles: 0,
-            origin: None,
-            finished: false,
         }
     }
 
@@ -158,8 +151,8 @@ impl Inchworming {
                 InchwormPhase::Raise => ModePhase::Raise,
                 InchwormPhase::Lower => ModePhase::Lower,
             },
-            cycles: self.cycles,
-            cycling: self.origin.is_some(),
+            cycles: self.course.cycles(),
+            cycling: self.course.begun(),
             direction: self.direction,
             anchored: match self.direction {
                 Some(d) => anchors(&d, self.phase).map(|a| a == Anchor::Fixed),
@@ -180,19 +173,13 @@ impl Inchworming {
         estimate: &Estimate,
         lead: f64,
     ) -> Option<ModeRates> {
-        if self.finished {
-            return None;
-        }
         let state = &estimate.state;
         let psi = self.psi;
         let direction = *self
             .direction
             .get_or_insert_with(|| TravelDirection::new(psi, state.pose.yaw));
         let hips = Self::hips(&direction);
-        if let (Extent::Distance(d), Some(origin)) = (self.extent, self.origin)
-            && progress(estimate, origin, &direction) >= d
-        {
-            self.finished = true;
+        if self.course.over(estimate, &direction) {
             return None;
         }
         let thighs_at = |goal: f64| {
@@ -206,17 +193,12 @@ impl Inchworming {
                 self.phase = InchwormPhase::PostureThighs;
             }
             InchwormPhase::PostureThighs if thighs_at(THIGH_LOW) => {
-                let p = state.pose.position;
-                self.origin.get_or_insert([p.x, p.y]);
+                self.course.begin(estimate);
                 self.phase = InchwormPhase::Raise;
             }
             InchwormPhase::Raise if thighs_at(THIGH_HIGH) => self.phase = InchwormPhase::Lower,
             InchwormPhase::Lower if thighs_at(THIGH_LOW) => {
-                self.cycles += 1;
-                if let Extent::Cycles(n) = self.extent
-                    && self.cycles >= n
-                {
-                    self.finished = true;
+                if self.course.complete_cycle() {
                     return None;
                 }
                 // Slipping wheels turn the body, and its legs with it; once it has turned
@@ -254,26 +236,8 @@ impl Inchworming {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mammoth_kinematics::{BodyPose, RoverState, point_velocity};
-
-    fn estimate_at(hips: [f64; LEG_COUNT], thigh: f64) -> Estimate {
-        let g = RoverGeometry::default();
-        let z = g.standing_height(thigh);
-        let mut state = RoverState::uniform(BodyPose::new(0.0, 0.0, z, 0.0, 0.0, 0.0), 0.0, thigh);
-        for (leg, h) in state.legs.iter_mut().zip(hips) {
-            leg.hip = h;
-        }
-        Estimate {
-            state,
-            leg_rates: [Vector4::zeros(); LEG_COUNT],
-            wheel_rates: [0.0; LEG_COUNT],
-            body_rates: Vector6::zeros(),
-            clearance: z,
-            thigh_forces: [0.0; LEG_COUNT],
-            position_sigma: 0.0,
-            time: 0.0,
-        }
-    }
+    use crate::mobility_modes::standing_estimate;
+    use mammoth_kinematics::point_velocity;
 
     #[test]
     fn hips_and_anchors_in_each_quadrant() {
@@ -319,7 +283,7 @@ mod tests {
         for psi_deg in [0.0, 30.0, 90.0, 180.0, -45.0, -90.0, -150.0] {
             let d = TravelDirection::new(psi_deg * DEG, 0.0);
             for (phase, thigh) in [(InchwormPhase::Raise, 20.0), (InchwormPhase::Lower, 35.0)] {
-                let e = estimate_at(Inchworming::hips(&d), thigh * DEG);
+                let e = standing_estimate(Inchworming::hips(&d), thigh * DEG);
                 let goal = if phase == InchwormPhase::Raise {
                     THIGH_HIGH
                 } else {

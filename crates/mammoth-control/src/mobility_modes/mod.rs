@@ -46,6 +46,66 @@ pub enum Extent {
     Distance(f64),
 }
 
+/// How far a mode has gone: its completed cycles, against its [`Extent`], from where its first
+/// cycle began.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Course {
+    extent: Extent,
+    cycles: u32,
+    origin: Option<[f64; 2]>,
+    finished: bool,
+}
+
+impl Course {
+    /// A course of `extent`, not begun.
+    pub fn new(extent: Extent) -> Self {
+        Self {
+            extent,
+            cycles: 0,
+            origin: None,
+            finished: false,
+        }
+    }
+
+    /// Whether the course is run: finished already, or the body has gone its distance along
+    /// `direction` since the first cycle began (which finishes it).
+    pub fn over(&mut self, estimate: &Estimate, direction: &TravelDirection) -> bool {
+        if let (Extent::Distance(d), Some(origin)) = (self.extent, self.origin)
+            && progress(estimate, origin, direction) >= d
+        {
+            self.finished = true;
+        }
+        self.finished
+    }
+
+    /// The first cycle begins where the body is (later calls keep the first origin).
+    pub fn begin(&mut self, estimate: &Estimate) {
+        let p = estimate.state.pose.position;
+        self.origin.get_or_insert([p.x, p.y]);
+    }
+
+    /// A cycle is complete; whether it was the last (which finishes the course).
+    pub fn complete_cycle(&mut self) -> bool {
+        self.cycles += 1;
+        if let Extent::Cycles(n) = self.extent
+            && self.cycles >= n
+        {
+            self.finished = true;
+        }
+        self.finished
+    }
+
+    /// Completed cycles.
+    pub fn cycles(&self) -> u32 {
+        self.cycles
+    }
+
+    /// Whether the first cycle has begun.
+    pub fn begun(&self) -> bool {
+        self.origin.is_some()
+    }
+}
+
 /// Body and joint rates of one cycle of a mode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModeRates {
@@ -145,6 +205,14 @@ impl MobilityMode {
             Self::Inchworming(i) => i.status(),
         }
     }
+
+    /// Its direction of travel psi in I (rad).
+    pub fn psi(&self) -> f64 {
+        match self {
+            Self::Rowing(r) => r.psi,
+            Self::Inchworming(i) => i.psi,
+        }
+    }
 }
 
 /// Largest ankle error (rad) at which a mode's motion runs: beyond it the hips, thighs and
@@ -165,21 +233,21 @@ pub fn aligned_first(
     estimate: &Estimate,
     commands: ActuatorCommands,
     report: &TeleopReport,
-) -> (ActuatorCommands, bool) {
+) -> ActuatorCommands {
     let misaligned = (0..LEG_COUNT).any(|leg| {
         report.contact_speeds[leg] > ALIGNMENT_SPEED
             && wrap(report.steer_targets[leg] - estimate.state.legs[leg].steer).abs()
                 > STEER_ALIGNMENT
     });
     if !misaligned {
-        return (commands, false);
+        return commands;
     }
     let mut held = hold_commands(geometry, estimate);
     for leg in 0..LEG_COUNT {
         let i = rotary_index(leg, ActuatorRole::Steer);
         held.rotary[i] = commands.rotary[i];
     }
-    (held, true)
+    held
 }
 
 /// `commands` with each thigh sent straight to its target at the stroke rate of its commanded
@@ -243,6 +311,29 @@ pub const HEADING_RATE_MAX: f64 = 2.0 * std::f64::consts::PI / 180.0;
 pub fn heading_hold(estimate: &Estimate, direction: &TravelDirection) -> f64 {
     (-HEADING_GAIN * wrap(estimate.state.pose.yaw - direction.body_yaw))
         .clamp(-HEADING_RATE_MAX, HEADING_RATE_MAX)
+}
+
+/// An estimate of the rover standing level at the origin with hips `hips` and every thigh at
+/// `thigh` (rad), for the modes' tests.
+#[cfg(test)]
+pub(crate) fn standing_estimate(hips: [f64; LEG_COUNT], thigh: f64) -> Estimate {
+    use mammoth_kinematics::{BodyPose, RoverState};
+    let g = RoverGeometry::default();
+    let z = g.standing_height(thigh);
+    let mut state = RoverState::uniform(BodyPose::new(0.0, 0.0, z, 0.0, 0.0, 0.0), 0.0, thigh);
+    for (leg, h) in state.legs.iter_mut().zip(hips) {
+        leg.hip = h;
+    }
+    Estimate {
+        state,
+        leg_rates: [Vector4::zeros(); LEG_COUNT],
+        wheel_rates: [0.0; LEG_COUNT],
+        body_rates: Vector6::zeros(),
+        clearance: z,
+        thigh_forces: [0.0; LEG_COUNT],
+        position_sigma: 0.0,
+        time: 0.0,
+    }
 }
 
 /// The body's displacement from `origin` along `direction` (m).

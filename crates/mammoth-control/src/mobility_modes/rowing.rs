@@ -6,8 +6,8 @@ use mammoth_kinematics::{LEG_COUNT, LegPoint, RoverGeometry};
 use nalgebra::{DMatrix, DVector, Vector4, Vector6};
 
 use super::{
-    Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, heading_hold, hip_rates_towards,
-    hips_at, progress,
+    Course, Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, heading_hold,
+    hip_rates_towards, hips_at,
 };
 use crate::estimator::Estimate;
 
@@ -129,14 +129,10 @@ pub struct Rowing {
     pub psi: f64,
     /// q_H,max of eq. 4.33 (rad/s).
     pub hip_rate_max: f64,
-    /// How far to row.
-    pub extent: Extent,
+    course: Course,
     direction: Option<TravelDirection>,
     thighs: Option<[f64; LEG_COUNT]>,
     phase: RowingPhase,
-    cycles: u32,
-    origin: Option<[f64; 2]>,
-    finished: bool,
 }
 
 impl Rowing {
@@ -145,13 +141,10 @@ impl Rowing {
         Self {
             psi,
             hip_rate_max,
-            extent,
+            course: Course::new(extent),
             direction: None,
             thighs: None,
             phase: RowingPhase::HipMotion,
-            cycles: 0,
-            origin: None,
-            finished: false,
         }
     }
 
@@ -176,8 +169,8 @@ impl Rowing {
                 RowingPhase::HipMotion => ModePhase::HipMotion,
                 RowingPhase::BodyMotion => ModePhase::BodyMotion,
             },
-            cycles: self.cycles,
-            cycling: self.origin.is_some(),
+            cycles: self.course.cycles(),
+            cycling: self.course.begun(),
             direction: self.direction,
             anchored: [false; LEG_COUNT],
         }
@@ -198,9 +191,6 @@ impl Rowing {
         estimate: &Estimate,
         lead: f64,
     ) -> Option<ModeRates> {
-        if self.finished {
-            return None;
-        }
         let state = &estimate.state;
         let psi = self.psi;
         let direction = *self
@@ -208,26 +198,17 @@ impl Rowing {
             .get_or_insert_with(|| TravelDirection::new(psi, state.pose.yaw));
         let thighs = *self.thighs.get_or_insert(state.legs.map(|l| l.thigh));
         let (start, end) = Self::terminals(&direction);
-        if let (Extent::Distance(d), Some(origin)) = (self.extent, self.origin)
-            && progress(estimate, origin, &direction) >= d
-        {
-            self.finished = true;
+        if self.course.over(estimate, &direction) {
             return None;
         }
         // Phase changes.
         match self.phase {
             RowingPhase::HipMotion if hips_at(estimate, &start, HIP_TOLERANCE) => {
-                if self.origin.is_some() {
-                    self.cycles += 1;
-                }
-                if let Extent::Cycles(n) = self.extent
-                    && self.cycles >= n
-                {
-                    self.finished = true;
+                // Back at the start after a body motion: a cycle is complete.
+                if self.course.begun() && self.course.complete_cycle() {
                     return None;
                 }
-                let p = state.pose.position;
-                self.origin.get_or_insert([p.x, p.y]);
+                self.course.begin(estimate);
                 self.phase = RowingPhase::BodyMotion;
             }
             RowingPhase::BodyMotion
@@ -283,26 +264,8 @@ impl Rowing {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mammoth_kinematics::{BodyPose, RoverState, point_velocity};
-
-    fn estimate_at(hips: [f64; LEG_COUNT], thigh: f64) -> Estimate {
-        let g = RoverGeometry::default();
-        let z = g.standing_height(thigh);
-        let mut state = RoverState::uniform(BodyPose::new(1.0, 2.0, z, 0.0, 0.0, 0.0), 0.0, thigh);
-        for (leg, h) in state.legs.iter_mut().zip(hips) {
-            leg.hip = h;
-        }
-        Estimate {
-            state,
-            leg_rates: [Vector4::zeros(); LEG_COUNT],
-            wheel_rates: [0.0; LEG_COUNT],
-            body_rates: Vector6::zeros(),
-            clearance: z,
-            thigh_forces: [0.0; LEG_COUNT],
-            position_sigma: 0.0,
-            time: 0.0,
-        }
-    }
+    use crate::mobility_modes::standing_estimate;
+    use mammoth_kinematics::point_velocity;
 
     #[test]
     fn terminal_vectors_in_each_quadrant() {
@@ -336,7 +299,7 @@ mod tests {
             for fraction in [0.2, 0.5, 0.8] {
                 let hips: [f64; LEG_COUNT] =
                     std::array::from_fn(|l| start[l] + fraction * (end[l] - start[l]));
-                let e = estimate_at(hips, 40.0 * DEG);
+                let e = standing_estimate(hips, 40.0 * DEG);
                 let m = body_motion(&g, &e, &direction, &end, HIP_RATE_MAX, 0.5);
                 assert!(
                     m.speed > 0.0,
@@ -369,7 +332,7 @@ mod tests {
         let (start, end) = Rowing::terminals(&direction);
         let m = body_motion(
             &g,
-            &estimate_at(start, 40.0 * DEG),
+            &standing_estimate(start, 40.0 * DEG),
             &direction,
             &end,
             HIP_RATE_MAX,
