@@ -44,16 +44,7 @@ impl KinematicRover {
         world: World,
         start: &StartState,
     ) -> Result<Self, TwinError> {
-        geometry.limits.check_hips(&start.hips)?;
-        let thighs = match start.thighs {
-            Some(t) => t,
-            None => geometry
-                .solve_thighs_on_terrain(&start.pose, start.hips, start.steer, |x, y| {
-                    world.height_at(x, y)
-                })?
-                .map(|s| s.thigh),
-        };
-        geometry.limits.check_thighs(&thighs)?;
+        let thighs = start.thighs_on(&geometry, &world)?;
         let mut state = RoverState::uniform(start.pose, 0.0, 0.0);
         for (leg, joints) in state.legs.iter_mut().enumerate() {
             joints.hip = start.hips[leg];

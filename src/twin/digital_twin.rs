@@ -146,16 +146,7 @@ impl Twin {
             });
         }
         let slots: [LegSlots; LEG_COUNT] = slots.try_into().expect("four legs");
-        g.limits.check_hips(&start.hips)?;
-        let thighs = match start.thighs {
-            Some(t) => t,
-            None => g
-                .solve_thighs_on_terrain(&start.pose, start.hips, start.steer, |x, y| {
-                    world.height_at(x, y)
-                })?
-                .map(|s| s.thigh),
-        };
-        g.limits.check_thighs(&thighs)?;
+        let thighs = start.thighs_on(g, &world)?;
         let mut physics = PhysicsWorld::new(PHYSICS_DT);
         physics.add_world(&world);
         let start_angle = |k: usize| {

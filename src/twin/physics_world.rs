@@ -207,15 +207,21 @@ impl PhysicsWorld {
         best
     }
 
-    /// The contact of `body` with the world's fixed parts in the last step, for the soil model:
-    /// the load-weighted contact point (m), the normal into the body, the normal force (N), the
-    /// fixed part's friction coefficient, the body's velocity at the point and at its centre of
-    /// mass (m/s). `None` when it touches nothing fixed.
-    pub fn ground_contact(&self, body: RigidBodyHandle) -> Option<GroundContact> {
-        let rb = self.bodies.get(body)?;
-        let (mut load, mut point, mut normal, mut friction) =
-            (0.0, Vector::ZERO, Vector::ZERO, 0.0);
+    /// `visit` every point of `body`'s colliders touching (within 1 mm) in the last step: the
+    /// other collider, the contact normal into `body`, the point in the world (m) and the normal
+    /// impulse it took (N s).
+    fn for_each_touching_point(
+        &self,
+        body: RigidBodyHandle,
+        mut visit: impl FnMut(&Collider, Vector, Vector, f64),
+    ) {
+        let Some(rb) = self.bodies.get(body) else {
+            return;
+        };
         for &collider in rb.colliders() {
+            let Some(ours) = self.colliders.get(collider) else {
+                continue;
+            };
             for pair in self.narrow_phase.contact_pairs_with(collider) {
                 let Some(rigid) = pair.rigid() else {
                     continue;
@@ -226,14 +232,9 @@ impl PhysicsWorld {
                 } else {
                     pair.collider1
                 };
-                let (Some(ours), Some(theirs)) =
-                    (self.colliders.get(collider), self.colliders.get(other))
-                else {
+                let Some(theirs) = self.colliders.get(other) else {
                     continue;
                 };
-                if theirs.parent().is_some() {
-                    continue;
-                }
                 for manifold in &rigid.manifolds {
                     // The manifold's normal points from collider 1 to collider 2.
                     let into_us = if ours_first {
@@ -241,23 +242,40 @@ impl PhysicsWorld {
                     } else {
                         manifold.data.normal
                     };
-                    for p in manifold.points.iter().filter(|p| p.dist <= 1e-3) {
-                        let f = p.data.impulse / self.parameters.dt;
-                        if f <= 0.0 {
-                            continue;
-                        }
-                        let local = if ours_first { p.local_p1 } else { p.local_p2 };
-                        point += ours.position().transform_point(local) * f;
-                        normal += into_us * f;
-                        friction += theirs.friction() * f;
-                        load += f;
+                    for point in manifold.points.iter().filter(|p| p.dist <= 1e-3) {
+                        let local = if ours_first {
+                            point.local_p1
+                        } else {
+                            point.local_p2
+                        };
+                        let at = ours.position().transform_point(local);
+                        visit(theirs, into_us, at, point.data.impulse);
                     }
                 }
             }
         }
+    }
+
+    /// The contact of `body` with the world's fixed parts in the last step, for the soil model:
+    /// the load-weighted contact point (m), the normal into the body, the normal force (N), the
+    /// fixed part's friction coefficient, the body's velocity at the point and at its centre of
+    /// mass (m/s). `None` when it touches nothing fixed.
+    pub fn ground_contact(&self, body: RigidBodyHandle) -> Option<GroundContact> {
+        let (mut load, mut point, mut normal, mut friction) =
+            (0.0, Vector::ZERO, Vector::ZERO, 0.0);
+        self.for_each_touching_point(body, |theirs, into_us, at, impulse| {
+            let f = impulse / self.parameters.dt;
+            if theirs.parent().is_none() && f > 0.0 {
+                point += at * f;
+                normal += into_us * f;
+                friction += theirs.friction() * f;
+                load += f;
+            }
+        });
         if load <= 0.0 {
             return None;
         }
+        let rb = self.bodies.get(body)?;
         let point = point / load;
         Some(GroundContact {
             point,
@@ -273,30 +291,7 @@ impl PhysicsWorld {
     /// normal impulse it took in the last step (N s).
     pub fn contacts_of(&self, body: RigidBodyHandle) -> Vec<(Vector, f64)> {
         let mut out = Vec::new();
-        let Some(rb) = self.bodies.get(body) else {
-            return out;
-        };
-        for &collider in rb.colliders() {
-            for pair in self.narrow_phase.contact_pairs_with(collider) {
-                let Some(rigid) = pair.rigid() else {
-                    continue;
-                };
-                let ours_first = pair.collider1 == collider;
-                let Some(ours) = self.colliders.get(collider) else {
-                    continue;
-                };
-                for manifold in &rigid.manifolds {
-                    for point in manifold.points.iter().filter(|p| p.dist <= 1e-3) {
-                        let local = if ours_first {
-                            point.local_p1
-                        } else {
-                            point.local_p2
-                        };
-                        out.push((ours.position().transform_point(local), point.data.impulse));
-                    }
-                }
-            }
-        }
+        self.for_each_touching_point(body, |_, _, at, impulse| out.push((at, impulse)));
         out
     }
 }

@@ -1,6 +1,9 @@
 //! Where the rover starts: a body pose, hips, thighs (or solved for the terrain) and steering.
 
-use mammoth_kinematics::{BodyPose, LEG_COUNT};
+use mammoth_kinematics::{BodyPose, LEG_COUNT, RoverGeometry};
+use mammoth_world::World;
+
+use crate::twin::TwinError;
 
 /// Where the rover starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,5 +27,25 @@ impl StartState {
             thighs: None,
             steer: [0.0; LEG_COUNT],
         }
+    }
+
+    /// The start's thigh angles (rad): as given, or each solved so its wheel touches `world`'s
+    /// terrain; with the hips and thighs checked against `geometry`'s limits.
+    pub fn thighs_on(
+        &self,
+        geometry: &RoverGeometry,
+        world: &World,
+    ) -> Result<[f64; LEG_COUNT], TwinError> {
+        geometry.limits.check_hips(&self.hips)?;
+        let thighs = match self.thighs {
+            Some(t) => t,
+            None => geometry
+                .solve_thighs_on_terrain(&self.pose, self.hips, self.steer, |x, y| {
+                    world.height_at(x, y)
+                })?
+                .map(|s| s.thigh),
+        };
+        geometry.limits.check_thighs(&thighs)?;
+        Ok(thighs)
     }
 }
