@@ -5,6 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+
 use mammoth::scenario::runner::RunResult;
 use mammoth::scenario::{RunOptions, Scenario, run};
 
@@ -71,23 +73,8 @@ fn two_cycles_of_each_mode_advance_the_body_along_the_commanded_direction() {
         (name, s)
     })
     .collect();
-    let results: Vec<(String, RunResult)> = std::thread::scope(|s| {
-        let handles: Vec<_> = cases
-            .chunks(2)
-            .map(|chunk| {
-                s.spawn(move || {
-                    chunk
-                        .iter()
-                        .map(|(name, sc)| (name.clone(), run_with(sc, false)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect()
-    });
+    let results: Vec<(String, RunResult)> =
+        common::two_at_a_time(&cases, |(name, sc)| (name.clone(), run_with(sc, false)));
     for (name, r) in &results {
         let m = &r.metrics;
         let mode = m.mobility.as_ref().expect("a mode run measures its cycles");
@@ -197,7 +184,7 @@ fn the_mobility_report_writes_both_tables_and_the_plots() {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let text = std::fs::read_to_string(&path).unwrap();
         let short = if name.starts_with("rowing") || name.starts_with("inchworming") {
-            regex_lite_cycles(&text, 2)
+            with_cycles(&text, 2)
         } else if name.starts_with("driving") {
             text.lines()
                 .map(|l| {
@@ -248,7 +235,7 @@ fn the_mobility_report_writes_both_tables_and_the_plots() {
 }
 
 /// `text` with its `cycles = N` set to `n` and its duration shortened to match.
-fn regex_lite_cycles(text: &str, n: u32) -> String {
+fn with_cycles(text: &str, n: u32) -> String {
     text.lines()
         .map(|l| {
             if l.starts_with("cycles = ") {

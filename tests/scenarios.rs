@@ -5,6 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+
 use mammoth::scenario::Scenario;
 use mammoth::scenario::{RunOptions, run};
 
@@ -48,32 +50,12 @@ fn every_shipped_scenario_meets_its_criteria() {
         Scenario::load(t).unwrap_or_else(|e| panic!("{e}"));
     }
     assert!(files.len() >= 15, "{files:?}");
-    // Two at a time: CI has two cores.
-    let results: Vec<(PathBuf, mammoth::scenario::runner::RunResult)> = std::thread::scope(|s| {
-        let chunks: Vec<Vec<PathBuf>> = vec![
-            files.iter().step_by(2).cloned().collect(),
-            files.iter().skip(1).step_by(2).cloned().collect(),
-        ];
-        let handles: Vec<_> = chunks
-            .into_iter()
-            .map(|chunk| {
-                s.spawn(move || {
-                    chunk
-                        .into_iter()
-                        .map(|path| {
-                            let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-                            let r = run(&scenario, &RunOptions::default(), &mut []).unwrap();
-                            (path, r)
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect()
-    });
+    let results: Vec<(PathBuf, mammoth::scenario::runner::RunResult)> =
+        common::two_at_a_time(&files, |path| {
+            let scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+            let r = run(&scenario, &RunOptions::default(), &mut []).unwrap();
+            (path.clone(), r)
+        });
     let mut failed = Vec::new();
     for (path, r) in &results {
         let m = &r.metrics;

@@ -238,18 +238,14 @@ pub fn run_report(args: &MobilityArgs) -> Result<ExitCode> {
                 .with_context(|| scenario.source.display().to_string())
         },
     );
-    let mut runs = Vec::new();
-    for r in results {
-        runs.push(r?);
-    }
+    let runs = results.into_iter().collect::<Result<Vec<_>>>()?;
     let (t51, ok51) = table_5_1(&runs);
     let (t52, ok52) = table_5_2(&runs);
     super::write_file(&args.out.join("table_5_1.md"), &t51)?;
     super::write_file(&args.out.join("table_5_2.md"), &t52)?;
-    let json: Vec<&RunResult> = runs.iter().map(|r| &r.result).collect();
-    super::write_file(
+    super::write_results(
         &args.out.join("mobility_modes.json"),
-        &(serde_json::to_string_pretty(&json)? + "\n"),
+        runs.iter().map(|r| &r.result),
     )?;
     super::mobility_plots::draw_all(&args.out, &runs)?;
     print!("{t51}\n{t52}");

@@ -106,17 +106,13 @@ pub fn run_report(args: &PlanFollowingArgs) -> Result<ExitCode> {
                 .with_context(|| scenario.source.display().to_string())
         },
     );
-    let mut runs = Vec::new();
-    for r in results {
-        runs.push(r?);
-    }
+    let runs = results.into_iter().collect::<Result<Vec<_>>>()?;
     let thesis: Vec<Option<[f64; 3]>> = wanted.iter().map(|w| w.1).collect();
     let table = table(&runs, &thesis);
     super::write_file(&args.out.join("plan_following.md"), &table)?;
-    let json: Vec<&RunResult> = runs.iter().map(|r| &r.result).collect();
-    super::write_file(
+    super::write_results(
         &args.out.join("plan_following.json"),
-        &(serde_json::to_string_pretty(&json)? + "\n"),
+        runs.iter().map(|r| &r.result),
     )?;
     super::plan_following_plots::draw_all(&args.out, &runs)?;
     print!("{table}");

@@ -304,7 +304,10 @@ impl Meter {
             .goal
             .map(|(_, yaw)| wrap(end.yaw - yaw).abs().to_degrees());
         let plan_following = self.follow.map(|f| f.finish(&energy_j));
-        let mobility = self.mode.as_ref().map(ModeMeter::finish);
+        let mobility = self
+            .mode
+            .as_ref()
+            .map(|m| m.finish(start.position, end.position));
         let energy_j_total: f64 = energy_j.values().sum();
         let along = match &mobility {
             Some(m) => m.distance_along_m,

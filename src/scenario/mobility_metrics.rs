@@ -32,11 +32,9 @@ pub struct ModeMetrics {
 #[derive(Default)]
 pub struct ModeMeter {
     direction: Option<TravelDirection>,
-    start: Option<Vector3<f64>>,
     cycles_from: Option<Vector3<f64>>,
     last_cycle_at: Option<Vector3<f64>>,
     cycles: u32,
-    last: Option<Vector3<f64>>,
     held_from: [Option<(Vector3<f64>, ModePhase)>; LEG_COUNT],
     slip: [f64; LEG_COUNT],
 }
@@ -45,8 +43,6 @@ impl ModeMeter {
     /// Account for one cycle of the run.
     pub fn observe(&mut self, view: &CycleView) {
         let position = view.state.pose.position;
-        self.start.get_or_insert(position);
-        self.last = Some(position);
         let contacts: [Vector3<f64>; LEG_COUNT] =
             std::array::from_fn(|l| view.evaluation.frames.legs[l].contact.position);
         let Some(status) = view.controller.status().mode else {
@@ -83,8 +79,8 @@ impl ModeMeter {
         }
     }
 
-    /// The metrics at the end of the run.
-    pub fn finish(&self) -> ModeMetrics {
+    /// The metrics at the end of the run, the body having gone from `start` to `end`.
+    pub fn finish(&self, start: Vector3<f64>, end: Vector3<f64>) -> ModeMetrics {
         let along = |a: Vector3<f64>, b: Vector3<f64>| match self.direction {
             Some(d) => {
                 let x = d.axis();
@@ -98,10 +94,7 @@ impl ModeMeter {
                 (Some(a), Some(b)) if self.cycles > 0 => Some(along(a, b) / f64::from(self.cycles)),
                 _ => None,
             },
-            distance_along_m: match (self.start, self.last) {
-                (Some(a), Some(b)) => along(a, b),
-                _ => 0.0,
-            },
+            distance_along_m: along(start, end),
             slip_m: (0..LEG_COUNT)
                 .map(|l| (format!("leg{}", l + 1), self.slip[l]))
                 .collect(),

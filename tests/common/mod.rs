@@ -1,4 +1,4 @@
-//! Shared by the integration tests that run `mammoth serve` in its own process.
+//! Shared by the integration tests: `mammoth serve` in its own process, and runs two at a time.
 
 #![allow(dead_code)] // each test file uses its own part
 
@@ -100,4 +100,28 @@ impl Server {
         }
         (counts, end.expect("the server printed no final pose"))
     }
+}
+
+/// `work` on every item two at a time (CI has two cores): the even items on one thread, the odd
+/// on the other; the results in the items' order.
+pub fn two_at_a_time<T: Sync, R: Send>(items: &[T], work: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let (even, odd) = std::thread::scope(|s| {
+        let half = |from: usize| {
+            let work = &work;
+            s.spawn(move || {
+                items
+                    .iter()
+                    .skip(from)
+                    .step_by(2)
+                    .map(work)
+                    .collect::<Vec<R>>()
+            })
+        };
+        let (a, b) = (half(0), half(1));
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    let mut odd = odd.into_iter();
+    even.into_iter()
+        .flat_map(|r| std::iter::once(r).chain(odd.next()))
+        .collect()
 }
