@@ -10,17 +10,10 @@ use mammoth_kinematics::LEG_COUNT;
 use plotters::prelude::*;
 
 use super::mobility_report::{ModeRun, Sample};
-use super::planner_plots::{legend_and_present, plot_error};
+use super::planner_plots::{colour, legend_and_present, plot_error};
 
 /// One per-leg quantity of a sample.
 type PerLeg = fn(&Sample) -> [f64; LEG_COUNT];
-
-const LEGS: [RGBColor; LEG_COUNT] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-];
 
 /// Every plot into `dir`.
 pub fn draw_all(dir: &Path, runs: &[ModeRun]) -> Result<()> {
@@ -96,7 +89,7 @@ fn translation(path: &Path, runs: &[ModeRun]) -> Result<()> {
         .draw()
         .map_err(plot_error(path))?;
     for (i, r) in rows.iter().enumerate() {
-        let c = LEGS[(i / 2) % LEG_COUNT];
+        let c = colour(i / 2);
         let label = format!(
             "{} ({})",
             r.trial.name,
@@ -157,7 +150,8 @@ fn rowing_cycle(path: &Path, r: &ModeRun) -> Result<()> {
             .y_desc(label)
             .draw()
             .map_err(plot_error(path))?;
-        for (leg, &c) in LEGS.iter().enumerate() {
+        for leg in 0..LEG_COUNT {
+            let c = colour(leg);
             chart
                 .draw_series(LineSeries::new(
                     cycle.iter().map(|s| (s.t - t0, value(s)[leg])),
@@ -209,7 +203,8 @@ fn inchworm_thighs(path: &Path, name: &str, twin: &ModeRun, kin: &ModeRun) -> Re
         .y_desc("q_U [deg]")
         .draw()
         .map_err(plot_error(path))?;
-    for (leg, &c) in LEGS.iter().enumerate() {
+    for leg in 0..LEG_COUNT {
+        let c = colour(leg);
         chart
             .draw_series(LineSeries::new(
                 t.iter().map(|s| (s.t - t0, s.thighs[leg])),

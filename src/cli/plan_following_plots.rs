@@ -10,27 +10,7 @@ use mammoth_planner::SubspaceCost;
 use plotters::prelude::*;
 
 use super::plan_following_report::TrialRun;
-use super::planner_plots::{legend_and_present, plot_error};
-
-/// A colour per index (tab10 and its lighter half).
-fn colour(i: usize) -> RGBColor {
-    const C: [(u8, u8, u8); 12] = [
-        (31, 119, 180),
-        (255, 127, 14),
-        (44, 160, 44),
-        (214, 39, 40),
-        (148, 103, 189),
-        (140, 86, 75),
-        (227, 119, 194),
-        (127, 127, 127),
-        (188, 189, 34),
-        (23, 190, 207),
-        (174, 199, 232),
-        (255, 187, 120),
-    ];
-    let (r, g, b) = C[i % C.len()];
-    RGBColor(r, g, b)
-}
+use super::planner_plots::{colour, legend_and_present, plot_error};
 
 /// Every plot into `dir`.
 pub fn draw_all(dir: &Path, runs: &[TrialRun]) -> Result<()> {

@@ -19,7 +19,28 @@ pub fn register_font() {
     });
 }
 
-fn colour(kind: PlannerKind) -> RGBColor {
+/// A colour per index (tab10 and its lighter half): per leg, per trial.
+pub fn colour(i: usize) -> RGBColor {
+    const C: [(u8, u8, u8); 12] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+        (174, 199, 232),
+        (255, 187, 120),
+    ];
+    let (r, g, b) = C[i % C.len()];
+    RGBColor(r, g, b)
+}
+
+/// Each planner's colour in the plots.
+fn planner_colour(kind: PlannerKind) -> RGBColor {
     match kind {
         PlannerKind::Hbfmt => RGBColor(214, 39, 40),
         PlannerKind::Bfmt => RGBColor(31, 119, 180),
@@ -93,7 +114,7 @@ pub fn cost_vs_time(path: &Path, world: &str, runs: &PlannerRuns<'_>) -> Result<
         .draw()
         .map_err(plot_error(path))?;
     for (kind, _) in runs {
-        let c = colour(*kind);
+        let c = planner_colour(*kind);
         chart
             .draw_series(
                 points
@@ -141,7 +162,7 @@ pub fn success_vs_time(
         .draw()
         .map_err(plot_error(path))?;
     for (kind, outcomes) in runs {
-        let c = colour(*kind);
+        let c = planner_colour(*kind);
         let series: Vec<(f64, f64)> = if kind.is_batch() {
             batches
                 .iter()
