@@ -2,6 +2,10 @@
 //! the rover standing at Table 7.1's start and driving the highway at 22.1 RPM. The real-time
 //! factor is 1 s divided by the time per iteration. Target (issue 3): 100x on one core.
 //! Run with `cargo bench --bench twin`; the measured figures are in BENCHMARKS.md.
+//!
+//! `twin_with_camera` is the cost of the RGB-D camera (issue 21: within 25 % of the twin's
+//! speed without it): one simulated second standing on the sec. 5.3 block-on-rocks world, with
+//! no camera, and with the camera's 30 frames at the default and at full resolution.
 
 use std::f64::consts::TAU;
 
@@ -61,5 +65,61 @@ fn one_simulated_second(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, one_simulated_second);
+fn with_camera(c: &mut Criterion) {
+    use mammoth::twin::depth_camera::TwinCamera;
+    use mammoth_perception::{DepthCamera, MastMount, Resolution};
+    use rand::SeedableRng;
+
+    let world = mammoth_world::World::load(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/block_on_rocks.toml"),
+    )
+    .expect("the shipped world loads");
+    // On the rock bed, the block and the rocks in view.
+    let mut start = StartState::table_7_1();
+    start.pose.position.x = 4.0;
+    start.pose.position.y = 1.5;
+    let mut t = Twin::new(
+        world,
+        &mammoth::default_robot(),
+        RoverBuild::default(),
+        &start,
+        1,
+    )
+    .expect("the start stands");
+    t.advance(1.0);
+    let mut group = c.benchmark_group("twin_with_camera");
+    group.sample_size(10);
+    for (name, resolution) in [
+        ("no_camera", None),
+        ("default_80x60", Some(Resolution::DEFAULT)),
+        ("vga_640x480", Some(Resolution::VGA)),
+    ] {
+        let mut camera = resolution.map(|resolution| {
+            TwinCamera::new(
+                DepthCamera {
+                    resolution,
+                    ..DepthCamera::default()
+                },
+                MastMount::default(),
+            )
+        });
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                // 500 steps with a frame every 1/30 s, as the bus takes them.
+                for k in 0..500u32 {
+                    if let Some(cam) = &mut camera
+                        && k * 30 % 500 < 30
+                    {
+                        std::hint::black_box(cam.capture(&t, &mut rng));
+                    }
+                    t.step();
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, one_simulated_second, with_camera);
 criterion_main!(benches);

@@ -86,7 +86,17 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         .map_or_else(RoverBuild::default, |s| s.rover.clone());
     let twin = Twin::new(world, &mammoth::default_robot(), rover, &start, seed)
         .context("cannot place the rover")?;
-    let bus = HardwareBus::new(twin, SensorNoise::default(), seed);
+    let mut bus = HardwareBus::new(twin, SensorNoise::default(), seed);
+    // A scenario that fits the RGB-D camera (a `[camera]` section or a suspension task) has the
+    // server send its depth frames too.
+    if let Some(s) = &scenario
+        && let Some(camera) = s.camera
+    {
+        bus.fit_camera(mammoth::twin::depth_camera::TwinCamera::new(
+            camera,
+            s.controller.mapping.mount,
+        ));
+    }
     let faults = FaultSchedule::new(
         scenario
             .as_ref()
@@ -98,9 +108,10 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         .with_log(true);
     let at = server.local_addr()?;
     eprintln!(
-        "mammoth serve: rotary manager on {at}, linear manager on port {}, sensor stream on port {} ({}x real time)",
+        "mammoth serve: rotary manager on {at}, linear manager on port {}, sensor stream on port {}, depth stream on port {} ({}x real time)",
         at.port() + 1,
         at.port() + 2,
+        at.port() + 3,
         args.speed
     );
     let duration = args.duration.or(scenario.as_ref().map(|s| s.duration));

@@ -5,7 +5,8 @@
 //!   125 ms, positions and velocities come back every 125 ms, temperature, current and voltage
 //!   every 250 ms;
 //! - the linear actuator manager takes the thighs' goals and broadcasts their state at 10 Hz;
-//! - the IMU streams at 50 Hz and the localisation at 10 Hz.
+//! - the IMU streams at 50 Hz and the localisation at 10 Hz;
+//! - the RGB-D camera, when fitted, sends a depth frame at 30 Hz, in fragments.
 //!
 //! A watchdog in the managers stops the rover (wheels to zero, every joint held where it is)
 //! when no command has arrived for [`WATCHDOG`]. The same bus serves the in-process link
@@ -14,13 +15,14 @@
 use mammoth_control::messages::{
     LINEAR_COUNT, LinearActuatorCommand, LinearSensor, ROTARY_COUNT, RotaryCommand,
 };
-use mammoth_control::protocol::{Body, Kind, Mobility, Status};
+use mammoth_control::protocol::{Body, DEPTH_PERIOD, Kind, Mobility, Status, fragments};
 use mammoth_kinematics::LEG_COUNT;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::twin::actuators::dxl_pro::DxlCommand;
 use crate::twin::actuators::linear_actuator::LinearCommand;
+use crate::twin::depth_camera::TwinCamera;
 use crate::twin::physics_world::PHYSICS_DT;
 use crate::twin::sensors::{BodySensors, SensorNoise};
 use crate::twin::{ActuatorId, Twin};
@@ -70,6 +72,8 @@ pub struct HardwareBus {
     watchdog_tripped: bool,
     step: u64,
     dropouts: Vec<(Kind, f64)>,
+    camera: Option<TwinCamera>,
+    depth_frames: u64,
 }
 
 /// Steps of the physics per period.
@@ -91,7 +95,19 @@ impl HardwareBus {
             watchdog_tripped: false,
             step,
             dropouts: Vec::new(),
+            camera: None,
+            depth_frames: 0,
         }
+    }
+
+    /// Fit the RGB-D camera: from now on it sends a frame every [`DEPTH_PERIOD`].
+    pub fn fit_camera(&mut self, camera: TwinCamera) {
+        self.camera = Some(camera);
+    }
+
+    /// The RGB-D camera, if fitted.
+    pub fn camera(&self) -> Option<&TwinCamera> {
+        self.camera.as_ref()
     }
 
     /// The twin.
@@ -179,8 +195,27 @@ impl HardwareBus {
                 let p = self.reading(Body::Localisation(s));
                 self.emit(out, p);
             }
+            self.depth_frame(out);
             self.twin.step();
             self.step += 1;
+        }
+    }
+
+    /// A depth frame when one is due: at the first step at or after each multiple of the 30 Hz
+    /// period (the period is not a whole number of physics steps).
+    fn depth_frame(&mut self, out: &mut Vec<Reading>) {
+        let Some(camera) = &mut self.camera else {
+            return;
+        };
+        let t = self.twin.time();
+        if t + 0.5 * PHYSICS_DT < self.depth_frames as f64 * DEPTH_PERIOD {
+            return;
+        }
+        self.depth_frames += 1;
+        let cloud = camera.capture(&self.twin, &mut self.rng);
+        for f in fragments(&cloud) {
+            let p = self.reading(Body::DepthFragment(f));
+            self.emit(out, p);
         }
     }
 

@@ -18,6 +18,8 @@ pub enum SensorStream {
     Rotary,
     /// The linear manager's broadcast.
     Linear,
+    /// The RGB-D camera's depth frames.
+    Rgbd,
 }
 
 /// One timed fault.
@@ -95,6 +97,7 @@ pub fn apply(fault: &Fault, bus: &mut HardwareBus, link: &mut LinkFaults) {
                 SensorStream::Localisation => &[Kind::Localisation],
                 SensorStream::Rotary => &[Kind::RotaryMobility, Kind::RotaryStatus],
                 SensorStream::Linear => &[Kind::LinearState],
+                SensorStream::Rgbd => &[Kind::DepthFragment],
             };
             for k in kinds {
                 bus.drop_out(*k, t + duration);

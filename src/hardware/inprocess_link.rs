@@ -103,7 +103,7 @@ impl Transport for InProcessLink {
             let from = p.body.kind().endpoint().unwrap_or(Endpoint::Sensors);
             self.assembler.take(&p, from);
         }
-        Ok(*self.assembler.frame())
+        Ok(self.assembler.frame().clone())
     }
 
     fn send(&mut self, now: f64, commands: &ActuatorCommands) -> Result<(), TransportError> {

@@ -9,10 +9,12 @@ use mammoth_kinematics::{BodyPose, LEG_COUNT, RoverGeometry};
 use mammoth_world::World;
 use toml::Spanned;
 
-use super::file::{ControllerFile, FaultFile, StartFile, TaskFile};
+use super::file::{CameraFile, ControllerFile, FaultFile, StartFile, TaskFile};
 use super::{TaskSpec, TeleopStep};
 use crate::hardware::faults::{Fault, FaultKind, SensorStream};
 use crate::twin::{ActuatorId, StartState};
+use mammoth_control::suspension::SuspensionConfig;
+use mammoth_perception::{DepthCamera, Resolution};
 
 /// The longest run a scenario may ask for (s): a day. Metrics and recordings grow with it.
 pub const MAX_DURATION_S: f64 = 86_400.0;
@@ -183,6 +185,9 @@ pub(crate) fn controller(file: Option<&Spanned<ControllerFile>>) -> Checked<Cont
         if let Some(b) = f.beta_min_deg {
             let b = in_range("controller.beta_min_deg", b, 0.0, 89.0, "deg")?;
             c.beta_min = b.to_radians();
+        }
+        if f.icp == Some(true) {
+            c.mapping.icp = Some(mammoth_perception::IcpConfig::default());
         }
         Ok(())
     })())?;
@@ -430,6 +435,40 @@ fn check_task(
                 Inchworming::new(psi.to_radians(), rate * 1e-3, extent),
             ))))
         }
+        TaskFile::Suspension {
+            velocity_mps,
+            distance_m,
+            lookahead_m,
+            gain,
+            start_after_m,
+            articulated,
+        } => {
+            let velocity = in_range("task.velocity_mps", *velocity_mps, -0.3, 0.3, "m/s")?;
+            if velocity == 0.0 {
+                return Err(Bad::new("task.velocity_mps", "0 m/s drives nowhere"));
+            }
+            let distance = positive("task.distance_m", *distance_m, 100.0, "m")?;
+            let lookahead = match lookahead_m {
+                Some(d) => positive("task.lookahead_m", *d, 2.0, "m")?,
+                None => SUSPENSION_LOOKAHEAD_M,
+            };
+            let gain = match gain {
+                Some(k) => in_range("task.gain", *k, 0.0, 10.0, "1/s")?,
+                None => SUSPENSION_GAIN,
+            };
+            let start_after = match start_after_m {
+                Some(d) => in_range("task.start_after_m", *d, 0.0, distance, "m")?,
+                None => 0.0,
+            };
+            Ok(TaskSpec::Suspension(SuspensionConfig {
+                velocity,
+                distance,
+                lookahead,
+                gain,
+                start_after,
+                articulated: articulated.unwrap_or(true),
+            }))
+        }
         TaskFile::Trial { number, t1, side_m } => {
             if !(1..=5).contains(number) {
                 return Err(Bad::new(
@@ -460,6 +499,50 @@ fn check_task(
 }
 
 /// A mode's `cycles` (a whole number from 1) or `distance_m`: exactly one.
+/// d_look when a suspension task names none (m): trials 2 and 3 of sec. 5.3.
+pub const SUSPENSION_LOOKAHEAD_M: f64 = 0.1;
+/// K_r of eq. 4.41 when a suspension task names none (1/s). The thesis gives no value; 2/s
+/// closes a height error in about half a second, ten control cycles, well inside the stability
+/// of a 20 Hz loop and slower than the thighs' full rate needs for a few centimetres.
+pub const SUSPENSION_GAIN: f64 = 2.0;
+
+/// The RGB-D camera a scenario fits: its `[camera]` section, or the default camera when the
+/// task is a suspension (which needs the map), or none.
+pub(crate) fn camera(
+    file: Option<&Spanned<CameraFile>>,
+    task: &TaskSpec,
+) -> Checked<Option<DepthCamera>> {
+    let wanted = matches!(task, TaskSpec::Suspension(_));
+    let Some(spanned) = file else {
+        return Ok(wanted.then(DepthCamera::default));
+    };
+    let f = spanned.get_ref();
+    (|| -> Checked<Option<DepthCamera>> {
+        if f.enabled == Some(false) {
+            return Ok(None);
+        }
+        let mut c = DepthCamera::default();
+        if let Some([w, h]) = f.resolution {
+            let side = |name: &str, v: f64, hi: f64| -> Checked<u16> {
+                let v = in_range(name, v, 1.0, hi, "pixels")?;
+                if v.fract() != 0.0 {
+                    return Err(Bad::new(name, format!("{v} is not a whole number")));
+                }
+                Ok(v as u16)
+            };
+            c.resolution = Resolution {
+                width: side("camera.resolution[0]", w, 640.0)?,
+                height: side("camera.resolution[1]", h, 480.0)?,
+            };
+        }
+        if let Some(n) = f.noise_scale {
+            c.noise_scale = in_range("camera.noise_scale", n, 0.0, 100.0, "x")?;
+        }
+        Ok(Some(c))
+    })()
+    .map_err(|b| b.at(spanned))
+}
+
 fn mode_extent(cycles: Option<f64>, distance: Option<f64>) -> Checked<Extent> {
     match (cycles, distance) {
         (Some(n), None) => {
@@ -532,10 +615,11 @@ fn check_fault(f: &FaultFile, duration: f64) -> Checked<Fault> {
                 "localisation" => SensorStream::Localisation,
                 "rotary" => SensorStream::Rotary,
                 "linear" => SensorStream::Linear,
+                "rgbd" => SensorStream::Rgbd,
                 other => {
                     return Err(Bad::new(
                         "sensor",
-                        format!("no sensor `{other}`: imu, localisation, rotary or linear"),
+                        format!("no sensor `{other}`: imu, localisation, rotary, linear or rgbd"),
                     ));
                 }
             };

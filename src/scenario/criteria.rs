@@ -82,6 +82,22 @@ pub const METRICS: &[&str] = &[
 /// The scalars a rowing or inchworming task adds; `slip_m.leg1` .. `slip_m.leg4` name a wheel.
 pub const MODE_METRICS: &[&str] = &["cycles", "distance_per_cycle_m", "distance_along_m"];
 
+/// The scalars a suspension task adds; `.leg1` .. `.leg4` (and `.total` for the airborne time)
+/// name a wheel.
+pub const SUSPENSION_METRICS: &[&str] = &[
+    "pitch_max_deg",
+    "roll_max_deg",
+    "wheel_airborne_s",
+    "wheel_airborne_s.total",
+];
+
+/// Whether `metric` names one wheel of a per-wheel metric: `PREFIX.leg1` .. `PREFIX.leg4`.
+fn per_wheel(metric: &str, prefix: &str) -> bool {
+    metric
+        .strip_prefix(prefix)
+        .is_some_and(|leg| matches!(leg, "leg1" | "leg2" | "leg3" | "leg4"))
+}
+
 /// Parse a criterion as written in a scenario file.
 pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
     let mut parts = text.split_whitespace();
@@ -104,20 +120,22 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
             .strip_prefix("energy_j.")
             .is_some_and(|a| ActuatorId::from_name(a).is_some())
         || MODE_METRICS.contains(&metric)
-        || matches!(
-            metric,
-            "slip_m.leg1" | "slip_m.leg2" | "slip_m.leg3" | "slip_m.leg4"
-        )
+        || per_wheel(metric, "slip_m.")
+        || SUSPENSION_METRICS.contains(&metric)
+        || per_wheel(metric, "wheel_airborne_s.")
+        || per_wheel(metric, "contact_height_max_m.")
         || subspace("nrmse.")
         || subspace("rmse_j.");
     if !known {
         return Err(format!(
             "unknown metric `{metric}`; known: {}, energy_j.leg1_hip .. energy_j.leg4_wheel; \
              for a plan task {}, nrmse.SUBSPACE and rmse_j.SUBSPACE (translation, z, yaw, \
-             q_h1 .. q_u4); for rowing and inchworming {}, slip_m.leg1 .. slip_m.leg4",
+             q_h1 .. q_u4); for rowing and inchworming {}, slip_m.leg1 .. slip_m.leg4; for \
+             the suspension {}, wheel_airborne_s.leg1 .. leg4, contact_height_max_m.leg1 .. leg4",
             METRICS.join(", "),
             plan.join(", "),
-            MODE_METRICS.join(", ")
+            MODE_METRICS.join(", "),
+            SUSPENSION_METRICS.join(", ")
         ));
     }
     let op = match op {

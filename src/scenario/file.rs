@@ -24,6 +24,8 @@ pub(crate) struct ScenarioFile {
     pub controller: Option<Spanned<ControllerFile>>,
     pub task: Spanned<TaskFile>,
     #[serde(default)]
+    pub camera: Option<Spanned<CameraFile>>,
+    #[serde(default)]
     pub faults: Vec<Spanned<FaultFile>>,
     #[serde(default)]
     pub criteria: Vec<Spanned<String>>,
@@ -53,6 +55,19 @@ pub(crate) struct ControllerFile {
     pub imu_timeout_s: Option<f64>,
     pub localisation_timeout_s: Option<f64>,
     pub beta_min_deg: Option<f64>,
+    /// Frame-to-frame ICP in the terrain mapping.
+    pub icp: Option<bool>,
+}
+
+/// The RGB-D camera on the mast: fitted by a `[camera]` section or by a suspension task.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CameraFile {
+    pub enabled: Option<bool>,
+    /// Width and height (pixels).
+    pub resolution: Option<[f64; 2]>,
+    /// Scale of the published depth noise.
+    pub noise_scale: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -89,6 +104,14 @@ pub(crate) enum TaskFile {
         cycles: Option<f64>,
         distance_m: Option<f64>,
         thigh_rate_mm_s: Option<f64>,
+    },
+    Suspension {
+        velocity_mps: f64,
+        distance_m: f64,
+        lookahead_m: Option<f64>,
+        gain: Option<f64>,
+        start_after_m: Option<f64>,
+        articulated: Option<bool>,
     },
 }
 

@@ -14,6 +14,7 @@ use serde::Serialize;
 
 use super::mobility_metrics::{ModeMeter, ModeMetrics};
 use super::run_loop::CycleView;
+use super::suspension_metrics::{SuspensionMeter, SuspensionMetrics};
 use super::{Scenario, TaskSpec};
 use crate::plan_following::{FollowMeter, PlanFollowingMetrics};
 use crate::twin::{ActuatorId, ActuatorRole};
@@ -84,6 +85,9 @@ pub struct Metrics {
     /// A rowing or inchworming task's measurements (sec. 5.2).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mobility: Option<ModeMetrics>,
+    /// A suspension task's measurements (sec. 5.3).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub suspension: Option<SuspensionMetrics>,
 }
 
 impl Metrics {
@@ -93,6 +97,9 @@ impl Metrics {
             return self.energy_j.get(actuator).copied();
         }
         if let Some(v) = self.plan_following.as_ref().and_then(|p| p.value(name)) {
+            return v;
+        }
+        if let Some(v) = self.suspension.as_ref().and_then(|s| s.value(name)) {
             return v;
         }
         if let Some(leg) = name.strip_prefix("slip_m.") {
@@ -145,6 +152,7 @@ pub struct Meter {
     last_linear_stamp: f64,
     follow: Option<FollowMeter>,
     mode: Option<ModeMeter>,
+    suspension: Option<SuspensionMeter>,
 }
 
 impl Meter {
@@ -177,6 +185,8 @@ impl Meter {
         Self {
             follow,
             mode: matches!(scenario.task, TaskSpec::Mode(_)).then(ModeMeter::default),
+            suspension: matches!(scenario.task, TaskSpec::Suspension(_))
+                .then(SuspensionMeter::default),
             targets,
             goal,
             start: None,
@@ -244,6 +254,9 @@ impl Meter {
         }
         if let Some(m) = &mut self.mode {
             m.observe(view);
+        }
+        if let Some(s) = &mut self.suspension {
+            s.observe(view);
         }
     }
 
@@ -316,6 +329,7 @@ impl Meter {
         Metrics {
             plan_following,
             mobility,
+            suspension: self.suspension.as_ref().map(SuspensionMeter::finish),
             energy_per_distance_kj_m: (along > 0.01 && !energy_j.is_empty())
                 .then(|| energy_j_total / 1e3 / along),
             source,

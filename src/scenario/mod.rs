@@ -19,6 +19,7 @@ pub mod mobility_metrics;
 pub mod run_loop;
 pub mod runner;
 pub mod setup;
+pub mod suspension_metrics;
 
 use std::path::{Path, PathBuf};
 
@@ -73,6 +74,8 @@ pub enum TaskSpec {
     Plan(Box<PlanTask>),
     /// Row or inchworm (sec. 4.4), as set up before the first cycle.
     Mode(Box<mammoth_control::mobility_modes::MobilityMode>),
+    /// Drive with the actively articulated suspension (sec. 4.5).
+    Suspension(mammoth_control::suspension::SuspensionConfig),
     /// A trial of sec. 5.1 on the square of side `side` from `t1`.
     Trial {
         /// 1..=5.
@@ -170,6 +173,8 @@ pub struct Scenario {
     pub controller: ControllerConfig,
     /// The task.
     pub task: TaskSpec,
+    /// The RGB-D camera on the mast, when fitted.
+    pub camera: Option<mammoth_perception::DepthCamera>,
     /// Timed faults, in order.
     pub faults: Vec<Fault>,
     /// Pass criteria.
@@ -232,6 +237,7 @@ impl Scenario {
         let start = check::start(&file.start, &world, g).map_err(bad)?;
         let controller = check::controller(file.controller.as_ref()).map_err(bad)?;
         let task = check::task(&file.task, &world, g, duration, path).map_err(bad)?;
+        let camera = check::camera(file.camera.as_ref(), &task).map_err(bad)?;
         let mut faults = Vec::new();
         for (i, f) in file.faults.iter().enumerate() {
             faults.push(check::fault(i, f, duration).map_err(bad)?);
@@ -256,6 +262,7 @@ impl Scenario {
             start,
             controller,
             task,
+            camera,
             faults,
             criteria,
         })

@@ -1,12 +1,14 @@
 //! Building what a scenario describes: the twin behind its managers, the controller and its task.
 
 use mammoth_control::path_follower::{FollowerConfig, PathFollower};
+use mammoth_control::suspension::Suspension;
 use mammoth_control::validation_trials::{Targets, trial};
 use mammoth_control::{Controller, Overlay, Task};
 
 use super::runner::RunError;
 use super::{PlanSource, Scenario, TaskSpec};
 use crate::hardware::HardwareBus;
+use crate::twin::depth_camera::TwinCamera;
 use crate::twin::sensors::SensorNoise;
 use crate::twin::{Twin, TwinError};
 
@@ -19,11 +21,11 @@ pub fn hardware(scenario: &Scenario) -> Result<HardwareBus, TwinError> {
         &scenario.start,
         scenario.seed,
     )?;
-    Ok(HardwareBus::new(
-        twin,
-        SensorNoise::default(),
-        scenario.seed,
-    ))
+    let mut bus = HardwareBus::new(twin, SensorNoise::default(), scenario.seed);
+    if let Some(camera) = scenario.camera {
+        bus.fit_camera(TwinCamera::new(camera, scenario.controller.mapping.mount));
+    }
+    Ok(bus)
 }
 
 /// The controller the scenario configures, its task set for time 0.
@@ -70,6 +72,7 @@ pub fn task_at(scenario: &Scenario, now: f64) -> Option<Task> {
             ))
         }
         TaskSpec::Mode(mode) => Some(Task::Mode(mode.clone())),
+        TaskSpec::Suspension(config) => Some(Task::Suspension(Box::new(Suspension::new(*config)))),
         TaskSpec::Trial { number, t1, side } => {
             let g = &scenario.rover.geometry;
             let t = trial(*number, Targets::square(*t1, *side), now, g)?;

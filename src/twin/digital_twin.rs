@@ -527,6 +527,11 @@ impl Twin {
         self.energy_by_actuator().iter().map(|(_, e)| e).sum()
     }
 
+    /// The rapier world, for queries (the RGB-D camera's rays).
+    pub fn physics(&self) -> &PhysicsWorld {
+        &self.physics
+    }
+
     /// The body frame B in the world.
     pub fn body_frame(&self) -> Frame {
         self.rover.link_frame(&self.physics.bodies, 0)

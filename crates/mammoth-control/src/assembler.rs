@@ -4,10 +4,11 @@
 //! restarted never overwrites newer data.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use crate::link_stats::LinkStats;
-use crate::messages::SensorFrame;
-use crate::protocol::{Body, DecodeError, Endpoint, Kind, Packet, decode, is_newer};
+use crate::messages::{DepthCloud, SensorFrame};
+use crate::protocol::{Body, DecodeError, DepthFragment, Endpoint, Kind, Packet, decode, is_newer};
 
 /// How many epochs a receiver remembers having left.
 const RETIRED_EPOCHS: usize = 8;
@@ -110,12 +111,54 @@ impl Inbox {
     }
 }
 
+/// Rebuilds depth frames from their fragments: a frame is handed on when all its fragments
+/// have come; one left incomplete when a newer frame's fragment arrives is dropped whole.
+#[derive(Clone, Debug, Default)]
+pub struct DepthReassembly {
+    frame_id: Option<u32>,
+    stamp: f64,
+    parts: Vec<Option<Vec<[f32; 3]>>>,
+    missing: usize,
+}
+
+impl DepthReassembly {
+    /// Take one fragment sampled at `stamp`; the frame it completes, if it does. `dropped` counts
+    /// the frames abandoned incomplete.
+    pub fn take(&mut self, f: &DepthFragment, stamp: f64, dropped: &mut u64) -> Option<DepthCloud> {
+        if self.frame_id != Some(f.frame_id) || self.parts.len() != usize::from(f.count) {
+            if self.missing > 0 {
+                *dropped += 1;
+            }
+            self.frame_id = Some(f.frame_id);
+            self.stamp = stamp;
+            self.parts = vec![None; usize::from(f.count)];
+            self.missing = usize::from(f.count);
+        }
+        let slot = self.parts.get_mut(usize::from(f.index))?;
+        if slot.is_some() {
+            return None;
+        }
+        *slot = Some(f.used().to_vec());
+        self.missing -= 1;
+        if self.missing > 0 {
+            return None;
+        }
+        let points = self.parts.drain(..).flatten().flatten().collect();
+        Some(DepthCloud {
+            frame_id: f.frame_id,
+            stamp: self.stamp,
+            points,
+        })
+    }
+}
+
 /// The client side of the hardware's streams: decodes, filters and folds readings into a frame.
 #[derive(Clone, Debug, Default)]
 pub struct FrameAssembler {
     frame: SensorFrame,
     inbox: Inbox,
     stats: LinkStats,
+    depth: DepthReassembly,
 }
 
 impl FrameAssembler {
@@ -176,6 +219,11 @@ impl FrameAssembler {
                 f.localisation = p;
                 f.localisation.stamp = t;
             }
+            Body::DepthFragment(d) => {
+                if let Some(cloud) = self.depth.take(&d, t, &mut self.stats.depth_frames_dropped) {
+                    f.depth = Some(Arc::new(cloud));
+                }
+            }
             Body::RotaryWrite(_) | Body::LinearCommand(_) | Body::Subscribe => {}
         }
     }
@@ -223,6 +271,52 @@ mod tests {
                 }; 12],
             ),
         }
+    }
+
+    #[test]
+    fn a_depth_frame_missing_a_fragment_is_dropped_whole_and_counted() {
+        let cloud = |id: u32| DepthCloud {
+            frame_id: id,
+            stamp: f64::from(id) / 30.0,
+            points: (0..250).map(|i| [i as f32, 0.0, 1.0]).collect(),
+        };
+        let mut a = FrameAssembler::default();
+        let mut seq = 0;
+        let mut send = |a: &mut FrameAssembler, c: &DepthCloud, skip: Option<usize>| {
+            for (i, f) in crate::protocol::fragments(c).into_iter().enumerate() {
+                seq += 1;
+                if Some(i) == skip {
+                    continue;
+                }
+                let p = Packet {
+                    epoch: 2,
+                    sequence: seq,
+                    stamp: c.stamp,
+                    body: Body::DepthFragment(f),
+                };
+                a.take(&p, Endpoint::Depth);
+            }
+        };
+        send(&mut a, &cloud(1), None);
+        assert_eq!(a.frame().depth.as_deref(), Some(&cloud(1)));
+        send(&mut a, &cloud(2), Some(1));
+        // Frame 2 never completes: frame 1 stays the latest until frame 3 replaces it.
+        assert_eq!(a.frame().depth.as_ref().map(|d| d.frame_id), Some(1));
+        send(&mut a, &cloud(3), None);
+        assert_eq!(a.frame().depth.as_deref(), Some(&cloud(3)));
+        assert_eq!((a.stats().depth_frames_dropped, a.stats().lost), (1, 1));
+        // A fragment on the wrong port is misrouted.
+        let f = crate::protocol::fragments(&cloud(4))[0];
+        a.take(
+            &Packet {
+                epoch: 2,
+                sequence: 99,
+                stamp: 0.2,
+                body: Body::DepthFragment(f),
+            },
+            Endpoint::Sensors,
+        );
+        assert_eq!(a.stats().misrouted, 1);
     }
 
     #[test]

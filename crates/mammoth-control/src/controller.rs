@@ -8,12 +8,14 @@
 //! floor motion stops (the rover holds); and no command ever leaves past a joint limit.
 
 use mammoth_kinematics::{ContactSet, LEG_COUNT, RoverGeometry};
+use mammoth_perception::{Mapper, MapperConfig};
 
 use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, Estimator, EstimatorConfig};
 use crate::messages::{ActuatorCommands, SensorFrame, rotary_index};
 use crate::mobility_modes::{MobilityMode, ModeStatus, aligned_first, thighs_to_targets};
 use crate::path_follower::PathFollower;
+use crate::suspension::{Suspension, SuspensionStatus};
 use crate::teleop::{
     HeightMode, HipGoal, TeleopConfig, TeleopInput, commands_from_rates, hold_commands, teleop,
 };
@@ -69,6 +71,8 @@ pub enum Task {
     Follow(Box<PathFollower>, Overlay),
     /// Row or inchworm (sec. 4.4).
     Mode(Box<MobilityMode>),
+    /// Drive with the legs conforming to the terrain map (sec. 4.5).
+    Suspension(Box<Suspension>),
 }
 
 /// A sensor stream the controller needs, each watched for silence on its own.
@@ -198,6 +202,8 @@ pub struct ControllerConfig {
     pub estimator: EstimatorConfig,
     /// The embedded kinematics' tuning.
     pub teleop: TeleopConfig,
+    /// The terrain map built from the RGB-D camera's clouds, once they come (sec. 4.5.2).
+    pub mapping: MapperConfig,
 }
 
 impl Default for ControllerConfig {
@@ -208,6 +214,7 @@ impl Default for ControllerConfig {
             beta_min: 3f64.to_radians(),
             estimator: EstimatorConfig::default(),
             teleop: TeleopConfig::default(),
+            mapping: MapperConfig::default(),
         }
     }
 }
@@ -227,6 +234,8 @@ pub struct ControllerStatus {
     pub waypoint: Option<(usize, usize)>,
     /// A mobility mode's primitive and cycles.
     pub mode: Option<ModeStatus>,
+    /// The suspension's phase and each leg's terrain.
+    pub suspension: Option<SuspensionStatus>,
     /// Whether the task is finished.
     pub done: bool,
 }
@@ -241,6 +250,7 @@ pub struct Controller {
     task_started: f64,
     last_cycle: f64,
     status: ControllerStatus,
+    mapper: Option<Mapper>,
 }
 
 impl Controller {
@@ -260,9 +270,16 @@ impl Controller {
                 estimate: None,
                 waypoint: None,
                 mode: None,
+                suspension: None,
                 done: false,
             },
+            mapper: None,
         }
+    }
+
+    /// The terrain map, once a depth cloud has come.
+    pub fn mapper(&self) -> Option<&Mapper> {
+        self.mapper.as_ref()
     }
 
     /// Its tuning.
@@ -295,7 +312,7 @@ impl Controller {
                 .get(f.next_index().min(f.waypoints.len().saturating_sub(1)))
                 .and_then(|w| w.raised)
                 .map_or(ContactSet::ALL, |(leg, _)| ContactSet::all_but(leg)),
-            Task::Hold | Task::Mode(_) => ContactSet::ALL,
+            Task::Hold | Task::Mode(_) | Task::Suspension(_) => ContactSet::ALL,
         }
     }
 
@@ -321,8 +338,19 @@ impl Controller {
             estimate: Some(estimate),
             waypoint: None,
             mode: None,
+            suspension: None,
             done: false,
         };
+        if let Some(cloud) = &frame.depth {
+            let mapper = self
+                .mapper
+                .get_or_insert_with(|| Mapper::new(self.config.mapping));
+            let p = &estimate.state.pose;
+            let velocity = estimate.body_rates.fixed_rows::<3>(0).into_owned();
+            mapper.advance(now, velocity, [p.roll, p.pitch, p.yaw], p);
+            // Placed at the track now: a cloud is at most a cycle (2.5 mm at 0.05 m/s) old.
+            mapper.update(cloud);
+        }
         if let Some((stream, silence)) = self.config.timeouts.expired(now, frame) {
             self.status.stop = Some(StopReason::LinkTimeout { stream, silence });
             return Some(self.clamp(hold_commands(g, &estimate)));
@@ -353,8 +381,33 @@ impl Controller {
             let commands = thighs_to_targets(g, &estimate, &rates, commands);
             return Some(self.clamp(aligned_first(g, &estimate, commands, &report)));
         }
+        if let Task::Suspension(suspension) = &mut self.task {
+            let rates = suspension.step(g, &estimate, self.mapper.as_ref(), &self.config.teleop);
+            self.status.suspension = Some(*suspension.status());
+            let Some(rates) = rates else {
+                self.status.done = true;
+                return Some(self.clamp(hold_commands(g, &estimate)));
+            };
+            if let Some(b) = beta
+                && b < self.config.beta_min
+            {
+                self.status.stop = Some(StopReason::Stability(b));
+                return Some(self.clamp(hold_commands(g, &estimate)));
+            }
+            let frames = g.forward_kinematics(&estimate.state);
+            let (commands, report) = commands_from_rates(
+                g,
+                &estimate,
+                &frames,
+                ContactSet::ALL,
+                &rates.body,
+                &rates.legs,
+                &self.config.teleop,
+            );
+            return Some(self.clamp(aligned_first(g, &estimate, commands, &report)));
+        }
         let mut input = match &mut self.task {
-            Task::Hold | Task::Mode(_) => None,
+            Task::Hold | Task::Mode(_) | Task::Suspension(_) => None,
             Task::Teleop(i) => Some(*i),
             Task::Follow(follower, overlay) => {
                 let next = follower.step(&estimate, dt);

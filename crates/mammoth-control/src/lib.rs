@@ -11,7 +11,9 @@
 //!   package.
 //! - [`Controller`]: the state [`estimator`] (odometry, eq. 4.20, fused with localisation), the
 //!   embedded kinematics for teleoperation ([`teleop`], eqs 4.21-4.23), the [`path_follower`] of
-//!   sec. 3.3.2, the [`mobility_modes`] of sec. 4.4 (rowing, inchworming), and the safety layer
+//!   sec. 3.3.2, the [`mobility_modes`] of sec. 4.4 (rowing, inchworming), the actively
+//!   articulated [`suspension`] of sec. 4.5 on the terrain map of `mammoth-perception` (built
+//!   from the RGB-D clouds as they come), and the safety layer
 //!   (joint limits, stability floor, and a silence limit per sensor stream, [`StreamTimeouts`]).
 //! - [`validation_trials`]: the five trials of sec. 5.1 as manoeuvres.
 //!
@@ -37,6 +39,7 @@ pub mod messages;
 pub mod mobility_modes;
 pub mod path_follower;
 pub mod protocol;
+pub mod suspension;
 pub mod teleop;
 pub mod transport;
 pub mod udp_link;

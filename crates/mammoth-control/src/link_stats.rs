@@ -25,6 +25,8 @@ pub struct LinkStats {
     pub out_of_order: u64,
     /// Packets known lost: gaps in the accepted sequence numbers.
     pub lost: u64,
+    /// Depth frames dropped whole because a fragment of theirs never came.
+    pub depth_frames_dropped: u64,
 }
 
 impl LinkStats {
@@ -39,8 +41,8 @@ impl LinkStats {
             + self.out_of_order
     }
 
-    /// The counters as (name, value) pairs, in the order above (`sent` first, `lost` last).
-    pub fn named(&self) -> [(&'static str, u64); 9] {
+    /// The counters as (name, value) pairs, in the order above.
+    pub fn named(&self) -> [(&'static str, u64); 10] {
         [
             ("sent", self.sent),
             ("accepted", self.accepted),
@@ -51,6 +53,7 @@ impl LinkStats {
             ("duplicate", self.duplicate),
             ("out_of_order", self.out_of_order),
             ("lost", self.lost),
+            ("depth_frames_dropped", self.depth_frames_dropped),
         ]
     }
 }

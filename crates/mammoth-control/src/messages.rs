@@ -2,7 +2,10 @@
 //! [`ActuatorCommands`] it writes. SI units and radians; each part carries the time it was
 //! sampled (`f64::NEG_INFINITY` until the first sample arrives).
 
+use std::sync::Arc;
+
 pub use crate::actuators::{LINEAR_COUNT, ROTARY_COUNT, rotary_index, rotary_name};
+pub use mammoth_perception::DepthCloud;
 
 /// A time before anything was received.
 pub const NEVER: f64 = f64::NEG_INFINITY;
@@ -114,7 +117,7 @@ impl Default for PoseSample {
 }
 
 /// Everything the controller knows of the hardware at one moment: the latest of each reading.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct SensorFrame {
     /// The 12 DXL-Pro units (slot order: [`crate::actuators`]).
     pub rotary: [RotarySensor; ROTARY_COUNT],
@@ -124,6 +127,9 @@ pub struct SensorFrame {
     pub imu: ImuSample,
     /// The localisation.
     pub localisation: PoseSample,
+    /// The RGB-D camera's latest complete frame (shared: frames are large and change at 30 Hz),
+    /// once one has come.
+    pub depth: Option<Arc<DepthCloud>>,
 }
 
 impl SensorFrame {

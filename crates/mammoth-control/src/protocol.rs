@@ -12,6 +12,7 @@ use crate::messages::{
     ImuSample, LINEAR_COUNT, LinearActuatorCommand, LinearSensor, PoseSample, ROTARY_COUNT,
     RotaryCommand,
 };
+pub use mammoth_perception::DepthCloud;
 
 /// First two bytes of every packet: "MT".
 pub const MAGIC: [u8; 2] = *b"MT";
@@ -22,8 +23,13 @@ pub const VERSION: u8 = 2;
 pub const HEADER_LEN: usize = 22;
 /// Bytes after the payload: CRC-32.
 pub const TRAILER_LEN: usize = 4;
-/// The largest packet (the status read).
-pub const MAX_PACKET: usize = HEADER_LEN + ROTARY_COUNT * 3 * 8 + TRAILER_LEN;
+/// Points in a full depth fragment: the most that keep a datagram below 1,400 bytes.
+pub const FRAGMENT_POINTS: usize = 112;
+/// Bytes of a depth fragment's payload before its points: frame id (4), fragment index (2),
+/// fragment count (2), points in this fragment (2), reserved (2).
+pub const FRAGMENT_HEADER: usize = 12;
+/// The largest packet (a full depth fragment, 1,382 bytes).
+pub const MAX_PACKET: usize = HEADER_LEN + FRAGMENT_HEADER + FRAGMENT_POINTS * 12 + TRAILER_LEN;
 
 /// Message kinds and their codes on the wire.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -42,6 +48,8 @@ pub enum Kind {
     Imu = 0x21,
     /// Sensor stream to client: the localisation pose.
     Localisation = 0x22,
+    /// Depth stream to client: one fragment of an RGB-D frame.
+    DepthFragment = 0x23,
     /// Client to any endpoint: send me your stream (no payload).
     Subscribe = 0x30,
 }
@@ -56,11 +64,13 @@ pub const LINEAR_PERIOD: f64 = 0.1;
 pub const IMU_PERIOD: f64 = 0.02;
 /// The localisation's period (s): 10 Hz (not in the thesis; chosen).
 pub const LOCALISATION_PERIOD: f64 = 0.1;
+/// The RGB-D camera's frame period (s): 30 Hz, the Xtion's depth rate at 640 x 480.
+pub const DEPTH_PERIOD: f64 = 1.0 / 30.0;
 /// The managers' watchdog (s): with no command for this long after the first, they stop the
 /// rover (wheels to zero, every joint held where it is) until the next command.
 pub const WATCHDOG: f64 = 0.5;
 
-/// The three endpoints of the hardware, on consecutive ports.
+/// The four endpoints of the hardware, on consecutive ports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Endpoint {
     /// The rotary-actuator manager, port P.
@@ -69,11 +79,13 @@ pub enum Endpoint {
     Linear = 1,
     /// The sensor stream, port P + 2.
     Sensors = 2,
+    /// The RGB-D camera's depth stream, port P + 3.
+    Depth = 3,
 }
 
 impl Endpoint {
-    /// All three, in port order.
-    pub const ALL: [Endpoint; 3] = [Self::Rotary, Self::Linear, Self::Sensors];
+    /// All four, in port order.
+    pub const ALL: [Endpoint; 4] = [Self::Rotary, Self::Linear, Self::Sensors, Self::Depth];
 }
 
 impl Kind {
@@ -84,6 +96,7 @@ impl Kind {
             Self::RotaryWrite | Self::RotaryMobility | Self::RotaryStatus => Some(Endpoint::Rotary),
             Self::LinearCommand | Self::LinearState => Some(Endpoint::Linear),
             Self::Imu | Self::Localisation => Some(Endpoint::Sensors),
+            Self::DepthFragment => Some(Endpoint::Depth),
             Self::Subscribe => None,
         }
     }
@@ -97,7 +110,7 @@ impl Kind {
     }
 
     /// Every kind.
-    pub const ALL: [Kind; 8] = [
+    pub const ALL: [Kind; 9] = [
         Self::RotaryWrite,
         Self::RotaryMobility,
         Self::RotaryStatus,
@@ -105,6 +118,7 @@ impl Kind {
         Self::LinearState,
         Self::Imu,
         Self::Localisation,
+        Self::DepthFragment,
         Self::Subscribe,
     ];
 
@@ -113,9 +127,11 @@ impl Kind {
         Self::ALL.into_iter().find(|k| *k as u8 == code)
     }
 
-    /// The number of f64 values its payload holds.
+    /// The number of f64 values its payload holds (a depth fragment's payload is not f64s:
+    /// see [`DepthFragment`]; 0 here).
     pub fn values(self) -> usize {
         match self {
+            Self::DepthFragment => 0,
             Self::RotaryWrite | Self::RotaryMobility => 2 * ROTARY_COUNT,
             Self::RotaryStatus => 3 * ROTARY_COUNT,
             Self::LinearCommand => 2 * LINEAR_COUNT,
@@ -147,7 +163,60 @@ pub struct Status {
     pub voltage: f64,
 }
 
+/// One datagram's share of a depth frame: a frame of n points travels as ceil(n / 112)
+/// fragments (one, empty, when nothing returned), each with the frame's number, its index and
+/// the count, so a receiver rebuilds the frame only when every fragment has come.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DepthFragment {
+    /// The sensor's frame counter.
+    pub frame_id: u32,
+    /// This fragment's place, from 0.
+    pub index: u16,
+    /// Fragments in the frame.
+    pub count: u16,
+    /// Points used in `points`.
+    pub len: u16,
+    /// The points (optical frame, m), the first `len` used.
+    pub points: [[f32; 3]; FRAGMENT_POINTS],
+}
+
+impl DepthFragment {
+    /// The points it carries.
+    pub fn used(&self) -> &[[f32; 3]] {
+        &self.points[..usize::from(self.len).min(FRAGMENT_POINTS)]
+    }
+}
+
+/// Split a cloud into the fragments that carry it.
+pub fn fragments(cloud: &DepthCloud) -> Vec<DepthFragment> {
+    let chunks: Vec<&[[f32; 3]]> = if cloud.points.is_empty() {
+        vec![&[]]
+    } else {
+        cloud.points.chunks(FRAGMENT_POINTS).collect()
+    };
+    let count = chunks.len().min(usize::from(u16::MAX)) as u16;
+    chunks
+        .into_iter()
+        .take(usize::from(count))
+        .enumerate()
+        .map(|(i, chunk)| {
+            let mut points = [[0.0f32; 3]; FRAGMENT_POINTS];
+            points[..chunk.len()].copy_from_slice(chunk);
+            DepthFragment {
+                frame_id: cloud.frame_id,
+                index: i as u16,
+                count,
+                len: chunk.len() as u16,
+                points,
+            }
+        })
+        .collect()
+}
+
 /// A decoded message body.
+// A depth fragment (1.4 kB) is five times the next body; it stays inline so that bodies stay
+// `Copy` through the links' queues, where only tens of them wait at a time.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Body {
     /// See [`Kind::RotaryWrite`].
@@ -164,6 +233,8 @@ pub enum Body {
     Imu(ImuSample),
     /// See [`Kind::Localisation`] (the stamp is the header's).
     Localisation(PoseSample),
+    /// See [`Kind::DepthFragment`] (the stamp, the frame's sample time, is the header's).
+    DepthFragment(DepthFragment),
     /// See [`Kind::Subscribe`].
     Subscribe,
 }
@@ -179,6 +250,7 @@ impl Body {
             Self::LinearState(_) => Kind::LinearState,
             Self::Imu(_) => Kind::Imu,
             Self::Localisation(_) => Kind::Localisation,
+            Self::DepthFragment(_) => Kind::DepthFragment,
             Self::Subscribe => Kind::Subscribe,
         }
     }
@@ -204,8 +276,27 @@ impl Body {
                 .copied()
                 .collect(),
             Self::Localisation(p) => p.position.iter().chain(&p.attitude).copied().collect(),
-            Self::Subscribe => Vec::new(),
+            Self::DepthFragment(_) | Self::Subscribe => Vec::new(),
         }
+    }
+
+    /// The payload's bytes.
+    fn payload(&self) -> Vec<u8> {
+        let Self::DepthFragment(f) = self else {
+            return self.values().iter().flat_map(|v| v.to_le_bytes()).collect();
+        };
+        let mut out = Vec::with_capacity(FRAGMENT_HEADER + 12 * usize::from(f.len));
+        out.extend_from_slice(&f.frame_id.to_le_bytes());
+        out.extend_from_slice(&f.index.to_le_bytes());
+        out.extend_from_slice(&f.count.to_le_bytes());
+        out.extend_from_slice(&f.len.to_le_bytes());
+        out.extend_from_slice(&[0, 0]);
+        for p in f.used() {
+            for v in p {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        out
     }
 
     fn from_values(kind: Kind, v: &[f64]) -> Self {
@@ -248,9 +339,48 @@ impl Body {
                 attitude: three(3),
                 stamp: crate::messages::NEVER,
             }),
-            Kind::Subscribe => Self::Subscribe,
+            // A depth fragment is not f64s: `decode_fragment` reads it.
+            Kind::DepthFragment | Kind::Subscribe => Self::Subscribe,
         }
     }
+}
+
+/// A depth fragment's payload, checked: its length against its point count, the index against
+/// the count, every coordinate finite.
+fn decode_fragment(payload: &[u8]) -> Result<DepthFragment, DecodeError> {
+    let bad = |want: usize| DecodeError::BadLength {
+        kind: Kind::DepthFragment as u8,
+        got: payload.len(),
+        want,
+    };
+    if payload.len() < FRAGMENT_HEADER {
+        return Err(bad(FRAGMENT_HEADER));
+    }
+    let u16_at = |at: usize| u16::from_le_bytes([payload[at], payload[at + 1]]);
+    let frame_id = u32::from_le_bytes(payload[0..4].try_into().expect("4 bytes"));
+    let (index, count, len) = (u16_at(4), u16_at(6), u16_at(8));
+    let want = FRAGMENT_HEADER + 12 * usize::from(len);
+    if usize::from(len) > FRAGMENT_POINTS || payload.len() != want {
+        return Err(bad(want.min(FRAGMENT_HEADER + 12 * FRAGMENT_POINTS)));
+    }
+    if count == 0 || index >= count {
+        return Err(DecodeError::BadFragment { index, count });
+    }
+    let mut points = [[0.0f32; 3]; FRAGMENT_POINTS];
+    for (k, c) in payload[FRAGMENT_HEADER..].chunks_exact(4).enumerate() {
+        let v = f32::from_le_bytes(c.try_into().expect("4 bytes"));
+        if !v.is_finite() {
+            return Err(DecodeError::NotFinite);
+        }
+        points[k / 3][k % 3] = v;
+    }
+    Ok(DepthFragment {
+        frame_id,
+        index,
+        count,
+        len,
+        points,
+    })
 }
 
 /// A packet: its sender's epoch and sequence number, the sender's time, and the body.
@@ -301,12 +431,20 @@ pub enum DecodeError {
     /// The epoch is 0, which no sender uses.
     #[error("epoch 0")]
     ZeroEpoch,
+    /// A depth fragment's index is not below its frame's fragment count.
+    #[error("depth fragment {index} of {count}")]
+    BadFragment {
+        /// Its index.
+        index: u16,
+        /// The frame's count.
+        count: u16,
+    },
 }
 
 /// Encode a packet.
 pub fn encode(packet: &Packet) -> Vec<u8> {
-    let values = packet.body.values();
-    let payload_len = values.len() * 8;
+    let payload = packet.body.payload();
+    let payload_len = payload.len();
     let mut out = Vec::with_capacity(HEADER_LEN + payload_len + TRAILER_LEN);
     out.extend_from_slice(&MAGIC);
     out.push(VERSION);
@@ -315,9 +453,7 @@ pub fn encode(packet: &Packet) -> Vec<u8> {
     out.extend_from_slice(&packet.sequence.to_le_bytes());
     out.extend_from_slice(&packet.stamp.to_le_bytes());
     out.extend_from_slice(&(payload_len as u16).to_le_bytes());
-    for v in values {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
+    out.extend_from_slice(&payload);
     let crc = crc32fast::hash(&out);
     out.extend_from_slice(&crc.to_le_bytes());
     out
@@ -341,8 +477,12 @@ pub fn decode(bytes: &[u8]) -> Result<Packet, DecodeError> {
     let sequence = u32::from_le_bytes(word(8, 4).try_into().expect("4 bytes"));
     let stamp = f64::from_le_bytes(word(12, 8).try_into().expect("8 bytes"));
     let declared = u16::from_le_bytes(word(20, 2).try_into().expect("2 bytes")) as usize;
-    let want = kind.values() * 8;
     let got = bytes.len() - HEADER_LEN - TRAILER_LEN;
+    // A depth fragment's length depends on its points; its payload is checked when decoded.
+    let want = match kind {
+        Kind::DepthFragment => got,
+        _ => kind.values() * 8,
+    };
     if declared != want || got != want {
         return Err(DecodeError::BadLength {
             kind: code,
@@ -355,21 +495,30 @@ pub fn decode(bytes: &[u8]) -> Result<Packet, DecodeError> {
     if crc32fast::hash(&bytes[..body_end]) != crc {
         return Err(DecodeError::BadChecksum);
     }
-    let values: Vec<f64> = bytes[HEADER_LEN..body_end]
-        .chunks_exact(8)
-        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-        .collect();
-    if !stamp.is_finite() || values.iter().any(|v| !v.is_finite()) {
-        return Err(DecodeError::NotFinite);
-    }
     if epoch == 0 {
         return Err(DecodeError::ZeroEpoch);
     }
+    if !stamp.is_finite() {
+        return Err(DecodeError::NotFinite);
+    }
+    let payload = &bytes[HEADER_LEN..body_end];
+    let body = if kind == Kind::DepthFragment {
+        Body::DepthFragment(decode_fragment(payload)?)
+    } else {
+        let values: Vec<f64> = payload
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect();
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(DecodeError::NotFinite);
+        }
+        Body::from_values(kind, &values)
+    };
     Ok(Packet {
         epoch,
         sequence,
         stamp,
-        body: Body::from_values(kind, &values),
+        body,
     })
 }
 
@@ -513,6 +662,77 @@ mod tests {
                 k.endpoint().is_none() || matches!(k, Kind::RotaryWrite | Kind::LinearCommand)
             );
         }
+    }
+
+    #[test]
+    fn a_cloud_travels_in_fragments_below_1400_bytes() {
+        let cloud = DepthCloud {
+            frame_id: 42,
+            stamp: 1.5,
+            points: (0..300)
+                .map(|i| [i as f32 * 0.01, -0.5, 1.0 + i as f32 * 1e-3])
+                .collect(),
+        };
+        let parts = fragments(&cloud);
+        assert_eq!(parts.len(), 3);
+        let mut back = Vec::new();
+        for (i, f) in parts.iter().enumerate() {
+            let p = Packet {
+                epoch: 3,
+                sequence: i as u32 + 1,
+                stamp: cloud.stamp,
+                body: Body::DepthFragment(*f),
+            };
+            let bytes = encode(&p);
+            assert!(bytes.len() < 1400 && bytes.len() <= MAX_PACKET);
+            assert_eq!(decode(&bytes), Ok(p));
+            back.extend_from_slice(f.used());
+        }
+        assert_eq!(back, cloud.points);
+        assert_eq!(
+            encode(&Packet {
+                epoch: 3,
+                sequence: 1,
+                stamp: 0.0,
+                body: Body::DepthFragment(parts[0])
+            })
+            .len(),
+            MAX_PACKET
+        );
+        let empty = fragments(&DepthCloud::default());
+        assert_eq!((empty.len(), empty[0].count, empty[0].len), (1, 1, 0));
+    }
+
+    #[test]
+    fn a_damaged_fragment_is_refused() {
+        let cloud = DepthCloud {
+            frame_id: 1,
+            stamp: 0.0,
+            points: vec![[0.0, 0.0, 1.0]; 5],
+        };
+        let mut f = fragments(&cloud)[0];
+        let packet = |f: DepthFragment| Packet {
+            epoch: 3,
+            sequence: 1,
+            stamp: 0.0,
+            body: Body::DepthFragment(f),
+        };
+        f.index = 1;
+        assert_eq!(
+            decode(&encode(&packet(f))),
+            Err(DecodeError::BadFragment { index: 1, count: 1 })
+        );
+        f.index = 0;
+        f.points[2][1] = f32::NAN;
+        assert_eq!(decode(&encode(&packet(f))), Err(DecodeError::NotFinite));
+        // A point count that disagrees with the bytes.
+        f.points[2][1] = 0.0;
+        let mut bytes = encode(&packet(f));
+        bytes[HEADER_LEN + 8] = 6;
+        let n = bytes.len();
+        let crc = crc32fast::hash(&bytes[..n - 4]);
+        bytes[n - 4..].copy_from_slice(&crc.to_le_bytes());
+        assert!(matches!(decode(&bytes), Err(DecodeError::BadLength { .. })));
     }
 
     #[test]

@@ -131,7 +131,7 @@ impl Transport for UdpLink {
                 Err(e) => return Err(e.into()),
             }
         }
-        Ok(*self.assembler.frame())
+        Ok(self.assembler.frame().clone())
     }
 
     fn send(&mut self, now: f64, commands: &ActuatorCommands) -> Result<(), TransportError> {

@@ -1,0 +1,13 @@
+//! One depth frame as it crosses the hardware boundary.
+
+/// The points of one depth frame in the camera's optical frame (m), with the frame's number and
+/// the time it was sampled (s). Pixels with no return are left out.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DepthCloud {
+    /// The sensor's frame counter.
+    pub frame_id: u32,
+    /// Sample time (s).
+    pub stamp: f64,
+    /// The points, in the optical frame (m).
+    pub points: Vec<[f32; 3]>,
+}
