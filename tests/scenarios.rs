@@ -213,7 +213,7 @@ fn every_recording_carries_its_viewer_layout() {
     };
     assert!(entities.iter().any(|e| e == "/viewport"), "{entities:?}");
     assert_eq!(count("/container/", ""), 4, "{entities:?}");
-    assert_eq!(count("/view/", "/ViewContents"), 13, "{entities:?}");
+    assert_eq!(count("/view/", "/ViewContents"), 14, "{entities:?}");
     assert_eq!(count("/view/", "/EyeControls3D"), 1, "{entities:?}");
     // The 3D view, its eye following the body, and the grouped time series by name.
     let text: String = layout.iter().map(|c| format!("{c}")).collect();

@@ -1,5 +1,5 @@
-//! `mammoth serve`: the twin as stand-in hardware on UDP (docs/protocol.md). Three sockets on
-//! consecutive ports (rotary manager, linear manager, sensor stream); the twin runs at real time
+//! `mammoth serve`: the twin as stand-in hardware on UDP (docs/protocol.md). Four sockets on
+//! consecutive ports (rotary manager, linear manager, sensor stream, depth stream); the twin runs at real time
 //! times a speed factor; a scenario's faults, link faults included, strike on the server side.
 //!
 //! One client is in control at a time. The first valid packet (a `SUBSCRIBE` or a command) from
@@ -59,7 +59,7 @@ struct Session {
 /// The server.
 pub struct HardwareServer {
     bus: HardwareBus,
-    sockets: [UdpSocket; 3],
+    sockets: [UdpSocket; Endpoint::ALL.len()],
     session: Option<Session>,
     sessions: u64,
     refused: Vec<SocketAddr>,
@@ -86,11 +86,12 @@ impl HardwareServer {
         let sockets = if addr.port() == 0 {
             Self::bind_free(addr)?
         } else {
-            let [a, b, c] = endpoints(addr);
+            let [a, b, c, d] = endpoints(addr);
             [
                 UdpSocket::bind(a)?,
                 UdpSocket::bind(b)?,
                 UdpSocket::bind(c)?,
+                UdpSocket::bind(d)?,
             ]
         };
         for s in &sockets {
@@ -122,18 +123,20 @@ impl HardwareServer {
     }
 
     /// Three consecutive free ports.
-    fn bind_free(addr: SocketAddr) -> std::io::Result<[UdpSocket; 3]> {
+    fn bind_free(addr: SocketAddr) -> std::io::Result<[UdpSocket; Endpoint::ALL.len()]> {
         for _ in 0..64 {
             let first = UdpSocket::bind(addr)?;
             let base = first.local_addr()?;
-            let [_, b, c] = endpoints(base);
-            if let (Ok(second), Ok(third)) = (UdpSocket::bind(b), UdpSocket::bind(c)) {
-                return Ok([first, second, third]);
+            let [_, b, c, d] = endpoints(base);
+            if let (Ok(second), Ok(third), Ok(fourth)) =
+                (UdpSocket::bind(b), UdpSocket::bind(c), UdpSocket::bind(d))
+            {
+                return Ok([first, second, third, fourth]);
             }
         }
         Err(std::io::Error::new(
             ErrorKind::AddrInUse,
-            "no three consecutive free ports",
+            "no four consecutive free ports",
         ))
     }
 

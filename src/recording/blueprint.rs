@@ -87,6 +87,10 @@ fn series_views() -> Vec<ViewSpec> {
              and completed cycles",
             vec!["+ /plots/mode/**".into()],
         ),
+        series(
+            "Suspension: v_Cz per leg (m/s), commanded (eq. 4.41) and measured",
+            vec!["+ /plots/suspension/**".into()],
+        ),
     ]
 }
 

@@ -21,6 +21,7 @@ mod plan;
 pub mod rrd_file;
 mod scene;
 mod series;
+mod suspension;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -109,6 +110,8 @@ pub struct Recorder {
     wheel_tracks: [Vec<[f32; 3]>; mammoth_kinematics::LEG_COUNT],
     touches_logged: usize,
     contact_marks: Vec<[f32; 3]>,
+    /// The wheels' contact heights at the last log, for their measured vertical rates.
+    last_contacts: Option<(f64, [f64; mammoth_kinematics::LEG_COUNT])>,
 }
 
 impl Recorder {
@@ -170,6 +173,7 @@ impl Recorder {
             wheel_tracks: Default::default(),
             touches_logged: 0,
             contact_marks: Vec::new(),
+            last_contacts: None,
         };
         r.log_world(&scenario.world)?;
         r.log_rover_solids()?;

@@ -75,6 +75,7 @@ impl Recorder {
             self.trail.push([f(p.x), f(p.y), f(p.z)]);
         }
         self.record_mode(view)?;
+        self.record_suspension(view)?;
         if self.logs.is_multiple_of(TRAIL_EVERY) {
             let trail = self.trail.clone();
             self.log(

@@ -196,16 +196,18 @@ impl Suspension {
             };
         }
         // The map's track takes its height from odometry, which drifts; with every wheel on the
-        // ground only the legs' heights relative to one another can be seen, so the legs' mean
-        // height error is taken as the track's and removed.
-        let known: Vec<f64> = views
+        // ground only the legs' heights relative to one another can be seen, so the legs' median
+        // height error is taken as the track's and removed (the median, so that one leg on
+        // badly mapped ground, such as the occluded back of a block, does not move the others).
+        let mut known: Vec<f64> = views
             .iter()
             .filter_map(|t| t.terrain.map(|z| z - t.contact.z))
             .collect();
-        let offset = if known.len() >= 3 {
-            known.iter().sum::<f64>() / known.len() as f64
-        } else {
-            0.0
+        known.sort_by(f64::total_cmp);
+        let offset = match known.len() {
+            3 => known[1],
+            4 => 0.5 * (known[1] + known[2]),
+            _ => 0.0,
         };
         for (leg, t) in views.iter_mut().enumerate() {
             t.contact.z += offset;
@@ -323,8 +325,9 @@ mod tests {
         assert_eq!(articulation_rate(2.0, 0.0, 0.0, 0.0, 0.05, 0.1), 0.0);
         // A 0.15 m step 0.1 m ahead at 0.05 m/s: the height change over the 2 s to reach it.
         assert!((articulation_rate(2.0, 0.0, 0.15, 0.0, 0.05, 0.1) - 0.075).abs() < 1e-12);
-        // A wheel 1 cm above the terrain is lowered at K_r x 1 cm.
-        assert!((articulation_rate(2.0, 0.0, 0.0, 0.01, 0.05, 0.1) + 0.02).abs() < 1e-12);
+        // A wheel 1 cm above flat terrain is lowered at K_r x 1 cm, and the feed-forward adds
+        // the 1 cm over the 2 s to the lookahead point.
+        assert!((articulation_rate(2.0, 0.0, 0.0, 0.01, 0.05, 0.1) + 0.025).abs() < 1e-12);
     }
 
     #[test]

@@ -1,5 +1,5 @@
 //! The controller's side of the UDP protocol (docs/protocol.md): one local socket talking to the
-//! three endpoints of the hardware (rotary manager, linear manager, sensor stream), which listen
+//! four endpoints of the hardware (rotary manager, linear manager, sensor stream, depth stream), which listen
 //! on three consecutive ports.
 //!
 //! The link draws a fresh epoch when it connects, so a restarted client is served at once even
@@ -18,16 +18,15 @@ use crate::transport::{Transport, TransportError};
 /// Re-subscribe this often (s), so that a lost subscription or a restarted server heals.
 pub const SUBSCRIBE_PERIOD: f64 = 1.0;
 
-/// The three endpoints of a hardware server whose rotary manager listens on `base`.
-pub fn endpoints(base: SocketAddr) -> [SocketAddr; 3] {
-    let at = |k: u16| SocketAddr::new(base.ip(), base.port().wrapping_add(k));
-    [at(0), at(1), at(2)]
+/// The four endpoints of a hardware server whose rotary manager listens on `base`.
+pub fn endpoints(base: SocketAddr) -> [SocketAddr; Endpoint::ALL.len()] {
+    Endpoint::ALL.map(|e| SocketAddr::new(base.ip(), base.port().wrapping_add(e as u16)))
 }
 
 /// A [`Transport`] over UDP.
 pub struct UdpLink {
     socket: UdpSocket,
-    endpoints: [SocketAddr; 3],
+    endpoints: [SocketAddr; Endpoint::ALL.len()],
     assembler: FrameAssembler,
     outbox: Outbox,
     last_subscribe: f64,
