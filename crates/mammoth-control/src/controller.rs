@@ -355,9 +355,22 @@ impl Controller {
             self.status.stop = Some(StopReason::LinkTimeout { stream, silence });
             return Some(self.clamp(hold_commands(g, &estimate)));
         }
-        if let Task::Mode(mode) = &mut self.task {
-            let rates = mode.step(g, &estimate, self.config.teleop.lead);
-            self.status.mode = Some(mode.status());
+        // A mobility mode or the suspension gives rates; both reach the actuators alike.
+        let rates = match &mut self.task {
+            Task::Mode(mode) => {
+                let rates = mode.step(g, &estimate, self.config.teleop.lead);
+                self.status.mode = Some(mode.status());
+                Some(rates)
+            }
+            Task::Suspension(suspension) => {
+                let rates =
+                    suspension.step(g, &estimate, self.mapper.as_ref(), &self.config.teleop);
+                self.status.suspension = Some(*suspension.status());
+                Some(rates)
+            }
+            Task::Hold | Task::Teleop(_) | Task::Follow(..) => None,
+        };
+        if let Some(rates) = rates {
             let Some(rates) = rates else {
                 self.status.done = true;
                 return Some(self.clamp(hold_commands(g, &estimate)));
@@ -379,31 +392,6 @@ impl Controller {
                 &self.config.teleop,
             );
             let commands = thighs_to_targets(g, &estimate, &rates, commands);
-            return Some(self.clamp(aligned_first(g, &estimate, commands, &report)));
-        }
-        if let Task::Suspension(suspension) = &mut self.task {
-            let rates = suspension.step(g, &estimate, self.mapper.as_ref(), &self.config.teleop);
-            self.status.suspension = Some(*suspension.status());
-            let Some(rates) = rates else {
-                self.status.done = true;
-                return Some(self.clamp(hold_commands(g, &estimate)));
-            };
-            if let Some(b) = beta
-                && b < self.config.beta_min
-            {
-                self.status.stop = Some(StopReason::Stability(b));
-                return Some(self.clamp(hold_commands(g, &estimate)));
-            }
-            let frames = g.forward_kinematics(&estimate.state);
-            let (commands, report) = commands_from_rates(
-                g,
-                &estimate,
-                &frames,
-                ContactSet::ALL,
-                &rates.body,
-                &rates.legs,
-                &self.config.teleop,
-            );
             return Some(self.clamp(aligned_first(g, &estimate, commands, &report)));
         }
         let mut input = match &mut self.task {

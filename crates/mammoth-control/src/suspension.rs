@@ -25,7 +25,7 @@ use mammoth_perception::Mapper;
 use nalgebra::{Vector2, Vector3, Vector4, Vector6};
 
 use crate::estimator::{Estimate, wrap};
-use crate::mobility_modes::{HEADING_GAIN, HEADING_RATE_MAX};
+use crate::mobility_modes::{HEADING_GAIN, HEADING_RATE_MAX, ModeRates};
 use crate::teleop::TeleopConfig;
 
 /// The suspension's task settings.
@@ -106,15 +106,6 @@ pub struct Suspension {
     status: SuspensionStatus,
 }
 
-/// Body and leg rates for one cycle.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SuspensionRates {
-    /// p-dot.
-    pub body: Vector6<f64>,
-    /// Each leg's (q_H, q_U, q_S, delta) rates.
-    pub legs: [Vector4<f64>; LEG_COUNT],
-}
-
 impl Suspension {
     /// The task.
     pub fn new(config: SuspensionConfig) -> Self {
@@ -146,7 +137,7 @@ impl Suspension {
         estimate: &Estimate,
         map: Option<&Mapper>,
         teleop: &TeleopConfig,
-    ) -> Option<SuspensionRates> {
+    ) -> Option<ModeRates> {
         let pose = estimate.state.pose;
         let (x0, yaw0, clearance0) =
             *self
@@ -237,7 +228,11 @@ impl Suspension {
                 legs[leg][1] = rates[leg].clamp(-limit, limit);
             }
         }
-        Some(SuspensionRates { body, legs })
+        Some(ModeRates {
+            body,
+            legs,
+            thigh_targets: None,
+        })
     }
 }
 
