@@ -7,7 +7,6 @@ use mammoth::twin::{StartState, Twin};
 use mammoth_kinematics::BodyPose;
 use mammoth_perception::{DepthCamera, MastMount, Resolution};
 use mammoth_world::World;
-use nalgebra::Point3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -81,10 +80,10 @@ fn a_plane_at_a_known_distance_gives_its_depths_and_count() {
         "the floor fills most of the image ({expected})"
     );
     assert_eq!(cloud.points.len(), expected);
-    for p in &cloud.points {
-        let w = sensor * Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+    for p in cloud.points_m() {
+        let w = sensor * p;
         assert!(w.z.abs() < 1e-5, "a floor point at z = {}", w.z);
-        assert!((0.8..=3.5).contains(&f64::from(p[2])));
+        assert!((0.8..=3.5).contains(&p.z));
     }
 }
 
@@ -111,13 +110,12 @@ fn nothing_beyond_range_and_noise_as_modelled() {
     let cloud = cam.capture(&twin, &mut ChaCha8Rng::seed_from_u64(2));
     let sensor = mount.world_from_sensor(&twin.body_pose());
     let (mut sum, mut n) = (0.0, 0.0);
-    for p in &cloud.points {
-        let ray = nalgebra::Vector3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))
-            / f64::from(p[2]);
+    for p in cloud.points_m() {
+        let ray = p.coords / p.z;
         let dir = sensor.rotation * ray;
         let truth = -sensor.translation.z / dir.z;
         let sigma = camera.depth_sigma(truth, dir.normalize().z.abs().acos());
-        sum += ((f64::from(p[2]) - truth) / sigma).powi(2);
+        sum += ((p.z - truth) / sigma).powi(2);
         n += 1.0;
     }
     let chi = (sum / n).sqrt();
@@ -137,9 +135,8 @@ fn the_front_legs_stay_out_of_view_at_hips_0() {
         let cloud = cam.capture(&twin, &mut ChaCha8Rng::seed_from_u64(1));
         let sensor = mount.world_from_sensor(&twin.body_pose());
         let above = cloud
-            .points
-            .iter()
-            .map(|p| sensor * Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
+            .points_m()
+            .map(|p| sensor * p)
             .filter(|w| w.z > 1e-4)
             .count();
         assert_eq!(
@@ -159,9 +156,8 @@ fn the_rovers_own_legs_occlude_when_swung_into_view() {
     let cloud = cam.capture(&twin, &mut ChaCha8Rng::seed_from_u64(1));
     let sensor = mount.world_from_sensor(&twin.body_pose());
     let on_rover = cloud
-        .points
-        .iter()
-        .map(|p| sensor * Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
+        .points_m()
+        .map(|p| sensor * p)
         .filter(|w| w.z > 0.01)
         .count();
     assert!(on_rover > 20, "{on_rover} returns from the legs");

@@ -3,7 +3,6 @@
 //! against the contact's measured vertical rate.
 
 use mammoth_kinematics::LEG_COUNT;
-use nalgebra::Point3;
 
 use super::{Recorder, RecordingError, f};
 use crate::scenario::CycleView;
@@ -22,11 +21,9 @@ impl Recorder {
                 && let (Some(cloud), Some(sensor)) = (&view.frame.depth, mapper.sensor_pose())
             {
                 let points: Vec<[f32; 3]> = cloud
-                    .points
-                    .iter()
+                    .points_m()
                     .map(|p| {
-                        let w =
-                            sensor * Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+                        let w = sensor * p;
                         [f(w.x), f(w.y), f(w.z)]
                     })
                     .collect();

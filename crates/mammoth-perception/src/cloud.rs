@@ -1,5 +1,7 @@
 //! One depth frame as it crosses the hardware boundary.
 
+use nalgebra::Point3;
+
 /// The points of one depth frame in the camera's optical frame (m), with the frame's number and
 /// the time it was sampled (s). Pixels with no return are left out.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -10,4 +12,13 @@ pub struct DepthCloud {
     pub stamp: f64,
     /// The points, in the optical frame (m).
     pub points: Vec<[f32; 3]>,
+}
+
+impl DepthCloud {
+    /// Its points in double precision (optical frame, m).
+    pub fn points_m(&self) -> impl Iterator<Item = Point3<f64>> + '_ {
+        self.points
+            .iter()
+            .map(|p| Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
+    }
 }

@@ -9,7 +9,7 @@ use std::hash::{BuildHasherDefault, DefaultHasher};
 use std::num::NonZero;
 
 use kiddo::{MutableKdTree, SquaredEuclidean};
-use nalgebra::{Isometry3, Point3, Vector2};
+use nalgebra::{Isometry3, Vector2};
 
 use crate::cloud::DepthCloud;
 
@@ -139,9 +139,8 @@ impl TerrainMap {
 
     /// Add a cloud seen from `world_from_sensor` (T_I^S).
     pub fn integrate(&mut self, cloud: &DepthCloud, world_from_sensor: &Isometry3<f64>) {
-        for p in &cloud.points {
-            let q =
-                world_from_sensor * Point3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+        for p in cloud.points_m() {
+            let q = world_from_sensor * p;
             self.add_point([q.x, q.y, q.z]);
         }
     }

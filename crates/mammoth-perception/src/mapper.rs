@@ -131,11 +131,11 @@ impl Mapper {
             return;
         };
         let estimated = self.config.mount.world_from_sensor(&body);
-        let points: Vec<Vector3<f64>> = cloud
-            .points
-            .iter()
-            .map(|p| Vector3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])))
-            .collect();
+        // The cloud is kept for the next registration only when there is one.
+        let points: Vec<Vector3<f64>> = match self.config.icp {
+            Some(_) => cloud.points_m().map(|p| p.coords).collect(),
+            None => Vec::new(),
+        };
         let tracked = match (&self.last, &self.config.icp) {
             (None, _) => estimated,
             (Some(last), None) => last.tracked * (last.estimated.inverse() * estimated),
