@@ -26,7 +26,7 @@ use nalgebra::{Vector2, Vector3, Vector4, Vector6};
 
 use crate::estimator::{Estimate, wrap};
 use crate::mobility_modes::{HEADING_GAIN, HEADING_RATE_MAX, ModeRates};
-use crate::teleop::TeleopConfig;
+use crate::teleop::{TeleopConfig, max_thigh_rate};
 
 /// The suspension's task settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -163,8 +163,6 @@ impl Suspension {
             .clamp(-teleop.max_height_rate, teleop.max_height_rate);
         let body = Vector6::new(c.velocity, 0.0, z_rate, 0.0, 0.0, yaw_rate);
         let mut legs = [Vector4::zeros(); LEG_COUNT];
-        let mut v_cz = [0.0; LEG_COUNT];
-        let mut held = [true; LEG_COUNT];
         // The contact points in the map's frame: the body on the map's track.
         let mut in_map = estimate.state;
         if let Some(body) = map.and_then(Mapper::body) {
@@ -200,7 +198,7 @@ impl Suspension {
             4 => 0.5 * (known[1] + known[2]),
             _ => 0.0,
         };
-        for (leg, t) in views.iter_mut().enumerate() {
+        for t in views.iter_mut() {
             t.contact.z += offset;
             if self.status.phase == SuspensionPhase::Active
                 && let (Some(terrain), Some(look)) = (t.terrain, t.look)
@@ -215,16 +213,13 @@ impl Suspension {
                 );
                 t.held = false;
             }
-            v_cz[leg] = t.v_cz;
-            held[leg] = t.held;
         }
         self.status.legs = views;
         if self.status.phase == SuspensionPhase::Active {
+            let v_cz = views.map(|t| t.v_cz);
             let rates = thigh_rates(geometry, &estimate.state, &frames, &body, &legs, &v_cz);
             for leg in 0..LEG_COUNT {
-                let q = estimate.state.legs[leg].thigh;
-                let limit =
-                    crate::BALLSCREW_MAX_SPEED / geometry.thigh_triangle.stroke_per_radian(q);
+                let limit = max_thigh_rate(geometry, estimate.state.legs[leg].thigh);
                 legs[leg][1] = rates[leg].clamp(-limit, limit);
             }
         }

@@ -166,6 +166,12 @@ pub fn hold_commands(geometry: &RoverGeometry, estimate: &Estimate) -> ActuatorC
     c
 }
 
+/// The fastest a thigh turns at q_U = `q` (rad/s): the ballscrew's full speed through the
+/// stroke per radian there (A.20).
+pub fn max_thigh_rate(geometry: &RoverGeometry, q: f64) -> f64 {
+    crate::BALLSCREW_MAX_SPEED / geometry.thigh_triangle.stroke_per_radian(q)
+}
+
 /// One cycle of the embedded kinematics.
 pub fn teleop(
     geometry: &RoverGeometry,
@@ -208,8 +214,6 @@ pub fn teleop(
         input.yaw_rate,
     );
     // Thigh rates: wheels in contact stay on the ground (z-row of eq. 4.19).
-    let max_thigh_rate =
-        |q: f64| crate::BALLSCREW_MAX_SPEED / g.thigh_triangle.stroke_per_radian(q);
     let mean_load = {
         let n = contacts.len().max(1) as f64;
         contacts
@@ -245,7 +249,7 @@ pub fn teleop(
             let goal = input.raised.map_or(q, |(_, goal)| goal);
             config.raised_gain * (goal - q)
         };
-        let limit = max_thigh_rate(q);
+        let limit = max_thigh_rate(g, q);
         rates[1] = rate.clamp(-limit, limit);
     }
     commands_from_rates(
