@@ -26,11 +26,12 @@ pub struct MapperConfig {
     pub mount: MastMount,
 }
 
-/// The sensor's pose when the last cloud was taken: as estimated and as tracked.
+/// The sensor's pose when the last cloud was taken: on the odometry track, and as tracked (the
+/// same without registration, ICP-refined with it).
 #[derive(Clone, Debug)]
 struct LastFrame {
     frame_id: u32,
-    estimated: Isometry3<f64>,
+    odometry: Isometry3<f64>,
     tracked: Isometry3<f64>,
     points: Vec<Vector3<f64>>,
 }
@@ -106,7 +107,7 @@ impl Mapper {
             return Some(pose);
         };
         // Registration's correction of the track, carried since the last cloud.
-        let t = last.tracked * last.estimated.inverse() * body_isometry(&pose);
+        let t = last.tracked * last.odometry.inverse() * body_isometry(&pose);
         let r = t.rotation.to_rotation_matrix();
         let (roll, pitch, yaw) = BodyPose::angles_from_rotation(r.matrix());
         Some(BodyPose {
@@ -130,18 +131,18 @@ impl Mapper {
         let Some((_, body)) = self.track else {
             return;
         };
-        let estimated = self.config.mount.world_from_sensor(&body);
+        let odometry = self.config.mount.world_from_sensor(&body);
         // The cloud is kept for the next registration only when there is one.
         let points: Vec<Vector3<f64>> = match self.config.icp {
             Some(_) => cloud.points_m().map(|p| p.coords).collect(),
             None => Vec::new(),
         };
         let tracked = match (&self.last, &self.config.icp) {
-            (None, _) => estimated,
-            (Some(last), None) => last.tracked * (last.estimated.inverse() * estimated),
+            (None, _) => odometry,
+            (Some(last), None) => last.tracked * (last.odometry.inverse() * odometry),
             (Some(last), Some(icp)) => {
                 // T_prev^cur as odometry has it, refined by registering the clouds.
-                let increment = last.estimated.inverse() * estimated;
+                let increment = last.odometry.inverse() * odometry;
                 match register(&last.points, &points, increment.inverse(), icp) {
                     Some(r) => last.tracked * r.transform.inverse(),
                     None => {
@@ -160,7 +161,7 @@ impl Mapper {
         }
         self.last = Some(LastFrame {
             frame_id: cloud.frame_id,
-            estimated,
+            odometry,
             tracked,
             points,
         });
