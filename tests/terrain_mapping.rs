@@ -1,5 +1,6 @@
 //! The on-board terrain map in closed loop (sec. 4.5.2): the RGB-D clouds the twin sends over the
-//! in-process link are mapped by the controller; its sensor track is measured against the twin's
+//! in-process link are mapped by the controller; its sensor track (odometry pulled to the
+//! localisation) is measured against the twin's
 //! ground truth with and without frame-to-frame ICP (eq. 4.46), and the map against the world.
 
 use mammoth::scenario::Scenario;
@@ -68,17 +69,18 @@ fn drive(icp: bool) -> (f64, f64, f64, u64) {
     (drift, travelled, track.floor_error, track.clouds)
 }
 
-/// Odometry keeps the map's track within a few per cent per metre; point-to-point ICP on whole
+/// Odometry pulled to the localisation keeps the map's track within a few per cent per metre;
+/// point-to-point ICP on whole
 /// depth clouds does not help on this ground: the floor fills most of each cloud, and a plane
 /// sampled by the same pixel grid frame after frame matches itself best with no motion along it,
 /// so registration holds the track still while the rover drives (the rover matched FAST features,
 /// sec. 4.5.2, which the twin's depth-only camera has not).
 #[test]
-fn the_sensor_track_drifts_little_per_metre_on_odometry_and_icp_slides_on_the_floor() {
+fn the_sensor_track_drifts_little_per_metre_without_icp_and_icp_slides_on_the_floor() {
     let (odometry, metres, floor, clouds) = drive(false);
     let (registered, _, floor_icp, _) = drive(true);
     println!(
-        "over {metres:.2} m and {clouds} clouds: drift {:.1} % per metre with odometry alone, {:.1} % with ICP; \
+        "over {metres:.2} m and {clouds} clouds: drift {:.1} % per metre without ICP, {:.1} % with it; \
          floor error {:.1} mm, {:.1} mm with ICP",
         100.0 * odometry,
         100.0 * registered,

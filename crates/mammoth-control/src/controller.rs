@@ -364,7 +364,7 @@ impl Controller {
             }
             Task::Suspension(suspension) => {
                 let rates =
-                    suspension.step(g, &estimate, self.mapper.as_ref(), &self.config.teleop);
+                    suspension.step(g, &estimate, self.mapper.as_mut(), &self.config.teleop);
                 self.status.suspension = Some(*suspension.status());
                 Some(rates)
             }

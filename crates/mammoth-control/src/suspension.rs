@@ -1,5 +1,5 @@
-//! Actively articulated suspension (sec. 4.5.1): driving along x_I at a constant body velocity
-//! while each thigh moves its wheel to the terrain the map shows below and ahead of it.
+//! Actively articulated suspension (sec. 4.5.1): driving along x_I while each thigh moves its
+//! wheel to the terrain the map shows below and ahead of it.
 //!
 //! Per leg i, eq. 4.41 with the feed-forward of eq. 4.42 as meant:
 //!
@@ -11,8 +11,19 @@
 //! S Q_qH q-dot_H), with S of eq. 4.44 picking each contact's z row: a leg's thigh moves only its
 //! own contact, so S Q_qU is diagonal and its inverse is one division per leg. The other rates
 //! are as sec. 5.3.1 commands them: the body along x_I, nothing along y_I or z_I, no roll, pitch or
-//! yaw, hips still (a small heading hold stands in for the operator's re-alignments, and a height
-//! hold on the body's clearance keeps "nothing along z_I" against the screws' creep).
+//! yaw, hips still (a small heading hold stands in for the operator's re-alignments, a height
+//! hold on the body's clearance keeps "nothing along z_I" against the screws' creep, and the
+//! teleoperation's levelling keeps "no roll or pitch" against the legs' pushes).
+//!
+//! Three choices where the thesis is silent, each for a measured reason (README):
+//! - r_terrain and r_look are where the wheel's lowest point rests on the map
+//!   ([`TerrainMap::wheel_support`](mammoth_perception::TerrainMap::wheel_support)), sec. 4.5.1's
+//!   "distance between the surface of the wheel and the surface of the terrain": with the point
+//!   right below, a wheel pressed against a step's face stands 0.1 m short of it and the map
+//!   there says flat ground, so the thigh never lifts it.
+//! - The body slows where the screws cannot give the feed-forward's rate.
+//! - The legs' median height error against the map is the track's height drift; it is removed
+//!   from the track, so the map stays consistent with itself.
 //!
 //! A leg whose contact or lookahead point the map does not know yet is held at v_Cz = 0 rather
 //! than guessed. Before `start_after` metres (the operator switched the mode on once every
@@ -56,7 +67,8 @@ pub enum SuspensionPhase {
     Done,
 }
 
-/// One leg's view of the terrain in a cycle.
+/// One leg's view of the terrain in a cycle: heights are where the wheel's lowest point rests
+/// ([`mammoth_perception::TerrainMap::wheel_support`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LegTerrain {
     /// r_C: the contact point in the map's frame (m).
@@ -93,6 +105,8 @@ pub struct SuspensionStatus {
     pub phase: SuspensionPhase,
     /// Distance driven along x_I since the start (m).
     pub travelled: f64,
+    /// Body speed commanded (m/s): the task's, or less while a leg cannot follow at it.
+    pub speed: f64,
     /// Each leg.
     pub legs: [LegTerrain; LEG_COUNT],
 }
@@ -115,6 +129,7 @@ impl Suspension {
             status: SuspensionStatus {
                 phase: SuspensionPhase::Approach,
                 travelled: 0.0,
+                speed: 0.0,
                 legs: [LegTerrain::default(); LEG_COUNT],
             },
         }
@@ -135,7 +150,7 @@ impl Suspension {
         &mut self,
         geometry: &RoverGeometry,
         estimate: &Estimate,
-        map: Option<&Mapper>,
+        map: Option<&mut Mapper>,
         teleop: &TeleopConfig,
     ) -> Option<ModeRates> {
         let pose = estimate.state.pose;
@@ -161,32 +176,37 @@ impl Suspension {
         // 3.2.3), so zero z motion needs this feedback (the teleoperation's height gain).
         let z_rate = (teleop.height_gain * (clearance0 - estimate.clearance))
             .clamp(-teleop.max_height_rate, teleop.max_height_rate);
-        let body = Vector6::new(c.velocity, 0.0, z_rate, 0.0, 0.0, yaw_rate);
-        let mut legs = [Vector4::zeros(); LEG_COUNT];
         // The contact points in the map's frame: the body on the map's track.
         let mut in_map = estimate.state;
-        if let Some(body) = map.and_then(Mapper::body) {
+        if let Some(body) = map.as_deref().and_then(Mapper::body) {
             in_map.pose = body;
         }
         let frames = geometry.forward_kinematics(&in_map);
-        let heading = Vector2::new(1.0, 0.0);
+        let heading = Vector2::new(c.velocity.signum(), 0.0);
+        let radius = geometry.wheel_radius;
         let mut views = [LegTerrain::default(); LEG_COUNT];
         for (leg, t) in views.iter_mut().enumerate() {
             let contact = frames.legs[leg].contact.position;
             let look_at = contact.xy() + c.lookahead * heading;
-            let height = |xy| map.and_then(|m| m.map().height_at(xy)).map(|h| h.z);
+            let support = |xy| {
+                map.as_deref()
+                    .and_then(|m| m.map().wheel_support(xy, heading, radius))
+                    .map(|h| h.z)
+            };
             *t = LegTerrain {
                 contact,
-                terrain: height(contact.xy()),
+                terrain: support(contact.xy()),
                 look_at,
-                look: height(look_at),
+                look: support(look_at),
                 v_cz: 0.0,
                 held: true,
             };
         }
-        // The map's track takes its height from odometry, which drifts; with every wheel on the
-        // ground only the legs' heights relative to one another can be seen, so the legs' median
-        // height error is taken as the track's and removed (the median, so that one leg on
+        // The map's track takes its height from odometry, which drifts (a wheel pressed up a
+        // face or lifted by its thigh is not where eq. 4.20 assumes it). With every wheel on
+        // the ground the legs measure that drift: their median height error against the map is
+        // the track's, and is removed from the contacts now and from the track for the clouds
+        // to come, so that the map stays consistent with itself (the median, so that one leg on
         // badly mapped ground, such as the occluded back of a block, does not move the others).
         let mut known: Vec<f64> = views
             .iter()
@@ -198,24 +218,46 @@ impl Suspension {
             4 => 0.5 * (known[1] + known[2]),
             _ => 0.0,
         };
-        for t in views.iter_mut() {
+        if let Some(m) = map {
+            m.shift_height(offset);
+        }
+        let active = self.status.phase == SuspensionPhase::Active;
+        // The body no faster than the legs can follow: eq. 4.42 asks a contact for the height
+        // change to its lookahead point over the time the body takes to cover d_look, and the
+        // screws give at most 11.2 mm/s; where that is too little the body slows until it is
+        // enough (as eq. 4.33 slows the body to the hips' rate in rowing).
+        let mut speed = c.velocity.abs();
+        for (leg, t) in views.iter_mut().enumerate() {
             t.contact.z += offset;
-            if self.status.phase == SuspensionPhase::Active
-                && let (Some(terrain), Some(look)) = (t.terrain, t.look)
-            {
-                t.v_cz = articulation_rate(
-                    c.gain,
-                    terrain,
-                    look,
-                    t.contact.z,
-                    c.velocity.abs(),
-                    c.lookahead,
-                );
+            if let (true, Some(look)) = (active, t.look) {
+                let j = geometry.leg_jacobian(&in_map, &frames, leg, LegPoint::Contact);
+                let reach = max_thigh_rate(geometry, in_map.legs[leg].thigh) * j[(2, 7)].abs();
+                let rise = (look - t.contact.z).abs();
+                if rise * speed > reach * c.lookahead {
+                    speed = reach * c.lookahead / rise;
+                }
+            }
+        }
+        for t in views.iter_mut() {
+            if let (true, Some(terrain), Some(look)) = (active, t.terrain, t.look) {
+                t.v_cz = articulation_rate(c.gain, terrain, look, t.contact.z, speed, c.lookahead);
                 t.held = false;
             }
         }
         self.status.legs = views;
-        if self.status.phase == SuspensionPhase::Active {
+        self.status.speed = speed;
+        // "Zero rotational motion for roll and pitch" (sec. 5.3.1) held against the legs'
+        // pushes by the teleoperation's levelling.
+        let body = Vector6::new(
+            speed * c.velocity.signum(),
+            0.0,
+            z_rate,
+            -teleop.level_gain * pose.roll,
+            -teleop.level_gain * pose.pitch,
+            yaw_rate,
+        );
+        let mut legs = [Vector4::zeros(); LEG_COUNT];
+        if active {
             let v_cz = views.map(|t| t.v_cz);
             let rates = thigh_rates(geometry, &estimate.state, &frames, &body, &legs, &v_cz);
             for leg in 0..LEG_COUNT {

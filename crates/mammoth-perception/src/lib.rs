@@ -6,7 +6,7 @@
 //! - [`MastMount`]: where the camera sits on the body (the mast, 42 deg down, sec. 3.2.4).
 //! - [`DepthCloud`]: one frame of points in the optical frame, as it crosses the link.
 //! - [`TerrainMap`]: a voxel-down-sampled map indexed by a k-d tree, with the distance-weighted
-//!   k-nearest-neighbour height query of sec. 4.5.2; [`Mapper`] places clouds in it by a local
+//!   k-nearest-neighbour height query of sec. 4.5.2 and the height a wheel rests at; [`Mapper`] places clouds in it by a local
 //!   track of odometry and IMU, optionally refined by frame-to-frame point-to-point ICP
 //!   ([`icp`], eq. 4.46).
 //!
@@ -39,6 +39,6 @@ pub mod mount;
 pub use camera::{DepthCamera, Resolution};
 pub use cloud::DepthCloud;
 pub use icp::{IcpConfig, Registration, register};
-pub use map::{Height, MapConfig, TerrainMap};
+pub use map::{Height, MapConfig, TerrainMap, WHEEL_SAMPLES};
 pub use mapper::{Mapper, MapperConfig};
 pub use mount::{MastMount, body_isometry};

@@ -49,6 +49,10 @@ pub struct Height {
     pub neighbours: usize,
 }
 
+/// Samples along a wheel's footprint in [`TerrainMap::wheel_support`]: every 2.5 cm on a
+/// 0.1 m wheel, finer than the height query's 8 cm reach.
+pub const WHEEL_SAMPLES: usize = 9;
+
 type VoxelKey = (i32, i32, i32);
 
 /// One voxel: the mean of its points, and where it sits in the tree.
@@ -239,6 +243,44 @@ impl TerrainMap {
         })
     }
 
+    /// The height of the lowest point of a wheel of `radius` (m) resting on the map with its
+    /// centre above `xy`, rolling along the unit vector `heading`: sec. 4.5.1's distance between
+    /// the wheel's surface and the terrain's, taken along the wheel's circle. The terrain is
+    /// sampled by [`TerrainMap::height_at`] at [`WHEEL_SAMPLES`] points along the wheel's
+    /// footprint, each lowered by the circle's rise above its lowest point there, and the
+    /// highest is the one the wheel rests on. On smooth ground this is the height right below;
+    /// a step within a radius ahead lifts it before the tyre touches the step's face, as a rigid
+    /// wheel is lifted. `None` when the map knows fewer than half of the samples, or not the one
+    /// right below.
+    pub fn wheel_support(
+        &self,
+        xy: Vector2<f64>,
+        heading: Vector2<f64>,
+        radius: f64,
+    ) -> Option<Height> {
+        let half = (WHEEL_SAMPLES / 2) as f64;
+        let mut known = 0;
+        let mut below = None;
+        let mut support: Option<Height> = None;
+        for i in 0..WHEEL_SAMPLES {
+            let along = radius * (i as f64 - half) / half;
+            let Some(h) = self.height_at(xy + along * heading) else {
+                continue;
+            };
+            known += 1;
+            if i == WHEEL_SAMPLES / 2 {
+                below = Some(h);
+            }
+            let rise = radius - (radius * radius - along * along).max(0.0).sqrt();
+            let z = h.z - rise;
+            if support.is_none_or(|s| z > s.z) {
+                support = Some(Height { z, ..h });
+            }
+        }
+        below?;
+        (2 * known >= WHEEL_SAMPLES).then_some(support).flatten()
+    }
+
     /// Every voxel's mean point (m), for a viewer.
     pub fn points(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
         self.voxels.iter().filter(|v| v.live).map(Voxel::mean)
@@ -284,6 +326,44 @@ mod tests {
         // plus the surface's curvature over the 8 cm reach.
         assert!(worst < sigma, "worst error {worst}");
         assert_eq!(map.refused(), 0);
+    }
+
+    #[test]
+    fn a_wheel_rests_on_the_step_ahead_before_its_contact_reaches_it() {
+        // Flat ground at 0 for x < 1, a 0.15 m step beyond, mapped densely.
+        let mut map = TerrainMap::new(MapConfig::default());
+        for i in 0..200 {
+            for j in 0..20 {
+                let x = 0.01 * f64::from(i) + 0.005;
+                map.add_point([x, 0.01 * f64::from(j), if x < 1.0 { 0.0 } else { 0.15 }]);
+            }
+        }
+        let support = |x: f64| {
+            map.wheel_support(Vector2::new(x, 0.1), Vector2::new(1.0, 0.0), 0.1)
+                .expect("mapped")
+                .z
+        };
+        // Far from the step: the ground below.
+        assert!(support(0.5).abs() < 1e-9);
+        // On the step: its top.
+        assert!((support(1.5) - 0.15).abs() < 1e-9);
+        // 5 cm short of the face the tyre's circle already meets the step, less the 8 cm
+        // blur of the height query at the edge: higher than the ground, and rising.
+        let (near, nearer) = (support(0.95), support(0.97));
+        assert!(
+            near > 0.05 && nearer > near && nearer < 0.15,
+            "{near} {nearer}"
+        );
+        // The same wheel rolled backwards sees the same step behind it.
+        let back = map
+            .wheel_support(Vector2::new(0.95, 0.1), Vector2::new(-1.0, 0.0), 0.1)
+            .expect("mapped");
+        assert!((back.z - near).abs() < 1e-9);
+        // Beyond the mapped ground it is unknown.
+        assert!(
+            map.wheel_support(Vector2::new(2.5, 0.1), Vector2::new(1.0, 0.0), 0.1)
+                .is_none()
+        );
     }
 
     #[test]

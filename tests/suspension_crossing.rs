@@ -1,0 +1,110 @@
+//! The actively articulated suspension in closed loop (sec. 4.5, 5.3): a shortened trial 2 crosses
+//! the 0.15 m block with its left wheels on the map the controller builds from the twin's
+//! RGB-D clouds; and the depth stream reaches the controller over real UDP sockets from
+//! `mammoth serve`.
+
+use std::path::{Path, PathBuf};
+
+mod common;
+
+use common::Server;
+use mammoth::scenario::{CycleView, LinkSpec, Observer, RunOptions, Scenario, run};
+
+fn world() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/block_on_rocks.toml")
+}
+
+fn write(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mammoth-suspension-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Trial 2 of `scenarios/suspension_trial2.toml` (0.05 m/s, d_look 0.1 m) from 1.5 m nearer the
+/// block, switched on once the rear wheels are on mapped ground (1.5 m, the camera's near edge
+/// 0.87 m ahead of the body plus the legs' 0.61 m behind it).
+#[test]
+fn a_shortened_trial_2_crosses_the_block_with_its_left_wheels() {
+    let path = write(
+        "trial2_short.toml",
+        &format!(
+            "name = \"suspension_short\"\nworld = {:?}\nduration_s = 300.0\nstop_when_done = true\n\
+             [start]\nposition = [3.0, 1.5]\nheight_m = 0.7\n\
+             [task]\nkind = \"suspension\"\nvelocity_mps = 0.05\ndistance_m = 4.3\n\
+             lookahead_m = 0.1\nstart_after_m = 1.5\n",
+            world()
+        ),
+    );
+    let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let r = run(&scenario, &RunOptions::default(), &mut []).unwrap();
+    let m = &r.metrics;
+    let s = m.suspension.as_ref().expect("suspension metrics");
+    println!(
+        "{:.0} s simulated: final x {:.2} m, pitch max {:.1} deg, roll max {:.1} deg, airborne {:.1} s, \
+         contact heights {:?}",
+        r.sim_time_s,
+        m.final_pose.x,
+        s.pitch_max_deg,
+        s.roll_max_deg,
+        s.wheel_airborne_s["total"],
+        s.contact_height_max_m
+    );
+    // Across: the block's back face is at x = 6.2 m; the body ends at least 1 m past it.
+    assert!(m.task_done, "the distance was driven");
+    assert!(m.final_pose.x > 7.2, "ends at x {}", m.final_pose.x);
+    // Both left wheels went up the block; the right ones met only the rocks (under 3 cm).
+    let h = |leg: &str| s.contact_height_max_m[leg];
+    assert!(h("leg1") > 0.14 && h("leg2") > 0.09, "{s:?}");
+    assert!(h("leg3") < 0.03 && h("leg4") < 0.03, "{s:?}");
+    // No tip-over: pitch and roll stay within 15 deg (9.8 and 12.5 deg measured here; the thesis
+    // reports pitch within 7 deg: the disagreement is in the README).
+    assert!(s.pitch_max_deg < 15.0 && s.roll_max_deg < 15.0, "{s:?}");
+    assert_eq!(s.unmapped_cycles, 0);
+}
+
+/// Counts the clouds the controller's mapper has taken.
+#[derive(Default)]
+struct Clouds(u64, usize);
+
+impl Observer for Clouds {
+    fn cycle(&mut self, view: &CycleView) {
+        if let Some(m) = view.controller.mapper() {
+            self.0 = m.clouds();
+            self.1 = m.map().len();
+        }
+    }
+}
+
+#[test]
+fn depth_clouds_cross_udp_from_mammoth_serve_and_build_the_map() {
+    let path = write(
+        "depth_udp.toml",
+        &format!(
+            "name = \"depth_udp\"\nworld = {:?}\nduration_s = 4.0\n\
+             [start]\nposition = [3.0, 1.5]\nheight_m = 0.7\n[camera]\nenabled = true\n\
+             [task]\nkind = \"hold\"\n",
+            world()
+        ),
+    );
+    let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let speed = 2.0;
+    let server = Server::for_scenario(&path, speed);
+    let options = RunOptions {
+        link: Some(LinkSpec::Udp(server.addr)),
+        speed: Some(speed),
+        ..RunOptions::default()
+    };
+    let mut clouds = Clouds::default();
+    let r = run(&scenario, &options, &mut [&mut clouds]).unwrap();
+    let _ = server.finish();
+    println!(
+        "{} clouds, {} voxels, link {:?}",
+        clouds.0, clouds.1, r.metrics.link
+    );
+    // 30 Hz for 4 s, seen at the 20 Hz control cycle: about 80, each of 80 x 60 rays.
+    assert!(clouds.0 > 50, "{} clouds", clouds.0);
+    assert!(clouds.1 > 1000, "{} voxels", clouds.1);
+    assert_eq!(r.metrics.link.corrupt, 0);
+}
