@@ -86,7 +86,10 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         .map_or_else(RoverBuild::default, |s| s.rover.clone());
     let twin = Twin::new(world, &mammoth::default_robot(), rover, &start, seed)
         .context("cannot place the rover")?;
-    let mut bus = HardwareBus::new(twin, SensorNoise::default(), seed);
+    let noise = scenario
+        .as_ref()
+        .map_or_else(SensorNoise::default, |s| s.sensor_noise);
+    let mut bus = HardwareBus::new(twin, noise, seed);
     // A scenario that fits the RGB-D camera (a `[camera]` section or a suspension task) has the
     // server send its depth frames too.
     if let Some(s) = &scenario

@@ -9,7 +9,7 @@ use mammoth_kinematics::{BodyPose, LEG_COUNT, RoverGeometry};
 use mammoth_world::World;
 use toml::Spanned;
 
-use super::file::{CameraFile, ControllerFile, FaultFile, StartFile, TaskFile};
+use super::file::{CameraFile, ControllerFile, FaultFile, SensorsFile, StartFile, TaskFile};
 use super::{TaskSpec, TeleopStep};
 use crate::hardware::faults::{Fault, FaultKind, SensorStream};
 use crate::twin::{ActuatorId, StartState};
@@ -287,7 +287,7 @@ fn check_task(
     let follower = FollowerConfig::default();
     match t {
         TaskFile::Plan(p) => super::check_plan::plan_task(p, world, g, scenario),
-        TaskFile::Hold => Ok(TaskSpec::Hold),
+        TaskFile::Hold {} => Ok(TaskSpec::Hold),
         TaskFile::Teleop { timeline } => {
             let mut steps: Vec<TeleopStep> = Vec::new();
             for (i, s) in timeline.iter().enumerate() {
@@ -541,6 +541,35 @@ pub(crate) fn camera(
         Ok(Some(c))
     })()
     .map_err(|b| b.at(spanned))
+}
+
+/// The body sensors' noise: the modelled figures (`SensorNoise::default`) scaled by the
+/// `[sensors]` section's factors.
+pub(crate) fn sensors(
+    file: Option<&Spanned<SensorsFile>>,
+) -> Checked<crate::twin::sensors::SensorNoise> {
+    let mut n = crate::twin::sensors::SensorNoise::default();
+    let Some(spanned) = file else {
+        return Ok(n);
+    };
+    let f = spanned.get_ref();
+    (|| -> Checked<()> {
+        if let Some(k) = f.localisation_noise_scale {
+            let k = in_range("sensors.localisation_noise_scale", k, 0.0, 10.0, "x")?;
+            n.localisation *= k;
+            n.localisation_angle *= k;
+        }
+        if let Some(k) = f.imu_noise_scale {
+            let k = in_range("sensors.imu_noise_scale", k, 0.0, 10.0, "x")?;
+            n.imu_tilt *= k;
+            n.imu_yaw *= k;
+            n.gyro *= k;
+            n.accelerometer *= k;
+        }
+        Ok(())
+    })()
+    .map_err(|b| b.at(spanned))?;
+    Ok(n)
 }
 
 fn mode_extent(cycles: Option<f64>, distance: Option<f64>) -> Checked<Extent> {

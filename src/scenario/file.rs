@@ -26,6 +26,8 @@ pub(crate) struct ScenarioFile {
     #[serde(default)]
     pub camera: Option<Spanned<CameraFile>>,
     #[serde(default)]
+    pub sensors: Option<Spanned<SensorsFile>>,
+    #[serde(default)]
     pub faults: Vec<Spanned<FaultFile>>,
     #[serde(default)]
     pub criteria: Vec<Spanned<String>>,
@@ -70,10 +72,22 @@ pub(crate) struct CameraFile {
     pub noise_scale: Option<f64>,
 }
 
+/// The body sensors' noise, as multiples of the modelled figures.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SensorsFile {
+    /// The ceiling localisation's (+-10 cm at 1).
+    pub localisation_noise_scale: Option<f64>,
+    /// The IMU's.
+    pub imu_noise_scale: Option<f64>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub(crate) enum TaskFile {
-    Hold,
+    // A struct variant, not a unit one: serde lets a unit variant of an internally tagged enum
+    // take any other field silently.
+    Hold {},
     // (Steps and waypoints are inline tables, where toml cannot give spans: their errors name
     // the index and point at the task.)
     Teleop {

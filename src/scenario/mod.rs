@@ -175,6 +175,8 @@ pub struct Scenario {
     pub task: TaskSpec,
     /// The RGB-D camera on the mast, when fitted.
     pub camera: Option<mammoth_perception::DepthCamera>,
+    /// The body sensors' noise (`[sensors]`).
+    pub sensor_noise: crate::twin::sensors::SensorNoise,
     /// Timed faults, in order.
     pub faults: Vec<Fault>,
     /// Pass criteria.
@@ -238,6 +240,7 @@ impl Scenario {
         let controller = check::controller(file.controller.as_ref()).map_err(bad)?;
         let task = check::task(&file.task, &world, g, duration, path).map_err(bad)?;
         let camera = check::camera(file.camera.as_ref(), &task).map_err(bad)?;
+        let sensor_noise = check::sensors(file.sensors.as_ref()).map_err(bad)?;
         let mut faults = Vec::new();
         for (i, f) in file.faults.iter().enumerate() {
             faults.push(check::fault(i, f, duration).map_err(bad)?);
@@ -263,6 +266,7 @@ impl Scenario {
             controller,
             task,
             camera,
+            sensor_noise,
             faults,
             criteria,
         })

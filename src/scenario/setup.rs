@@ -9,7 +9,6 @@ use super::runner::RunError;
 use super::{PlanSource, Scenario, TaskSpec};
 use crate::hardware::HardwareBus;
 use crate::twin::depth_camera::TwinCamera;
-use crate::twin::sensors::SensorNoise;
 use crate::twin::{Twin, TwinError};
 
 /// The twin at the scenario's start, behind its managers.
@@ -21,7 +20,7 @@ pub fn hardware(scenario: &Scenario) -> Result<HardwareBus, TwinError> {
         &scenario.start,
         scenario.seed,
     )?;
-    let mut bus = HardwareBus::new(twin, SensorNoise::default(), scenario.seed);
+    let mut bus = HardwareBus::new(twin, scenario.sensor_noise, scenario.seed);
     if let Some(camera) = scenario.camera {
         bus.fit_camera(TwinCamera::new(camera, scenario.controller.mapping.mount));
     }
