@@ -39,6 +39,7 @@ pub mod plan_following;
 #[cfg(feature = "rerun")]
 pub mod recording;
 pub mod scenario;
+pub mod sweep;
 pub mod twin;
 
 /// The Mars Lab world file, embedded so that the binary runs from anywhere.

@@ -169,6 +169,18 @@ fn cases(scratch: &std::path::Path) -> Vec<(Vec<String>, &'static str, Duration)
     }
     c.push((s(&["urdf"]), "--out", quick));
     c.push((s(&["scenarios"]), "--dir", quick));
+    // A sweep of the short scenario at two seeds.
+    let sweep = scratch.join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        "scenarios = [\"short.toml\"]\nseeds = [1, 2]\n[[grid]]\nfield = \"duration_s\"\nvalues = [0.2]\n",
+    )
+    .unwrap();
+    let sweep = sweep.to_string_lossy().into_owned();
+    let sweep_out = scratch.join("sweep-out").to_string_lossy().into_owned();
+    for flag in ["--jobs", "--shard", "--out"] {
+        c.push((s(&["sweep", &sweep, "--out", &sweep_out]), flag, quick));
+    }
     c
 }
 

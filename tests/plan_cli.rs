@@ -144,7 +144,7 @@ fn bench_planners_writes_an_ompl_log_a_csv_and_two_plots() {
     assert!(!dir.join("runs.partial.csv").exists());
     // Without a terminal, progress comes as lines on standard error, the last at 6 of 6.
     assert!(
-        stderr(&out).contains("bench: 6/6 runs (100 %)"),
+        stderr(&out).contains("6/6 runs (100 %)"),
         "{}",
         stderr(&out)
     );

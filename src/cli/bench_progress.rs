@@ -61,7 +61,7 @@ fn line_at(done: usize, total: usize, elapsed_s: u64) -> Option<String> {
     let every = (total / 20).max(1);
     (done.is_multiple_of(every) || done == total).then(|| {
         format!(
-            "bench: {done}/{total} runs ({:.0} %), {}:{:02} elapsed",
+            "{done}/{total} runs ({:.0} %), {}:{:02} elapsed",
             100.0 * done as f64 / total.max(1) as f64,
             elapsed_s / 60,
             elapsed_s % 60
@@ -83,7 +83,7 @@ mod tests {
         assert_eq!(*due.last().unwrap(), 1350);
         assert_eq!(
             line_at(500, 1000, 754).unwrap(),
-            "bench: 500/1000 runs (50 %), 12:34 elapsed"
+            "500/1000 runs (50 %), 12:34 elapsed"
         );
         // Fewer runs than twenty: a line per run.
         assert_eq!((1..=3).filter(|&d| line_at(d, 3, 0).is_some()).count(), 3);

@@ -19,6 +19,8 @@ pub mod run;
 pub mod scenarios;
 pub mod serve;
 pub mod soak;
+pub mod sweep;
+pub mod sweep_plots;
 
 use kin::KinArgs;
 
@@ -56,6 +58,10 @@ pub enum Command {
     /// and follows the ten traverses of Table 7.2 (ch. 7) and compares them with the plans;
     /// `mammoth report mobility-modes` runs the rowing, inchworming and driving trials of sec. 5.2.
     Report(ReportArgs),
+    /// Monte-Carlo sweeps over seeds and scenario fields: `mammoth sweep SWEEP.toml --out DIR
+    /// [--jobs N] [--shard K/N]` runs the cases (one JSON each, finished ones skipped);
+    /// `mammoth sweep merge DIR` gathers them into cases.csv, summary.md and plots.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Arguments of `mammoth report`.

@@ -109,7 +109,8 @@ fn sample_ranges(text: &str) -> Result<SampleCounts, String> {
     Ok(SampleCounts(out))
 }
 
-fn shard(text: &str) -> Result<(usize, usize), String> {
+/// `--shard K/N`: slice K (1-based) of N.
+pub(crate) fn shard(text: &str) -> Result<(usize, usize), String> {
     let (k, n) = text
         .split_once('/')
         .ok_or_else(|| format!("'{text}' is not K/N"))?;
