@@ -208,3 +208,70 @@ fn the_shipped_sweeps_load_with_every_point_checked() {
     .unwrap();
     assert!((s.sensor_noise.localisation - 0.1).abs() < 1e-12);
 }
+
+#[test]
+fn a_random_sample_draws_the_same_points_for_the_same_seed_within_their_ranges() {
+    let extra = "[random]\nsamples = 3\nseed = 9\n\
+                 fields = [{ field = \"controller.beta_min_deg\", range = [3.0, 10.0] }]\n";
+    let load = || {
+        let dir = scratch("random", extra);
+        mammoth::sweep::Sweep::load(dir.join("sweep.toml")).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (a, b) = (load(), load());
+    // 2 grid values x 3 draws x 2 seeds.
+    assert_eq!(a.cases.len(), 12);
+    assert_eq!(a.fields, ["duration_s", "controller.beta_min_deg"]);
+    assert_eq!(a.cases, b.cases);
+    let betas: Vec<f64> = a
+        .cases
+        .iter()
+        .map(|c| c.overrides[1].1.as_float().unwrap())
+        .collect();
+    assert!(betas.iter().all(|b| (3.0..10.0).contains(b)), "{betas:?}");
+    // Three distinct draws, each met at both grid values.
+    let mut distinct = betas.clone();
+    distinct.sort_by(f64::total_cmp);
+    distinct.dedup();
+    assert_eq!(distinct.len(), 3);
+}
+
+/// `sweeps/trial56_localisation.toml` shortened: one seed at the two ends of its noise range.
+#[test]
+fn the_localisation_sweep_shortened_classifies_every_traverse() {
+    let dir = std::env::temp_dir().join(format!("mammoth-sweeps-{}-t56", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/trial56_localisation.toml");
+    let scenario =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/plan_following_trial56.toml");
+    let body = std::fs::read_to_string(shipped)
+        .unwrap()
+        .replace("{ first = 1, count = 20 }", "[1]")
+        .replace("[0.5, 1.0, 2.0]", "[0.5, 2.0]")
+        .replace(
+            "\"../scenarios/plan_following_trial56.toml\"",
+            &format!("{scenario:?}"),
+        );
+    std::fs::write(dir.join("sweep.toml"), body).unwrap();
+    let out = dir.join("out");
+    let o = sweep(&dir, &out, &["--jobs", "2"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let m = mammoth(&["sweep", "merge", s(&out)]);
+    assert!(m.status.success(), "{}", text(&m));
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    println!("{md}");
+    // Each point's one traverse is classified as sec. 7.2 does.
+    let rows: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| plan_following_trial56 |"))
+        .collect();
+    assert_eq!(rows.len(), 2, "{md}");
+    for r in rows {
+        assert!(
+            ["success 1", "partial 1", "stopped 1"]
+                .iter()
+                .any(|o| r.contains(o)),
+            "{r}"
+        );
+    }
+}
