@@ -9,7 +9,7 @@ mod common;
 
 use common::Server;
 use mammoth::scenario::{CycleView, Observer, RunOptions, run};
-use mammoth::scenario::{Fault, FaultKind, LinkSpec, Scenario};
+use mammoth::scenario::{Fault, FaultKind, Scenario};
 use mammoth_control::StopReason;
 use mammoth_control::actuators::{ActuatorRole, rotary_index};
 
@@ -33,11 +33,7 @@ fn trial_1_over_udp_against_mammoth_serve_ends_within_2_cm_of_the_in_process_run
     // (1.2 cm when this test was written).
     let speed = 2.0;
     let server = Server::for_scenario(&path, speed);
-    let options = RunOptions {
-        link: Some(LinkSpec::Udp(server.addr)),
-        speed: Some(speed),
-        ..RunOptions::default()
-    };
+    let options = server.run_options(speed);
     let remote = run(&s, &options, &mut []).unwrap();
     // The client has stopped commanding: the server exits a second later and prints the truth.
     let (_, (x, y)) = server.finish();
@@ -167,11 +163,7 @@ fn a_teleoperation_timeline_drives_the_rover_over_udp_too() {
     assert_eq!(s.duration, 15.0);
     let speed = 2.0;
     let server = Server::for_scenario(&path, speed);
-    let options = RunOptions {
-        link: Some(LinkSpec::Udp(server.addr)),
-        speed: Some(speed),
-        ..RunOptions::default()
-    };
+    let options = server.run_options(speed);
     let remote = run(&s, &options, &mut []).unwrap();
     let (_, (x, y)) = server.finish();
     println!(

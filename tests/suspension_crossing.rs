@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 mod common;
 
 use common::Server;
-use mammoth::scenario::{CycleView, LinkSpec, Observer, RunOptions, Scenario, run};
+use mammoth::scenario::{CycleView, Observer, RunOptions, Scenario, run};
 
 fn world() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/block_on_rocks.toml")
@@ -91,11 +91,7 @@ fn depth_clouds_cross_udp_from_mammoth_serve_and_build_the_map() {
     let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let speed = 2.0;
     let server = Server::for_scenario(&path, speed);
-    let options = RunOptions {
-        link: Some(LinkSpec::Udp(server.addr)),
-        speed: Some(speed),
-        ..RunOptions::default()
-    };
+    let options = server.run_options(speed);
     let mut clouds = Clouds::default();
     let r = run(&scenario, &options, &mut [&mut clouds]).unwrap();
     let _ = server.finish();

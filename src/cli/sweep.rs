@@ -4,15 +4,13 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Mutex;
 
 use anyhow::{Context, Result, anyhow};
 use clap::{Args, Subcommand};
 use mammoth::sweep::merge::{Manifest, manifest_file};
 use mammoth::sweep::{Case, Merged, Sweep, finished, merge, run_case, shard};
 
-use super::bench_progress::Progress;
-use super::parallel::jobs_or_cores;
+use super::parallel::{in_parallel, jobs_or_cores};
 use super::sweep_plots;
 
 /// Arguments of `mammoth sweep`.
@@ -97,28 +95,9 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         todo.len()
     );
     let jobs = jobs_or_cores(args.jobs).min(todo.len().max(1));
-    let failures = Mutex::new(Vec::new());
-    let passed = Mutex::new(0usize);
-    let progress = Progress::new(todo.len());
-    let queue = Mutex::new(todo.into_iter().rev().collect::<Vec<_>>());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs {
-            scope.spawn(|| {
-                loop {
-                    let Some(case) = queue.lock().expect("queue").pop() else {
-                        break;
-                    };
-                    match run_case(out, case, &sweep.summary) {
-                        Ok(r) => *passed.lock().expect("count") += usize::from(r.pass),
-                        Err(e) => failures.lock().expect("failures").push(e),
-                    }
-                    progress.finished_one();
-                }
-            });
-        }
-    });
-    progress.finish();
-    let failures = failures.into_inner().expect("failures");
+    let results = in_parallel(todo, jobs, |case| run_case(out, case, &sweep.summary));
+    let passed = results.iter().flatten().filter(|r| r.pass).count();
+    let failures: Vec<String> = results.into_iter().filter_map(Result::err).collect();
     if !failures.is_empty() {
         return Err(anyhow!(
             "{} cases could not be run; the first: {}",
@@ -128,7 +107,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     }
     eprintln!(
         "mammoth sweep: done; {} of the cases run now passed. `mammoth sweep merge {}` gathers them",
-        passed.into_inner().expect("count"),
+        passed,
         out.display()
     );
     Ok(ExitCode::SUCCESS)

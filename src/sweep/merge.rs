@@ -75,6 +75,8 @@ pub struct Merged {
     pub manifest: Manifest,
     /// Every case, by index.
     pub records: Vec<CaseRecord>,
+    /// Each case's metrics as scalar leaves by dotted path ([`leaves`]), in the records' order.
+    pub leaves: Vec<BTreeMap<String, Value>>,
     /// Every point.
     pub points: Vec<PointSummary>,
 }
@@ -161,24 +163,25 @@ pub fn merge(dir: &Path) -> Result<Merged, String> {
             if missing.len() > 10 { ", ..." } else { "" }
         ));
     }
-    let mut by_point: BTreeMap<usize, Vec<&CaseRecord>> = BTreeMap::new();
-    for r in &records {
-        by_point.entry(r.point).or_default().push(r);
+    let flat: Vec<BTreeMap<String, Value>> = records
+        .iter()
+        .map(|r| {
+            let mut m = BTreeMap::new();
+            leaves(&r.metrics, "", &mut m);
+            m
+        })
+        .collect();
+    let mut by_point: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for (i, r) in records.iter().enumerate() {
+        by_point.entry(r.point).or_default().push(i);
     }
     let points = by_point
         .into_iter()
-        .map(|(point, rs)| {
+        .map(|(point, cases)| {
+            let rs: Vec<&CaseRecord> = cases.iter().map(|&i| &records[i]).collect();
             let passed = rs.iter().filter(|r| r.pass).count();
             let mut outcomes = BTreeMap::new();
-            let flat: Vec<BTreeMap<String, Value>> = rs
-                .iter()
-                .map(|r| {
-                    let mut m = BTreeMap::new();
-                    leaves(&r.metrics, "", &mut m);
-                    m
-                })
-                .collect();
-            for m in &flat {
+            for m in cases.iter().map(|&i| &flat[i]) {
                 for (k, v) in m {
                     if let (true, Some(s)) = (k.ends_with("outcome"), v.as_str()) {
                         *outcomes.entry(s.to_string()).or_insert(0) += 1;
@@ -221,6 +224,7 @@ pub fn merge(dir: &Path) -> Result<Merged, String> {
     Ok(Merged {
         manifest,
         records,
+        leaves: flat,
         points,
     })
 }
@@ -243,9 +247,9 @@ impl Merged {
         let flat: Vec<BTreeMap<String, Value>> = self
             .records
             .iter()
-            .map(|r| {
-                let mut m = BTreeMap::new();
-                leaves(&r.metrics, "", &mut m);
+            .zip(&self.leaves)
+            .map(|(r, leaves)| {
+                let mut m = leaves.clone();
                 // The summary metrics by their criterion names, computed ones included.
                 for (k, v) in &r.summary {
                     m.entry(k.clone())

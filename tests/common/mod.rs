@@ -73,6 +73,15 @@ impl Server {
         )
     }
 
+    /// Run options for a client of this server at `speed` (the speed it was started with).
+    pub fn run_options(&self, speed: f64) -> mammoth::scenario::RunOptions {
+        mammoth::scenario::RunOptions {
+            link: Some(mammoth::scenario::LinkSpec::Udp(self.addr)),
+            speed: Some(speed),
+            ..mammoth::scenario::RunOptions::default()
+        }
+    }
+
     /// Read standard error to the end of the run: the counters of its report (`accepted`,
     /// `corrupt`, ..., `sessions`, `watchdog stops`) and the true final (x, y).
     pub fn finish(mut self) -> (BTreeMap<String, u64>, (f64, f64)) {
