@@ -107,15 +107,28 @@ chmod +x "$work/array.sh"
 array=$(sbatch --parsable --array=1-4 --chdir="$work" --output="$work/array-%a.log" "$work/array.sh")
 merge=$(sbatch --parsable --dependency="afterok:$array" --chdir="$work" --output="$work/merge.log" \
     --wrap "\"$mammoth\" sweep merge \"$work/slurm\"")
-for _ in $(seq 600); do
+# What the jobs printed, and what slurmd saw, when something went wrong.
+report() {
+    echo "slurm_sweep: $1"
+    squeue || true
+    for f in "$work"/array-*.log "$work/merge.log"; do
+        [ -f "$f" ] && { echo "--- $f"; cat "$f"; }
+    done
+    echo "--- slurmd.log"
+    tail -30 "$work/slurmd.log" || true
+    exit 1
+}
+for _ in $(seq 300); do
     [ -z "$(squeue -h -j "$array,$merge" 2>/dev/null)" ] && break
+    # A failed array task leaves the merge job waiting on afterok for ever.
+    if squeue -h -j "$merge" -o %r 2>/dev/null | grep -q DependencyNeverSatisfied; then
+        scancel "$merge" || true
+        report "an array task failed, so the merge job cannot run"
+    fi
     sleep 1
 done
-if [ -n "$(squeue -h -j "$array,$merge" 2>/dev/null)" ]; then
-    echo "slurm_sweep: the jobs did not finish in 600 s"
-    squeue
-    exit 1
-fi
+[ -n "$(squeue -h -j "$array,$merge" 2>/dev/null)" ] && report "the jobs did not finish in 300 s"
+[ -f "$work/slurm/cases.csv" ] || report "the merge job wrote no cases.csv"
 cat "$work"/array-*.log "$work/merge.log"
 
 "$mammoth" sweep "$work/sweep.toml" --out "$work/local" --jobs 1

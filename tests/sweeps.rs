@@ -3,7 +3,7 @@
 //! field, and a merge with missing cases names them.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
 fn mammoth(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_mammoth"))
@@ -119,16 +119,30 @@ fn each_case_is_its_lone_run_and_a_rerun_skips_what_is_done() {
     assert!(out.join("body_drift_m_vs_duration_s.png").exists());
 }
 
+/// Four shards started at once, as a job array starts them, into one directory (they all write
+/// its manifest), merged, equal the sweep run with one job.
 #[test]
-fn two_shards_merged_equal_the_sweep_run_with_one_job() {
+fn four_shards_started_at_once_merged_equal_the_sweep_run_with_one_job() {
     let dir = scratch("shards", "");
     let (whole, sharded) = (dir.join("whole"), dir.join("sharded"));
     let o = sweep(&dir, &whole, &["--jobs", "1"]);
     assert!(o.status.success(), "{}", text(&o));
-    for k in ["2/2", "1/2"] {
-        let o = sweep(&dir, &sharded, &["--shard", k]);
+    let sweep_file = dir.join("sweep.toml");
+    let shards: Vec<_> = ["1/4", "2/4", "3/4", "4/4"]
+        .iter()
+        .map(|k| {
+            Command::new(env!("CARGO_BIN_EXE_mammoth"))
+                .args(["sweep", s(&sweep_file), "--out", s(&sharded), "--shard", k])
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .expect("mammoth starts")
+        })
+        .collect();
+    for shard in shards {
+        let o = shard.wait_with_output().expect("a shard runs");
         assert!(o.status.success(), "{}", text(&o));
-        assert!(text(&o).contains("2 cases in shard"), "{}", text(&o));
+        assert!(text(&o).contains("1 case in shard"), "{}", text(&o));
     }
     for d in [&whole, &sharded] {
         let m = mammoth(&["sweep", "merge", s(d)]);

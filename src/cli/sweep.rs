@@ -73,9 +73,11 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
                 there.cases
             ));
         }
+    } else {
+        // Shards starting at once may each write it: each write replaces it whole.
+        mammoth::output_file::write(&mpath, &serde_json::to_vec_pretty(&manifest)?)
+            .with_context(|| format!("cannot write {}", mpath.display()))?;
     }
-    mammoth::output_file::write(&mpath, &serde_json::to_vec_pretty(&manifest)?)
-        .with_context(|| format!("cannot write {}", mpath.display()))?;
     let (k, n) = args.shard.unwrap_or((1, 1));
     let mine = shard(&sweep.cases, k, n);
     let todo: Vec<&Case> = mine
