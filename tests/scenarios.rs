@@ -492,6 +492,89 @@ fn run_exits_0_when_the_criteria_hold_1_when_one_fails_and_2_for_bad_input() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--link"));
 }
 
+/// `mammoth run A B C --jobs 2`: every file checked first, each result exactly its lone run's
+/// (but for the wall time), one summary, the worst status.
+#[test]
+fn several_scenarios_run_in_parallel_each_as_it_runs_alone() {
+    let dir = temp_dir("several");
+    let write = |name: &str, seed: u64, criteria: &str| {
+        let path = dir.join(name);
+        let head = HEAD.replace("\"t\"", &format!("\"{}\"", name.trim_end_matches(".toml")));
+        std::fs::write(
+            &path,
+            format!("{head}seed = {seed}\ncriteria = [{criteria}]\n{START}{TASK}"),
+        )
+        .unwrap();
+        path
+    };
+    let a = write("a.toml", 1, "\"beta_min_deg > 50\"");
+    let b = write("b.toml", 2, "\"beta_min_deg > 50\"");
+    let c = write("c.toml", 3, "\"beta_min_deg > 80\"");
+    let json = dir.join("all.json");
+    let out = mammoth()
+        .arg("run")
+        .args([&a, &b, &c])
+        .args(["--jobs", "2", "--json"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "c fails: {stdout}");
+    assert!(
+        stdout.contains("3 scenarios on 2 threads: 2 pass, 1 fail"),
+        "{stdout}"
+    );
+    let all: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let names: Vec<&str> = all
+        .iter()
+        .map(|r| r["scenario"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["a", "b", "c"], "in the order given");
+    for (path, together) in [&a, &b, &c].into_iter().zip(&all) {
+        let out = mammoth()
+            .arg("run")
+            .arg(path)
+            .args(["--json", "-", "--quiet"])
+            .output()
+            .unwrap();
+        let alone: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        for key in ["seed", "sim_time_s", "pass", "criteria", "metrics"] {
+            assert_eq!(together[key], alone[key], "{}: {key}", path.display());
+        }
+    }
+
+    // A bad file among them: refused, naming it, before anything runs.
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "name = 3\n").unwrap();
+    let _ = std::fs::remove_file(&json);
+    let out = mammoth()
+        .arg("run")
+        .args([&a, &bad])
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("bad.toml:1:"));
+    assert!(!json.exists(), "nothing ran");
+    for flags in [
+        &["--rrd", "x.rrd"][..],
+        &["--jobs", "0"],
+        &["--link", "udp://127.0.0.1:9"],
+    ] {
+        let out = mammoth()
+            .arg("run")
+            .args([&a, &b])
+            .args(flags)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{flags:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(flags[0]), "{flags:?}: {err}");
+    }
+}
+
 #[test]
 #[cfg(not(feature = "rerun"))]
 fn without_the_rerun_feature_a_recording_is_refused_naming_the_feature() {

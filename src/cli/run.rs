@@ -1,6 +1,7 @@
 //! `mammoth run SCENARIO`: a headless closed-loop run, as fast as the machine goes, with a
 //! summary, JSON metrics, a rerun recording and an exit status of 0 (every criterion holds),
-//! 1 (one fails) or 2 (bad input or a crash of the run).
+//! 1 (one fails) or 2 (bad input or a crash of the run). `mammoth run A B ... [--jobs N]` runs
+//! several scenarios side by side on the cores, each exactly as it runs alone, with one summary.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -17,10 +18,14 @@ use mammoth::scenario::{LinkSpec, Scenario};
 /// Arguments of `mammoth run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// The scenario file (see `mammoth scenarios`).
-    #[arg(value_name = "SCENARIO")]
-    pub scenario: PathBuf,
-    /// Write the result as JSON to this file (`-`: standard output).
+    /// The scenario file (see `mammoth scenarios`); several run in parallel (`--jobs`).
+    #[arg(value_name = "SCENARIO", required = true, num_args = 1..)]
+    pub scenarios: Vec<PathBuf>,
+    /// With several scenarios: how many run at once (default: every core).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: Option<u64>,
+    /// Write the result as JSON to this file (`-`: standard output); with several scenarios, a
+    /// JSON array of their results in the order given.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// Write a rerun recording to this file (open it with `rerun FILE`; `-`: standard output).
@@ -74,7 +79,6 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
     {
         anyhow::bail!("{flag}: built without the rerun feature: rebuild with --features rerun");
     }
-    let dash = |p: &Option<PathBuf>| p.as_ref().is_some_and(|p| p.as_os_str() == "-");
     if dash(&args.json) && dash(&args.rrd) {
         anyhow::bail!("--json and --rrd cannot both be `-` (standard output)");
     }
@@ -85,8 +89,93 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
         kinematic: args.kinematic,
         ..RunOptions::default()
     };
+    if let [one] = args.scenarios.as_slice() {
+        return run_one(args, &options, one);
+    }
+    run_several(args, &options)
+}
+
+/// Several scenarios on `--jobs` threads: every file is checked before anything runs, the
+/// summaries come in the order given, and the status is the worst of the runs'.
+fn run_several(args: &RunArgs, options: &RunOptions) -> Result<ExitCode> {
+    if let Some(flag) = [
+        (args.rrd.is_some(), "--rrd"),
+        (args.connect.is_some(), "--connect"),
+    ]
+    .into_iter()
+    .find_map(|(given, flag)| given.then_some(flag))
+    {
+        anyhow::bail!("{flag} records one scenario: give one, or leave {flag} out");
+    }
+    let scenarios = args
+        .scenarios
+        .iter()
+        .map(|p| Scenario::load(p).map(|s| options.apply(&s)))
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some((path, _)) = args
+        .scenarios
+        .iter()
+        .zip(&scenarios)
+        .find(|(_, s)| s.link != LinkSpec::InProcess)
+    {
+        anyhow::bail!(
+            "{}: a link other than in-process (--link or the file's): several scenarios run \
+             in-process only, as a server serves one run at a time",
+            path.display()
+        );
+    }
+    let jobs = super::parallel::jobs_or_cores(args.jobs).min(scenarios.len());
+    let results = super::parallel::in_parallel(scenarios, jobs, |scenario| {
+        run(&scenario, options, &mut []).map_err(|e| format!("{}: {e:#}", scenario.name))
+    });
+    let mut done = Vec::with_capacity(results.len());
+    let mut failed = Vec::new();
+    for r in results {
+        match r {
+            Ok(r) => done.push(r),
+            Err(e) => failed.push(e),
+        }
+    }
+    if let Some(path) = &args.json {
+        super::write_results(path, &done)?;
+    }
+    if !args.quiet {
+        let mut text: String = done.iter().map(summary).collect();
+        let passed = done.iter().filter(|r| r.pass).count();
+        text += &format!(
+            "{} scenarios on {jobs} threads: {passed} pass, {} fail{}\n",
+            args.scenarios.len(),
+            done.len() - passed,
+            if failed.is_empty() {
+                String::new()
+            } else {
+                format!(", {} could not run", failed.len())
+            }
+        );
+        if dash(&args.json) {
+            eprint!("{text}");
+        } else {
+            print!("{text}");
+        }
+    }
+    if !failed.is_empty() {
+        anyhow::bail!("{}", failed.join("\n"));
+    }
+    Ok(if done.iter().all(|r| r.pass) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn dash(p: &Option<PathBuf>) -> bool {
+    p.as_ref().is_some_and(|p| p.as_os_str() == "-")
+}
+
+/// One scenario, with its progress bar, recording and summary.
+fn run_one(args: &RunArgs, options: &RunOptions, path: &std::path::Path) -> Result<ExitCode> {
     // The scenario as run: the recording and the summary show the seed and link in force.
-    let scenario = options.apply(&Scenario::load(&args.scenario)?);
+    let scenario = options.apply(&Scenario::load(path)?);
     let show_progress = !args.quiet && std::io::stderr().is_terminal();
     let bar = if show_progress {
         let bar = ProgressBar::new((scenario.duration * 10.0) as u64);
@@ -119,7 +208,7 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
     if let Some(r) = recorder.as_mut() {
         observers.push(r);
     }
-    let result = run(&scenario, &options, &mut observers)?;
+    let result = run(&scenario, options, &mut observers)?;
     if let Some(b) = bar {
         b.0.finish_and_clear();
     }
