@@ -70,13 +70,7 @@ impl Observer for Progress {
 /// Run `mammoth run`.
 pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
     #[cfg(not(feature = "rerun"))]
-    if let Some(flag) = [
-        (args.rrd.is_some(), "--rrd"),
-        (args.connect.is_some(), "--connect"),
-    ]
-    .into_iter()
-    .find_map(|(given, flag)| given.then_some(flag))
-    {
+    if let Some(flag) = recording_flag(args) {
         anyhow::bail!("{flag}: built without the rerun feature: rebuild with --features rerun");
     }
     if dash(&args.json) && dash(&args.rrd) {
@@ -98,13 +92,7 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
 /// Several scenarios on `--jobs` threads: every file is checked before anything runs, the
 /// summaries come in the order given, and the status is the worst of the runs'.
 fn run_several(args: &RunArgs, options: &RunOptions) -> Result<ExitCode> {
-    if let Some(flag) = [
-        (args.rrd.is_some(), "--rrd"),
-        (args.connect.is_some(), "--connect"),
-    ]
-    .into_iter()
-    .find_map(|(given, flag)| given.then_some(flag))
-    {
+    if let Some(flag) = recording_flag(args) {
         anyhow::bail!("{flag} records one scenario: give one, or leave {flag} out");
     }
     let scenarios = args
@@ -166,6 +154,16 @@ fn run_several(args: &RunArgs, options: &RunOptions) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The first recording flag given (`--rrd`, `--connect`), if any.
+fn recording_flag(args: &RunArgs) -> Option<&'static str> {
+    [
+        (args.rrd.is_some(), "--rrd"),
+        (args.connect.is_some(), "--connect"),
+    ]
+    .into_iter()
+    .find_map(|(given, flag)| given.then_some(flag))
 }
 
 fn dash(p: &Option<PathBuf>) -> bool {
