@@ -97,9 +97,10 @@ def start(model) -> tuple:
         mujoco.mj_kinematics(model, data)
         return data.xpos[model.body("leg1_wheel").id][2] - WHEEL_RADIUS
 
+    lo_above = wheel_z(lo) > 0.0  # lo moves only to points on the same side
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        if (wheel_z(mid) > 0.0) == (wheel_z(lo) > 0.0):
+        if (wheel_z(mid) > 0.0) == lo_above:
             lo = mid
         else:
             hi = mid
