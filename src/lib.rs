@@ -10,6 +10,8 @@
 //!   criteria.
 //! - `recording`: rerun recordings of a run, with their default viewer layout (the `rerun`
 //!   feature, on by default; `--no-default-features` builds everything else without it).
+//! - `ros2`: the twin as a ROS 2 node, `mammoth serve --ros2` (the `ros2` feature, on by
+//!   default).
 //!
 //! ```
 //! use mammoth::scenario::{RunOptions, run};
@@ -38,6 +40,8 @@ pub mod output_file;
 pub mod plan_following;
 #[cfg(feature = "rerun")]
 pub mod recording;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 pub mod scenario;
 pub mod sweep;
 pub mod twin;

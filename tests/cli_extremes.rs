@@ -105,6 +105,15 @@ fn cases(scratch: &std::path::Path) -> Vec<(Vec<String>, &'static str, Duration)
             c.push((s(&["serve", "--duration", "0.2"]), flag, quick));
         }
     }
+    for flag in ["--domain-id", "--speed", "--idle-exit", "--duration"] {
+        // The ROS 2 face likewise (a build without it refuses --ros2 with exit 2).
+        let base = if flag == "--duration" {
+            s(&["serve", "--ros2"])
+        } else {
+            s(&["serve", "--ros2", "--duration", "0.2"])
+        };
+        c.push((base, flag, quick));
+    }
     for flag in ["--pose", "--hips", "--thighs", "--steer", "--contacts"] {
         c.push((s(&["kin", "fk"]), flag, quick));
     }

@@ -44,7 +44,26 @@ pub struct ServeArgs {
     /// Seed of the sensor noise (default: the scenario's, or 1).
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
+    /// Serve the twin and its on-board controller as a ROS 2 node (DDS) instead of the UDP
+    /// managers: docs/ros2.md.
+    #[arg(long)]
+    pub ros2: bool,
+    /// The DDS domain (ROS_DOMAIN_ID) of `--ros2`, 0-232.
+    #[arg(long, value_name = "N", default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=232), requires = "ros2")]
+    pub domain_id: u16,
 }
+
+/// The scenario `--ros2` serves without `--scenario`: the rover standing at Table 7.1's start.
+const ROS2_DEFAULT_SCENARIO: &str = r#"
+name = "ros2"
+description = "The rover at the Table 7.1 start, commanded over ROS 2."
+duration_s = 86400.0
+[start]
+position = [4.5, 4.0]
+height_m = 0.7
+[task]
+kind = "hold"
+"#;
 
 /// A number in `(0, max]`.
 fn bounded(text: &str, max: f64) -> Result<f64, String> {
@@ -71,6 +90,9 @@ fn seconds(text: &str) -> Result<f64, String> {
 
 /// Run `mammoth serve`.
 pub fn run(args: &ServeArgs) -> Result<ExitCode> {
+    if args.ros2 {
+        return run_ros2(args);
+    }
     let scenario = args.scenario.as_ref().map(Scenario::load).transpose()?;
     let world = match (&args.world, &scenario) {
         (Some(path), _) => World::load(path)?,
@@ -151,4 +173,56 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         p.yaw.to_degrees()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// `mammoth serve --ros2`.
+#[cfg(feature = "ros2")]
+fn run_ros2(args: &ServeArgs) -> Result<ExitCode> {
+    use mammoth::ros2::{Ros2Options, serve};
+    let mut scenario = match &args.scenario {
+        Some(path) => Scenario::load(path)?,
+        None => Scenario::from_toml(ROS2_DEFAULT_SCENARIO, "ros2 default scenario")?,
+    };
+    if let Some(path) = &args.world {
+        scenario.world = World::load(path)?;
+    }
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    let until = args
+        .duration
+        .or(args.scenario.as_ref().map(|_| scenario.duration));
+    let options = Ros2Options {
+        domain_id: args.domain_id,
+        speed: args.speed,
+        until,
+        idle_exit: args.idle_exit,
+    };
+    eprintln!(
+        "mammoth serve: ROS 2 node /mammoth_twin on DDS domain {} ({}x real time)",
+        args.domain_id, args.speed
+    );
+    let r = serve(&scenario, &options, &AtomicBool::new(false))?;
+    eprintln!(
+        "mammoth serve: {:.1} s simulated in {:.1} s; {} samples published ({} dropped), {} commands taken, {} refused, {} watchdog stops",
+        r.sim_time, r.wall_time, r.published, r.dropped, r.received, r.refused, r.watchdog_trips
+    );
+    let p = r.final_pose;
+    eprintln!(
+        "mammoth serve: final pose x {:.4} y {:.4} z {:.4} m, roll {:.3} pitch {:.3} yaw {:.3} deg",
+        p.position.x,
+        p.position.y,
+        p.position.z,
+        p.roll.to_degrees(),
+        p.pitch.to_degrees(),
+        p.yaw.to_degrees()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `mammoth serve --ros2` in a build without the face.
+#[cfg(not(feature = "ros2"))]
+fn run_ros2(_args: &ServeArgs) -> Result<ExitCode> {
+    let _ = ROS2_DEFAULT_SCENARIO;
+    anyhow::bail!("--ros2: built without the ros2 feature: rebuild with --features ros2")
 }

@@ -56,6 +56,11 @@ impl InProcessLink {
         &self.bus
     }
 
+    /// The managers and the twin, to press the E-STOP.
+    pub fn bus_mut(&mut self) -> &mut HardwareBus {
+        &mut self.bus
+    }
+
     /// Apply the scheduled faults due by `t`, to the hardware and to this link.
     pub fn apply_faults(&mut self, schedule: &mut crate::hardware::faults::FaultSchedule, t: f64) {
         schedule.apply_due(t, &mut self.bus, &mut self.faults);

@@ -318,6 +318,12 @@ impl Twin {
             .position(&self.physics.multibodies, self.slots[leg].lower_thigh)
     }
 
+    /// True speed of leg `leg`'s lower thigh joint (rad/s).
+    pub fn lower_thigh_velocity(&self, leg: usize) -> f64 {
+        self.rover
+            .velocity(&self.physics.multibodies, self.slots[leg].lower_thigh)
+    }
+
     /// Advance one physics step.
     pub fn step(&mut self) {
         let dt = PHYSICS_DT;
@@ -434,6 +440,11 @@ impl Twin {
     /// Write a goal to leg `leg`'s thigh actuator.
     pub fn command_thigh(&mut self, leg: usize, command: LinearCommand) {
         self.thighs[leg].command(command);
+    }
+
+    /// The voltage of the actuators' bus now (V): 0 while the E-STOP is pressed.
+    pub fn bus_voltage(&self) -> f64 {
+        self.bus.voltage()
     }
 
     /// Press or release the E-STOP.

@@ -282,6 +282,11 @@ impl Controller {
         self.mapper.as_ref()
     }
 
+    /// The kinematic model it runs.
+    pub fn geometry(&self) -> &RoverGeometry {
+        &self.geometry
+    }
+
     /// Its tuning.
     pub fn config(&self) -> &ControllerConfig {
         &self.config
@@ -445,8 +450,9 @@ impl Controller {
     }
 
     /// No command past a joint limit: hips within their programmed range, strokes within the
-    /// thigh's, speeds within the actuators'.
-    fn clamp(&self, mut c: ActuatorCommands) -> ActuatorCommands {
+    /// thigh's, speeds within the actuators'. Every command the controller sends has been
+    /// through this; goals that bypass its tasks (a ROS 2 joint goal) go through it too.
+    pub fn clamp(&self, mut c: ActuatorCommands) -> ActuatorCommands {
         let g = &self.geometry;
         let (s_lo, s_hi) = g.thigh_stroke_range();
         for leg in 0..LEG_COUNT {

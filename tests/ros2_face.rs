@@ -1,0 +1,185 @@
+//! The ROS 2 face against another DDS implementation: `mammoth serve --ros2` on a domain of its
+//! own, and tests/ros2/cyclone_client.py (Cyclone DDS from PyPI, no ROS installed) reading its
+//! topics under their standard type names, refusing bad samples, driving it with /cmd_vel and
+//! taking its hips with joint goals.
+#![cfg(feature = "ros2")]
+
+mod common;
+
+use std::io::Read;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+use common::repo;
+
+/// A Python that can import Cyclone DDS (`pip install cyclonedds`): the one on the path, or one
+/// given the package in this build's scratch directory (installed there once).
+fn python_with_cyclonedds() -> Option<PathBuf> {
+    let check = |path: Option<&std::path::Path>| {
+        let mut c = Command::new("python3");
+        c.args(["-c", "import cyclonedds.domain"]);
+        if let Some(p) = path {
+            c.env("PYTHONPATH", p);
+        }
+        c.output().is_ok_and(|o| o.status.success())
+    };
+    if check(None) {
+        return None;
+    }
+    let target = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("python");
+    if !check(Some(&target)) {
+        let out = Command::new("python3")
+            .args(["-m", "pip", "install", "--quiet", "--target"])
+            .arg(&target)
+            .arg("cyclonedds==11.0.1")
+            .output()
+            .expect("python3 and pip");
+        assert!(
+            out.status.success(),
+            "pip install cyclonedds: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    Some(target)
+}
+
+/// The number before `what` in `line` ("... 20 refused, ...").
+fn count_before(line: &str, what: &str) -> u64 {
+    let at = line
+        .find(what)
+        .unwrap_or_else(|| panic!("no `{what}` in {line}"));
+    line[..at]
+        .split_whitespace()
+        .last()
+        .and_then(|w| w.parse().ok())
+        .unwrap_or_else(|| panic!("no count before `{what}` in {line}"))
+}
+
+#[test]
+fn a_cyclone_dds_client_reads_the_twin_and_drives_it_at_the_commanded_speed() {
+    let python_path = python_with_cyclonedds();
+    let domain = 100 + std::process::id() % 100;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("ros2-{domain}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    // The camera fitted, for /camera/depth/points; the task is left to ROS 2.
+    let scenario = dir.join("ros2_camera.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"ros2_camera\"\nduration_s = 120.0\n[start]\nposition = [4.5, 4.0]\n\
+         height_m = 0.7\n[camera]\nenabled = true\n[task]\nkind = \"hold\"\n",
+    )
+    .unwrap();
+    let mut serve = Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args(["serve", "--ros2", "--domain-id", &domain.to_string()])
+        .arg("--scenario")
+        .arg(&scenario)
+        .args(["--idle-exit", "2"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let speed = 0.1;
+    let mut client = Command::new("python3");
+    client
+        .arg(repo("tests/ros2/cyclone_client.py"))
+        .args([&domain.to_string(), &speed.to_string(), "8"])
+        .current_dir(repo("tests/ros2"));
+    if let Some(p) = &python_path {
+        client.env("PYTHONPATH", p);
+    }
+    let out = client.output().unwrap();
+    let mut log = String::new();
+    let status = serve.wait().unwrap();
+    serve
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut log)
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "client: {}\nserve: {log}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(status.success(), "serve: {log}");
+    let seen: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stdout)));
+
+    assert_eq!(seen["clock_seen"], true, "no /clock: {seen}\nserve: {log}");
+    let names: Vec<&str> = seen["joint_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(names.len(), 20);
+    assert_eq!(
+        &names[..5],
+        [
+            "leg1_hip",
+            "leg1_thigh",
+            "leg1_lower_thigh",
+            "leg1_steer",
+            "leg1_wheel"
+        ]
+    );
+    let frames = seen["tf_frames"].to_string();
+    for frame in [
+        "\"body\"",
+        "ground_truth/body",
+        "leg4_wheel",
+        "leg2_lower_thigh",
+    ] {
+        assert!(frames.contains(frame), "{frame} not in /tf: {frames}");
+    }
+    assert_eq!(
+        seen["robot_description_chars"].as_u64(),
+        Some(mammoth::DEFAULT_URDF.len() as u64)
+    );
+    let rate = seen["clock_rate"].as_f64().unwrap();
+    assert!(
+        (0.7..1.3).contains(&rate),
+        "sim time ran at {rate} x real time"
+    );
+    // Standing: the IMU's specific force is +g along the body's z.
+    assert_eq!(seen["imu"][0], "body");
+    let g = seen["imu"][1].as_f64().unwrap();
+    assert!((g - 9.81).abs() < 0.3, "imu z {g}");
+    assert_eq!(seen["odom_frames"], serde_json::json!(["odom", "body"]));
+    assert_eq!(seen["power"][1], 32);
+    assert_eq!(seen["battery_voltage"].as_f64(), Some(24.0));
+    assert_eq!(seen["cloud"][0], "camera_depth_optical_frame");
+    assert!(
+        seen["cloud"][1].as_u64().unwrap() > 1000,
+        "{}",
+        seen["cloud"]
+    );
+    assert_eq!(seen["cloud"][2], 12);
+
+    // The malformed and the non-finite twists did nothing, and were counted.
+    let moved = seen["moved_after_bad_m"].as_f64().unwrap();
+    assert!(moved < 0.005, "moved {moved} m on refused twists");
+    let summary = log
+        .lines()
+        .find(|l| l.contains("samples published"))
+        .unwrap_or_else(|| panic!("no summary: {log}"));
+    assert!(count_before(summary, "refused") >= 20, "{summary}");
+    // The commanded speed, in the twin's own truth.
+    let driven = seen["driven_speed_m_s"].as_f64().unwrap();
+    assert!(
+        (driven - speed).abs() < 0.15 * speed,
+        "drove at {driven} m/s for {speed}"
+    );
+    // The hips went to their goals; once the goals stopped, the managers' watchdog stopped the
+    // rover.
+    let hips: Vec<f64> = seen["hips_after_goals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    for (got, want) in hips.iter().zip([0.1, -0.1, 0.1, -0.1]) {
+        assert!((got - want).abs() < 0.02, "hips {hips:?}");
+    }
+    assert!(count_before(summary, "watchdog stops") >= 1, "{summary}");
+    std::fs::remove_dir_all(&dir).ok();
+}
