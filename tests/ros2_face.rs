@@ -43,6 +43,13 @@ fn python_with_cyclonedds() -> Option<PathBuf> {
     Some(target)
 }
 
+/// Cyclone DDS on the loopback interface, finding the twin by unicast discovery.
+const LOOPBACK: &str = "<CycloneDDS><Domain id=\"any\"><General><Interfaces>\
+    <NetworkInterface name=\"lo\" multicast=\"false\"/></Interfaces>\
+    <AllowMulticast>false</AllowMulticast></General><Discovery>\
+    <ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>\
+    </Discovery></Domain></CycloneDDS>";
+
 /// The number before `what` in `line` ("... 20 refused, ...").
 fn count_before(line: &str, what: &str) -> u64 {
     let at = line
@@ -86,6 +93,8 @@ fn a_cyclone_dds_client_reads_the_twin_and_drives_it_at_the_commanded_speed() {
     if let Some(p) = &python_path {
         client.env("PYTHONPATH", p);
     }
+    // Loopback only, unicast discovery: no multicast needed on the machine.
+    client.env("CYCLONEDDS_URI", LOOPBACK);
     let out = client.output().unwrap();
     let mut log = String::new();
     let status = serve.wait().unwrap();
