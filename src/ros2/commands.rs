@@ -2,8 +2,8 @@
 //!
 //! - `/cmd_vel` (geometry_msgs/Twist, body frame): body rates through the on-board controller's
 //!   teleoperation, exactly as a scenario's teleoperation timeline. Without a twist newer than
-//!   [`CMD_VEL_TIMEOUT`] the controller holds the rover where it is (its hold task), so a node
-//!   that dies leaves the rover standing.
+//!   [`CMD_VEL_TIMEOUT`], or with a zero one, the controller holds the rover where it is (its
+//!   hold task), so a node that dies leaves the rover standing.
 //! - Joint goals in the layout of ros2_control's forward command controllers (one
 //!   std_msgs/Float64MultiArray of four values, legs 1-4, per [`JointGroup`]): they bypass the
 //!   controller's tasks but not its limits ([`mammoth_control::Controller::clamp`]). The joints
@@ -179,7 +179,14 @@ impl CommandArbiter {
                 Decision::Silent
             });
         }
-        let Some((twist, _)) = self.twist.filter(|(_, at)| now - at <= CMD_VEL_TIMEOUT) else {
+        // A zero twist (what a teleop node sends with no key down) holds too: the
+        // teleoperation's levelling on the noisy estimate would otherwise steer and roll the
+        // wheels by millimetres a second.
+        let moving = |t: &Twist| t.linear.x != 0.0 || t.linear.y != 0.0 || t.angular.z != 0.0;
+        let Some((twist, _)) = self
+            .twist
+            .filter(|(t, at)| now - at <= CMD_VEL_TIMEOUT && moving(t))
+        else {
             self.hips = None;
             return Some(Decision::Hold);
         };
@@ -258,6 +265,12 @@ mod tests {
         assert_eq!(
             a.decide(1.0 + CMD_VEL_TIMEOUT + 0.01, Some(&e)),
             Some(Decision::Hold)
+        );
+        a.take_twist(forward(0.0), 1.8).unwrap();
+        assert_eq!(
+            a.decide(1.8, Some(&e)),
+            Some(Decision::Hold),
+            "a zero twist holds"
         );
         assert!(a.take_twist(forward(f64::NAN), 2.0).is_err());
     }

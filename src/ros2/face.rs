@@ -85,7 +85,7 @@ struct Counts {
 }
 
 /// The node with its topics.
-struct Node2 {
+struct FaceNode {
     node: Node,
     counts: Counts,
 }
@@ -114,7 +114,7 @@ fn name(path: &str) -> Result<Name> {
     Name::new(ns, base).map_err(|e| anyhow!("bad topic name {path}: {e:?}"))
 }
 
-impl Node2 {
+impl FaceNode {
     fn publisher<M: Serialize>(
         &mut self,
         path: &str,
@@ -212,7 +212,7 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
             NodeOptions::new().enable_rosout(false),
         )
         .map_err(|e| anyhow!("cannot create the node: {e}"))?;
-    let mut n = Node2 {
+    let mut n = FaceNode {
         node,
         counts: Counts::default(),
     };

@@ -1,8 +1,8 @@
 """A ROS 2 client of the twin written against another DDS implementation (Cyclone DDS, from PyPI).
 
 With no ROS installed it joins the twin's domain, reads /clock, /joint_states, /tf,
-/robot_description and /ground_truth/odom under their standard type names, sends a malformed and
-a non-finite /cmd_vel, then drives the rover with /cmd_vel at a set speed, and prints one JSON
+/robot_description and /ground_truth/odom under their standard type names, sends a malformed, a
+wrongly typed and a non-finite /cmd_vel, then drives the rover with /cmd_vel at a set speed, and prints one JSON
 object of what it saw. tests/ros2_face.rs runs it against `mammoth serve --ros2`.
 
 Then it takes the hips with joint goals on /hip_position_controller/commands, and stops sending
@@ -84,6 +84,10 @@ def main():
         dp, Topic(dp, "rt/hip_position_controller/commands", m.Float64MultiArray), qos=RELIABLE
     )
     bad_cmd_vel = DataWriter(dp, Topic(dp, "rt/cmd_vel", m.TwistAsString), qos=RELIABLE)
+    # A wrongly typed publisher on the same topic (a second participant: one may not hold two
+    # types under one topic name).
+    other = DomainParticipant(domain)
+    string_cmd_vel = DataWriter(other, Topic(other, "rt/cmd_vel", m.String), qos=RELIABLE)
 
     out = {}
     c0 = wait_for(clock, 30.0)
@@ -121,11 +125,12 @@ def main():
     # Let the rover settle on its wheels after the start.
     wait_for(clock, 10.0, lambda c: sim(c) >= 4.0)
 
-    # A malformed twist (a string where six doubles belong) and a non-finite one: refused, the
-    # rover stays where it is.
+    # A malformed twist (a string where six doubles belong), a std_msgs/String and a non-finite
+    # twist: refused or never delivered, the rover stays where it is.
     start = latest(truth, 5.0)
     for _ in range(10):
         bad_cmd_vel.write(m.TwistAsString(data="not a twist"))
+        string_cmd_vel.write(m.String(data="forwards"))
         cmd_vel.write(m.Twist(m.Vector3(math.nan, 0.0, 0.0), m.Vector3(0.0, 0.0, 0.0)))
         time.sleep(0.05)
     time.sleep(1.0)
