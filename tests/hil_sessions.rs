@@ -163,13 +163,21 @@ fn a_second_client_is_refused_while_the_first_is_in_control() {
     assert_eq!(counts["sessions"], 1);
 }
 
+/// A free local address below Linux's ephemeral ports (32768-60999): no other test's `bind` to
+/// port 0 (nor the four consecutive ports a server takes from one) can take it in the moment
+/// between a client's close and its restart on the same address.
+fn free_port_outside_the_ephemeral_range() -> SocketAddr {
+    (30_000..32_000)
+        .step_by(7)
+        .find_map(|port| UdpSocket::bind(("127.0.0.1", port)).ok())
+        .and_then(|s| s.local_addr().ok())
+        .expect("a free port in 30000-32000")
+}
+
 #[test]
 fn a_client_restarted_on_the_same_address_is_served_within_one_cycle() {
     let server = Server::start("127.0.0.1:0", &["--duration", "20"]);
-    let local: SocketAddr = {
-        let probe = UdpSocket::bind("127.0.0.1:0").unwrap();
-        probe.local_addr().unwrap()
-    };
+    let local = free_port_outside_the_ephemeral_range();
     let mut before = UdpLink::connect_from(server.addr, local).unwrap();
     // Long enough that the old numbers are far ahead of a fresh start's.
     assert!(first_turning(&mut before, 3.0, 1.0).is_some());

@@ -46,7 +46,7 @@ pub struct ServeArgs {
     pub seed: Option<u64>,
     /// Serve the twin and its on-board controller as a ROS 2 node (DDS) instead of the UDP
     /// managers: docs/ros2.md.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "bind")]
     pub ros2: bool,
     /// The DDS domain (ROS_DOMAIN_ID) of `--ros2`, 0-232.
     #[arg(long, value_name = "N", default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=232), requires = "ros2")]
@@ -54,6 +54,7 @@ pub struct ServeArgs {
 }
 
 /// The scenario `--ros2` serves without `--scenario`: the rover standing at Table 7.1's start.
+#[cfg(feature = "ros2")]
 const ROS2_DEFAULT_SCENARIO: &str = r#"
 name = "ros2"
 description = "The rover at the Table 7.1 start, commanded over ROS 2."
@@ -223,6 +224,5 @@ fn run_ros2(args: &ServeArgs) -> Result<ExitCode> {
 /// `mammoth serve --ros2` in a build without the face.
 #[cfg(not(feature = "ros2"))]
 fn run_ros2(_args: &ServeArgs) -> Result<ExitCode> {
-    let _ = ROS2_DEFAULT_SCENARIO;
     anyhow::bail!("--ros2: built without the ros2 feature: rebuild with --features ros2")
 }
