@@ -163,7 +163,12 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         report.sessions,
         report.watchdog_trips
     );
-    let p = report.final_pose;
+    print_final_pose(&report.final_pose);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The closing line of both faces: the twin's true body pose.
+fn print_final_pose(p: &mammoth_kinematics::BodyPose) {
     eprintln!(
         "mammoth serve: final pose x {:.4} y {:.4} z {:.4} m, roll {:.3} pitch {:.3} yaw {:.3} deg",
         p.position.x,
@@ -173,7 +178,6 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         p.pitch.to_degrees(),
         p.yaw.to_degrees()
     );
-    Ok(ExitCode::SUCCESS)
 }
 
 /// `mammoth serve --ros2`.
@@ -208,16 +212,7 @@ fn run_ros2(args: &ServeArgs) -> Result<ExitCode> {
         "mammoth serve: {:.1} s simulated in {:.1} s; {} samples published ({} dropped), {} commands taken, {} refused, {} watchdog stops",
         r.sim_time, r.wall_time, r.published, r.dropped, r.received, r.refused, r.watchdog_trips
     );
-    let p = r.final_pose;
-    eprintln!(
-        "mammoth serve: final pose x {:.4} y {:.4} z {:.4} m, roll {:.3} pitch {:.3} yaw {:.3} deg",
-        p.position.x,
-        p.position.y,
-        p.position.z,
-        p.roll.to_degrees(),
-        p.pitch.to_degrees(),
-        p.yaw.to_degrees()
-    );
+    print_final_pose(&r.final_pose);
     Ok(ExitCode::SUCCESS)
 }
 
