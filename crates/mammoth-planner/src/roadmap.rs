@@ -34,8 +34,15 @@ pub struct Neighbourhood<'a> {
     pub costs: &'a [f64],
 }
 
-/// Nodes whose neighbourhoods are found between two looks at the deadline.
+/// Nodes whose neighbourhoods are found between two looks at the deadline, at most.
 const NEIGHBOUR_BLOCK: usize = 256;
+
+/// Neighbours found between two looks at the deadline, at most: a block holds fewer nodes when k
+/// is large (256 nodes of 1,062 neighbours each, 200,000 samples in 13 dimensions, took 0.09 s).
+const NEIGHBOUR_SLOTS: usize = 16_384;
+
+/// Nodes put into the k-d tree between two looks at the deadline.
+const TREE_BLOCK: usize = 4096;
 
 /// Samples with k-nearest neighbourhoods (computed up front on `threads` threads, since the
 /// FMT* family visits nearly every node, and stored flat, one array per field) and a cache of
@@ -58,22 +65,34 @@ pub struct Roadmap<'p> {
 
 impl<'p> Roadmap<'p> {
     /// A roadmap of complete `states` (flat, `state_len()` each) with neighbourhoods of `k`.
-    /// Past `deadline` the neighbourhoods are left unfinished (every planner then stops at its
-    /// first look at the deadline).
+    /// Past `deadline` the states not yet indexed are dropped and the neighbourhoods left
+    /// unfinished (every planner then stops at its first look at the deadline).
     pub fn new(
         problem: &'p dyn Problem,
-        states: Vec<f64>,
+        mut states: Vec<f64>,
         k: usize,
         counters: Counters,
         threads: usize,
         deadline: &Deadline,
     ) -> Self {
         let stride = problem.state_len();
-        let n = states.len() / stride;
         let mut tree = KdTree::for_space(problem.space());
-        for i in 0..n {
-            tree.insert(&states[i * stride..(i + 1) * stride]);
+        // A block at a time; past the deadline the states not yet in the index are dropped (the
+        // start and the goal, nodes 0 and 1, are in the first block). Indexing 200,000 samples
+        // drawn just inside a 1 s limit took 0.17 s on the 2-core VM.
+        let total = states.len() / stride;
+        let mut n = 0;
+        while n < total {
+            let end = (n + TREE_BLOCK).min(total);
+            for i in n..end {
+                tree.insert(&states[i * stride..(i + 1) * stride]);
+            }
+            n = end;
+            if deadline.expired() {
+                break;
+            }
         }
+        states.truncate(n * stride);
         let mut map = Self {
             problem,
             stride,
@@ -128,8 +147,9 @@ impl<'p> Roadmap<'p> {
                 *cost = f64::from_bits((key >> 32) as u64);
             }
         };
-        if m > 0 {
-            let block = NEIGHBOUR_BLOCK * m;
+        if let Some(per_block) = NEIGHBOUR_SLOTS.checked_div(m) {
+            let block_nodes = per_block.clamp(threads.min(NEIGHBOUR_BLOCK), NEIGHBOUR_BLOCK);
+            let block = block_nodes * m;
             for (b, (nodes, costs)) in nodes
                 .chunks_mut(block)
                 .zip(costs.chunks_mut(block))
@@ -138,7 +158,7 @@ impl<'p> Roadmap<'p> {
                 if deadline.expired() {
                     break;
                 }
-                let first = b * NEIGHBOUR_BLOCK;
+                let first = b * block_nodes;
                 if threads > 1 {
                     use rayon::prelude::*;
                     nodes

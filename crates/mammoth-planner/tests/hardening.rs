@@ -42,9 +42,11 @@ fn problem(
 }
 
 #[test]
-// 25 %: BFMT* first looks at the clock after drawing its samples and their neighbour index, which
-// on the 2-core VM overshot a 1 s limit by 0.20-0.22 s (2026-12-18, two runs, nothing else
-// running), where the HBFMT* cases stopped within 2 %.
+// 25 % for the VM's drift: the roadmap now looks at the clock while indexing its samples and
+// between blocks of at most 16,384 neighbours, and BFMT* stops within 0.04 s of a 1 s limit
+// (2026-12-18, four runs of this file); it had overshot by 0.31 s in a full `cargo test`, its
+// 200,000 samples drawn just inside the limit and then indexed (0.17 s) and their neighbourhoods
+// found 256 nodes of 1,062 neighbours at a time (0.09 s) unchecked.
 fn every_planner_stops_within_25_percent_of_its_time_limit_whatever_the_options() {
     // Far more samples than the limit allows, a tunnel so wide that nearly every biased draw
     // leaves the bounds, a fixed body height that a Gaussian draw of z almost never meets, and
