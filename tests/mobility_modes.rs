@@ -52,7 +52,9 @@ fn run_with(scenario: &Scenario, kinematic: bool) -> RunResult {
 }
 
 /// Two cycles of each mode, forwards and at psi = 90 deg, in the twin: the body advances along
-/// the commanded direction, hardly across it, and stays stable.
+/// the commanded direction, hardly across it, and stays stable; an inchworm goes no further than
+/// its no-slip geometry, 2 L4 (cos 10 deg - cos 50 deg) a cycle (with the free wheels paced by
+/// the unloaded screw rate while the loaded screws ran 15 % slower, it went 0.32-0.33 m).
 #[test]
 fn two_cycles_of_each_mode_advance_the_body_along_the_commanded_direction() {
     let dir = temp_dir("twin");
@@ -108,12 +110,21 @@ fn two_cycles_of_each_mode_advance_the_body_along_the_commanded_direction() {
             "{name}"
         );
         assert_eq!(m.source, "truth");
+        if name.starts_with("inchworming") {
+            let g = mammoth_kinematics::RoverGeometry::default();
+            let inch = 2.0 * g.thigh_length * (10f64.to_radians().cos() - 50f64.to_radians().cos());
+            let per_cycle = mode.distance_per_cycle_m.unwrap();
+            assert!(
+                per_cycle <= inch,
+                "{name}: {per_cycle} m per cycle, geometry {inch}"
+            );
+        }
     }
 }
 
 /// The kinematic model alone reproduces the geometry: rowing's reach at q_U = 55 deg and
-/// inchworming's 2 L4 (cos 10 deg - cos 50 deg) per cycle, short by what the primitives' end
-/// tolerances leave (a hip within 1 deg of its terminal, a thigh within 0.5 deg): 3 %.
+/// inchworming's 2 L4 (cos 10 deg - cos 50 deg) per cycle, within 4 %: rowing's hips stop
+/// within 1 deg of their terminals (3 % short), inchworming's thigh reference runs onto them.
 #[test]
 fn kinematic_runs_move_by_the_geometry_and_report_no_energy() {
     let dir = temp_dir("kinematic");

@@ -25,6 +25,25 @@ pub struct Trial {
     pub kinematic_per_cycle: Option<f64>,
     /// Table 5.2 energy per distance (kJ/m).
     pub energy_per_m: f64,
+    /// Table 5.2 speed (mm/s).
+    pub speed_mm_s: f64,
+    /// Table 5.2 energy (kJ).
+    pub energy_kj: f64,
+    /// Table 5.1 cycles, for the modes.
+    pub cycles: Option<f64>,
+}
+
+impl Trial {
+    /// The mean electrical power of the thesis's trial (W): Table 5.2's energy per distance
+    /// times its speed.
+    pub fn power_w(&self) -> f64 {
+        self.energy_per_m * self.speed_mm_s
+    }
+
+    /// The thesis's energy per cycle (kJ): Table 5.2's energy over Table 5.1's cycles.
+    pub fn energy_per_cycle_kj(&self) -> Option<f64> {
+        self.cycles.map(|c| self.energy_kj / c)
+    }
 }
 
 /// The eleven trials of Tables 5.1 and 5.2.
@@ -34,66 +53,99 @@ pub const TRIALS: [Trial; 11] = [
         per_cycle: Some(0.33),
         kinematic_per_cycle: Some(0.36),
         energy_per_m: 48.0,
+        speed_mm_s: 7.0,
+        energy_kj: 126.8,
+        cycles: Some(8.0),
     },
     Trial {
         name: "rowing_trial2",
         per_cycle: Some(0.31),
         kinematic_per_cycle: Some(0.36),
         energy_per_m: 49.3,
+        speed_mm_s: 7.0,
+        energy_kj: 138.3,
+        cycles: Some(9.0),
     },
     Trial {
         name: "rowing_trial3",
         per_cycle: Some(0.33),
         kinematic_per_cycle: Some(0.36),
         energy_per_m: 45.3,
+        speed_mm_s: 8.0,
+        energy_kj: 120.2,
+        cycles: Some(8.0),
     },
     Trial {
         name: "inchworming_trial1",
         per_cycle: Some(0.12),
         kinematic_per_cycle: Some(0.24),
         energy_per_m: 36.4,
+        speed_mm_s: 10.0,
+        energy_kj: 89.2,
+        cycles: Some(21.0),
     },
     Trial {
         name: "inchworming_trial2",
         per_cycle: Some(0.15),
         kinematic_per_cycle: Some(0.24),
         energy_per_m: 28.8,
+        speed_mm_s: 12.0,
+        energy_kj: 88.0,
+        cycles: Some(20.5),
     },
     Trial {
         name: "driving_trial1",
         per_cycle: None,
         kinematic_per_cycle: None,
         energy_per_m: 3.4,
+        speed_mm_s: 59.0,
+        energy_kj: 9.3,
+        cycles: None,
     },
     Trial {
         name: "driving_trial2",
         per_cycle: None,
         kinematic_per_cycle: None,
         energy_per_m: 2.8,
+        speed_mm_s: 75.0,
+        energy_kj: 7.5,
+        cycles: None,
     },
     Trial {
         name: "driving_trial3",
         per_cycle: None,
         kinematic_per_cycle: None,
         energy_per_m: 2.0,
+        speed_mm_s: 116.0,
+        energy_kj: 5.3,
+        cycles: None,
     },
     Trial {
         name: "driving_trial4",
         per_cycle: None,
         kinematic_per_cycle: None,
         energy_per_m: 2.0,
+        speed_mm_s: 113.0,
+        energy_kj: 5.3,
+        cycles: None,
     },
     Trial {
         name: "driving_trial5",
         per_cycle: None,
         kinematic_per_cycle: None,
         energy_per_m: 1.4,
+        speed_mm_s: 151.0,
+        energy_kj: 3.7,
+        cycles: None,
     },
     Trial {
         name: "driving_trial6",
         per_cycle: None,
         kinematic_per_cycle: None,
         energy_per_m: 1.5,
+        speed_mm_s: 153.0,
+        energy_kj: 4.2,
+        cycles: None,
     },
 ];
 
@@ -324,8 +376,11 @@ pub fn table_5_1(runs: &[ModeRun]) -> (String, bool) {
 pub fn table_5_2(runs: &[ModeRun]) -> (String, bool) {
     let mut s = String::from(
         "Table 5.2: energy per distance along the direction of travel (eq. 5.1, all 16 actuators).\n\n\
-         | trial | distance m | speed mm/s | twin energy kJ | twin kJ/m | thesis kJ/m | error | within 25 % |\n\
-         |---|---|---|---|---|---|---|---|\n",
+         Power and energy per cycle compare the twin with the rover like for like: the power is \
+         Table 5.2's energy per distance times its speed, the energy per cycle its energy over \
+         Table 5.1's cycles.\n\n\
+         | trial | distance m | speed mm/s | twin energy kJ | twin kJ/m | thesis kJ/m | error | within 25 % | twin W | thesis W | twin kJ/cycle | thesis kJ/cycle |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut ok = true;
     for trial in TRIALS {
@@ -341,8 +396,14 @@ pub fn table_5_2(runs: &[ModeRun]) -> (String, bool) {
         let err = epm.map(|v| v / trial.energy_per_m - 1.0);
         let within = err.is_some_and(|e| e.abs() <= ENERGY_TOLERANCE);
         ok &= within;
+        let power = m.energy_j_total / r.result.sim_time_s.max(1e-9);
+        let per_cycle = m
+            .mobility
+            .as_ref()
+            .filter(|x| x.cycles > 0)
+            .map(|x| m.energy_j_total / 1e3 / f64::from(x.cycles));
         s += &format!(
-            "| {} | {:.2} | {:.0} | {:.1} | {} | {:.1} | {} | {} |\n",
+            "| {} | {:.2} | {:.0} | {:.1} | {} | {:.1} | {} | {} | {:.0} | {:.0} | {} | {} |\n",
             trial.name,
             along,
             1e3 * speed,
@@ -351,6 +412,10 @@ pub fn table_5_2(runs: &[ModeRun]) -> (String, bool) {
             trial.energy_per_m,
             err.map_or_else(|| "-".into(), |e| format!("{:+.0} %", 100.0 * e)),
             if within { "yes" } else { "**no**" },
+            power,
+            trial.power_w(),
+            show(per_cycle, 2),
+            show(trial.energy_per_cycle_kj(), 2),
         );
     }
     (s, ok)

@@ -13,7 +13,7 @@ use mammoth_perception::{Mapper, MapperConfig};
 use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, Estimator, EstimatorConfig};
 use crate::messages::{ActuatorCommands, SensorFrame, rotary_index};
-use crate::mobility_modes::{MobilityMode, ModeStatus, aligned_first, thighs_to_targets};
+use crate::mobility_modes::{MobilityMode, ModeStatus, aligned_first, goals_to_actuators};
 use crate::path_follower::PathFollower;
 use crate::suspension::{Suspension, SuspensionStatus};
 use crate::teleop::{
@@ -396,7 +396,7 @@ impl Controller {
                 &rates.legs,
                 &self.config.teleop,
             );
-            let commands = thighs_to_targets(g, &estimate, &rates, commands);
+            let commands = goals_to_actuators(g, &rates, commands);
             return Some(self.clamp(aligned_first(g, &estimate, commands, &report)));
         }
         let mut input = match &mut self.task {

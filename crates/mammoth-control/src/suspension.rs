@@ -269,6 +269,7 @@ impl Suspension {
             body,
             legs,
             thigh_targets: None,
+            hip_goals: None,
         })
     }
 }

@@ -27,6 +27,10 @@ const HIP_TOLERANCE: f64 = 0.5 * DEG;
 const RELAY_YAW: f64 = 2.0 * DEG;
 /// The hips' rate while the posture is taken (rad/s): rowing's 6 deg/s.
 const POSTURE_HIP_RATE: f64 = 6.0 * DEG;
+/// How far (m of stroke) a thigh's reference may run ahead of its nut: a quarter of a second at
+/// the ballscrew's full 11.2 mm/s, about two of the Linear Actuator Manager's 10 Hz reports.
+/// The reference slows from half of it on and stops at it, so a loaded screw sets the pace.
+pub const REFERENCE_LEAD: f64 = 0.25 * crate::BALLSCREW_MAX_SPEED;
 
 /// The primitive running.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -114,6 +118,66 @@ pub fn thigh_rates(
     })
 }
 
+/// The thighs' reference in a primitive: the angles the ballscrews are sent to, advanced at the
+/// primitive's rate while each nut keeps up. The body velocity (eq. 4.38) and the wheels follow
+/// the reference's rates, so a screw that a load slows slows the whole manoeuvre with it, and
+/// the free wheels roll only as far as the thighs actually move them (a reference running at the
+/// unloaded rate, 15 % ahead of loaded screws, drove the anchored wheels forward 1-4 cm a
+/// primitive in the twin).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThighReference {
+    /// Each thigh's reference q_U (rad).
+    pub angles: [f64; LEG_COUNT],
+    /// The estimate's time it was advanced to (s).
+    pub time: f64,
+}
+
+impl ThighReference {
+    /// A reference at the measured thighs.
+    pub fn at(estimate: &Estimate) -> Self {
+        Self {
+            angles: std::array::from_fn(|l| estimate.state.legs[l].thigh),
+            time: estimate.time,
+        }
+    }
+
+    /// Advance towards `goal` (rad) at `rates` (rad/s, from [`thigh_rates`]) to the estimate's
+    /// time, every leg at one pace set by the nut that lags most: full while its stroke lag is
+    /// under half of [`REFERENCE_LEAD`], down to a stop at all of it, so the legs stay in step
+    /// and the body's velocity keeps its direction. Returns the rates the reference moved at.
+    pub fn advance(
+        &mut self,
+        geometry: &RoverGeometry,
+        estimate: &Estimate,
+        goal: f64,
+        rates: &[f64; LEG_COUNT],
+    ) -> [f64; LEG_COUNT] {
+        let t = &geometry.thigh_triangle;
+        let dt = (estimate.time - self.time).max(0.0);
+        self.time = estimate.time;
+        let lag = (0..LEG_COUNT)
+            .filter(|&leg| rates[leg] != 0.0)
+            .map(|leg| {
+                rates[leg].signum()
+                    * (t.stroke_from_angle(self.angles[leg])
+                        - t.stroke_from_angle(estimate.state.legs[leg].thigh))
+            })
+            .fold(0.0, f64::max);
+        let pace = (2.0 * (1.0 - lag / REFERENCE_LEAD)).clamp(0.0, 1.0);
+        std::array::from_fn(|leg| {
+            let rate = rates[leg] * pace;
+            let next = self.angles[leg] + rate * dt;
+            // Not past the terminal.
+            self.angles[leg] = if (goal - next) * rate.signum() < 0.0 {
+                goal
+            } else {
+                next
+            };
+            rate
+        })
+    }
+}
+
 /// The inchworming task.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Inchworming {
@@ -124,6 +188,7 @@ pub struct Inchworming {
     course: Course,
     direction: Option<TravelDirection>,
     phase: InchwormPhase,
+    reference: Option<ThighReference>,
 }
 
 impl Inchworming {
@@ -135,6 +200,7 @@ impl Inchworming {
             course: Course::new(extent),
             direction: None,
             phase: InchwormPhase::PostureHips,
+            reference: None,
         }
     }
 
@@ -182,6 +248,7 @@ impl Inchworming {
         if self.course.over(estimate, &direction) {
             return None;
         }
+        let phase_before = self.phase;
         let thighs_at = |goal: f64| {
             state
                 .legs
@@ -212,6 +279,9 @@ impl Inchworming {
             }
             _ => {}
         }
+        if phase_before != self.phase {
+            self.reference = None;
+        }
         let (thighs, body, targets) = match self.phase {
             InchwormPhase::PostureHips => ([0.0; LEG_COUNT], Vector3::zeros(), None),
             phase => {
@@ -219,16 +289,29 @@ impl Inchworming {
                     InchwormPhase::Raise => THIGH_HIGH,
                     _ => THIGH_LOW,
                 };
-                let thighs = thigh_rates(geometry, estimate, goal, self.stroke_rate);
+                let reference = self
+                    .reference
+                    .get_or_insert_with(|| ThighReference::at(estimate));
+                let nominal = thigh_rates(geometry, estimate, goal, self.stroke_rate);
+                let thighs = reference.advance(geometry, estimate, goal, &nominal);
                 let v = body_velocity(geometry, estimate, &anchors(&direction, phase), &thighs);
-                (thighs, v, Some([goal; LEG_COUNT]))
+                (thighs, v, Some(reference.angles))
             }
         };
-        let hip_rates = hip_rates_towards(estimate, &hips, POSTURE_HIP_RATE, lead);
+        // In the primitives the hips are fixed (eq. 4.37): held at eq. 4.35 by their servos,
+        // at zero rate in the kinematics.
+        let (hip_rates, hip_goals) = match self.phase {
+            InchwormPhase::Raise | InchwormPhase::Lower => ([0.0; LEG_COUNT], Some(hips)),
+            _ => (
+                hip_rates_towards(estimate, &hips, POSTURE_HIP_RATE, lead),
+                None,
+            ),
+        };
         Some(ModeRates {
             body: Vector6::new(body.x, body.y, body.z, 0.0, 0.0, 0.0),
             legs: std::array::from_fn(|l| Vector4::new(hip_rates[l], thighs[l], 0.0, 0.0)),
             thigh_targets: targets,
+            hip_goals,
         })
     }
 }
@@ -309,5 +392,82 @@ mod tests {
                 assert!((stroke - 0.0112).abs() < 1e-12);
             }
         }
+    }
+
+    /// The reference runs at the primitive's rate while the nuts keep up, slows all legs alike
+    /// once the furthest-behind nut lags half of REFERENCE_LEAD, stops at all of it, and never
+    /// passes the terminal.
+    #[test]
+    fn the_thigh_reference_is_paced_by_the_nut_that_lags_most() {
+        let g = RoverGeometry::default();
+        let t = &g.thigh_triangle;
+        let d = TravelDirection::new(0.0, 0.0);
+        let mut e = standing_estimate(Inchworming::hips(&d), 20.0 * DEG);
+        let rates = thigh_rates(&g, &e, THIGH_HIGH, 0.0112);
+        let mut r = ThighReference::at(&e);
+        // The nuts keep up: full rate, 0.1 s of it.
+        e.time += 0.1;
+        assert_eq!(r.advance(&g, &e, THIGH_HIGH, &rates), rates);
+        for leg in 0..LEG_COUNT {
+            let stroke = t.stroke_from_angle(r.angles[leg]) - t.stroke_from_angle(20.0 * DEG);
+            assert!((stroke - 0.00112).abs() < 2e-5, "{stroke}");
+        }
+        // One nut three quarters of the lead behind: every leg at half the rate.
+        let behind = |e: &Estimate, lag: f64| {
+            let mut reference = ThighReference::at(e);
+            reference.angles[2] = t
+                .angle_from_stroke(t.stroke_from_angle(20.0 * DEG) + lag)
+                .unwrap();
+            reference
+        };
+        let mut r = behind(&e, 0.75 * REFERENCE_LEAD);
+        e.time += 0.1;
+        let paced = r.advance(&g, &e, THIGH_HIGH, &rates);
+        for leg in 0..LEG_COUNT {
+            assert!((paced[leg] - 0.5 * rates[leg]).abs() < 1e-9 * rates[leg].abs());
+        }
+        // A whole lead behind: the reference waits.
+        let mut r = behind(&e, REFERENCE_LEAD);
+        e.time += 0.1;
+        let before = r.angles;
+        assert_eq!(r.advance(&g, &e, THIGH_HIGH, &rates), [0.0; LEG_COUNT]);
+        assert_eq!(r.angles, before);
+        // A second from the terminal at full rate: it stops on it.
+        let mut r = ThighReference::at(&e);
+        r.angles = [THIGH_HIGH - 0.001; LEG_COUNT];
+        let mut near = e;
+        for leg in near.state.legs.iter_mut() {
+            leg.thigh = THIGH_HIGH - 0.001;
+        }
+        near.time += 1.0;
+        r.advance(&g, &near, THIGH_HIGH, &rates);
+        assert_eq!(r.angles, [THIGH_HIGH; LEG_COUNT]);
+    }
+
+    /// In the primitives the hips are held at eq. 4.35 by goals, at zero rate in the
+    /// kinematics; the thighs are sent to the reference, which starts at the measured thighs.
+    #[test]
+    fn primitives_hold_the_hips_by_goals_and_send_the_thighs_to_the_reference() {
+        let g = RoverGeometry::default();
+        let d = TravelDirection::new(0.0, 0.0);
+        let hips = Inchworming::hips(&d);
+        let mut e = standing_estimate(hips, THIGH_LOW);
+        let mut mode = Inchworming::new(0.0, 0.0112, Extent::Cycles(3));
+        // Posture (hips and thighs in place), then the raise begins.
+        let mut rates = mode.step(&g, &e, 0.5).unwrap();
+        while mode.phase() != InchwormPhase::Raise {
+            e.time += 0.02;
+            rates = mode.step(&g, &e, 0.5).unwrap();
+        }
+        assert_eq!(rates.hip_goals, Some(hips));
+        assert!(rates.legs.iter().all(|l| l[0] == 0.0));
+        let targets = rates.thigh_targets.expect("the raise sends the thighs");
+        assert!(targets.iter().all(|&q| (q - THIGH_LOW).abs() < 1e-3));
+        assert!(rates.body.x > 0.0, "{}", rates.body);
+        // The reference moves on from there with time.
+        e.time += 0.1;
+        let rates = mode.step(&g, &e, 0.5).unwrap();
+        let moved = rates.thigh_targets.unwrap();
+        assert!(moved.iter().all(|&q| q > THIGH_LOW), "{moved:?}");
     }
 }

@@ -30,7 +30,7 @@ use nalgebra::{Vector4, Vector6};
 
 use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, wrap};
-use crate::messages::{ActuatorCommands, LinearActuatorCommand, rotary_index};
+use crate::messages::{ActuatorCommands, LinearActuatorCommand, RotaryCommand, rotary_index};
 use crate::teleop::{TeleopReport, hold_commands};
 
 pub use direction::TravelDirection;
@@ -113,11 +113,16 @@ pub struct ModeRates {
     pub body: Vector6<f64>,
     /// Each leg's (q_H, q_U, q_S, delta) rates.
     pub legs: [Vector4<f64>; LEG_COUNT],
-    /// Thigh angles the ballscrews run to at their rates (rad), where the primitive has them:
-    /// the stroke goal is the terminal itself rather than a lead ahead, so the screw keeps its
-    /// speed to the end (below about 10 mm/s a loaded screw moves in fits and starts, sec.
-    /// 3.2.3).
+    /// Thigh angles the ballscrews are sent to with their PWM limit open (rad), where the
+    /// primitive paces them itself (inchworming's [`inchworming::ThighReference`]): below about
+    /// 10 mm/s a PWM-limited, loaded screw moves in fits and starts (sec. 3.2.3), so the pace
+    /// comes from a goal that moves rather than from the limit.
     pub thigh_targets: Option<[f64; LEG_COUNT]>,
+    /// Hip angles the servos hold (rad), where the primitive fixes the hips (inchworming's
+    /// eq. 4.37, q_H-dot = 0): the legs' hip rates then stay zero, so the wheels are steered and
+    /// driven for the motion alone and not for the servos' small corrections (which, at a few
+    /// mm/s of contact speed, swing a slow free wheel's direction through +-90 deg).
+    pub hip_goals: Option<[f64; LEG_COUNT]>,
 }
 
 /// A mode's primitive, for the status and the recording.
@@ -250,35 +255,35 @@ pub fn aligned_first(
     held
 }
 
-/// `commands` with each thigh sent straight to its target at the stroke rate of its commanded
-/// q_U rate (A.19).
-pub fn thighs_to_targets(
+/// `commands` with each thigh sent to its target with the PWM limit open (the full
+/// 11.2 mm/s) and each hip to its goal at up to [`HIP_HOLD_RATE`], where the rates carry them.
+pub fn goals_to_actuators(
     geometry: &RoverGeometry,
-    estimate: &Estimate,
     rates: &ModeRates,
     mut commands: ActuatorCommands,
 ) -> ActuatorCommands {
-    let Some(targets) = rates.thigh_targets else {
-        return commands;
-    };
-    let t = &geometry.thigh_triangle;
-    for (leg, target) in targets.iter().enumerate() {
-        let q = estimate.state.legs[leg].thigh;
-        let rate = rates.legs[leg][1];
-        commands.linear[leg] = if rate == 0.0 {
-            LinearActuatorCommand {
-                stroke: t.stroke_from_angle(q),
-                speed: 0.0,
-            }
-        } else {
-            LinearActuatorCommand {
+    if let Some(targets) = rates.thigh_targets {
+        let t = &geometry.thigh_triangle;
+        for (leg, target) in targets.iter().enumerate() {
+            commands.linear[leg] = LinearActuatorCommand {
                 stroke: t.stroke_from_angle(*target),
-                speed: t.stroke_rate(q, rate).abs(),
-            }
-        };
+                speed: crate::BALLSCREW_MAX_SPEED,
+            };
+        }
+    }
+    if let Some(goals) = rates.hip_goals {
+        for (leg, goal) in goals.iter().enumerate() {
+            commands.rotary[rotary_index(leg, ActuatorRole::Hip)] = RotaryCommand {
+                position: *goal,
+                velocity: HIP_HOLD_RATE,
+            };
+        }
     }
     commands
 }
+
+/// The profile velocity (rad/s) of a hip held at a goal: rowing's 6 deg/s.
+pub const HIP_HOLD_RATE: f64 = 6.0 * std::f64::consts::PI / 180.0;
 
 /// Rates that take each hip towards `goals` at up to `max_rate`, arriving within `lead`
 /// (the body still): the hip motion of rowing and of the inchworming posture.

@@ -257,6 +257,7 @@ impl Rowing {
             body,
             legs: std::array::from_fn(|l| Vector4::new(hips[l], thigh_rates[l], 0.0, 0.0)),
             thigh_targets: None,
+            hip_goals: None,
         })
     }
 }
