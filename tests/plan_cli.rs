@@ -3,6 +3,8 @@
 
 use std::process::{Command, Output};
 
+mod common;
+
 fn mammoth(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_mammoth"))
         .args(args)
@@ -234,39 +236,12 @@ fn an_interrupted_bench_keeps_every_run_it_finished() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// A Python that can import OMPL's benchmark script (`pip install ompl`): the one on the path,
-/// or one given the package in this build's scratch directory (installed there once).
-fn python_with_ompl() -> (String, Option<std::path::PathBuf>) {
-    let check = |path: Option<&std::path::Path>| {
-        let mut c = Command::new("python3");
-        c.args(["-c", "import ompl.ompl_benchmark_statistics"]);
-        if let Some(p) = path {
-            c.env("PYTHONPATH", p);
-        }
-        c.output().is_ok_and(|o| o.status.success())
-    };
-    if check(None) {
-        return ("python3".into(), None);
-    }
-    let target = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("python");
-    if !check(Some(&target)) {
-        let out = Command::new("python3")
-            .args(["-m", "pip", "install", "--quiet", "--target"])
-            .arg(&target)
-            .arg("ompl==2.0.1")
-            .output()
-            .expect("python3 and pip");
-        assert!(out.status.success(), "pip install ompl: {}", stderr(&out));
-    }
-    ("python3".into(), Some(target))
-}
-
 /// Load `log` into a database with OMPL's own `ompl_benchmark_statistics.py` and check that it
 /// holds `runs` runs and every progress value the log carries.
 fn ompl_reads_every_run_and_progress_value(dir: &std::path::Path, log: &str, runs: usize) {
-    let (python, path) = python_with_ompl();
+    let path = common::python_path_for("ompl.ompl_benchmark_statistics", "ompl==2.0.1");
     let db = dir.join("results.db");
-    let mut c = Command::new(&python);
+    let mut c = Command::new("python3");
     c.args(["-m", "ompl.ompl_benchmark_statistics"])
         .arg(dir.join("benchmark.log"))
         .arg("-d")
@@ -283,7 +258,7 @@ fn ompl_reads_every_run_and_progress_value(dir: &std::path::Path, log: &str, run
     let query = "import sqlite3,sys; c=sqlite3.connect(sys.argv[1]); \
         print(c.execute('select count(*) from runs').fetchone()[0], \
               c.execute('select count(*) from progress').fetchone()[0])";
-    let out = Command::new(&python)
+    let out = Command::new("python3")
         .args(["-c", query])
         .arg(&db)
         .output()

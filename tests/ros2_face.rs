@@ -7,41 +7,9 @@
 mod common;
 
 use std::io::Read;
-use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
 use common::repo;
-
-/// A Python that can import Cyclone DDS (`pip install cyclonedds`): the one on the path, or one
-/// given the package in this build's scratch directory (installed there once).
-fn python_with_cyclonedds() -> Option<PathBuf> {
-    let check = |path: Option<&std::path::Path>| {
-        let mut c = Command::new("python3");
-        c.args(["-c", "import cyclonedds.domain"]);
-        if let Some(p) = path {
-            c.env("PYTHONPATH", p);
-        }
-        c.output().is_ok_and(|o| o.status.success())
-    };
-    if check(None) {
-        return None;
-    }
-    let target = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("python");
-    if !check(Some(&target)) {
-        let out = Command::new("python3")
-            .args(["-m", "pip", "install", "--quiet", "--target"])
-            .arg(&target)
-            .arg("cyclonedds==11.0.1")
-            .output()
-            .expect("python3 and pip");
-        assert!(
-            out.status.success(),
-            "pip install cyclonedds: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
-    Some(target)
-}
 
 /// Cyclone DDS on the loopback interface, finding the twin by unicast discovery.
 const LOOPBACK: &str = "<CycloneDDS><Domain id=\"any\"><General><Interfaces>\
@@ -64,7 +32,7 @@ fn count_before(line: &str, what: &str) -> u64 {
 
 #[test]
 fn a_cyclone_dds_client_reads_the_twin_and_drives_it_at_the_commanded_speed() {
-    let python_path = python_with_cyclonedds();
+    let python_path = common::python_path_for("cyclonedds.domain", "cyclonedds==11.0.1");
     let domain = 100 + std::process::id() % 100;
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("ros2-{domain}"));
     std::fs::create_dir_all(&dir).unwrap();

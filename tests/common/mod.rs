@@ -13,6 +13,38 @@ pub fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
+/// Where `python3` finds `module`: `None` when it imports it as it is (`.ci/run` installs the
+/// tests' packages), else a directory under the build's test scratch into which `spec` (a pip
+/// requirement) is installed once, for `PYTHONPATH`.
+pub fn python_path_for(module: &str, spec: &str) -> Option<PathBuf> {
+    let imports = |path: Option<&Path>| {
+        let mut c = Command::new("python3");
+        c.args(["-c", &format!("import {module}")]);
+        if let Some(p) = path {
+            c.env("PYTHONPATH", p);
+        }
+        c.output().is_ok_and(|o| o.status.success())
+    };
+    if imports(None) {
+        return None;
+    }
+    let target = Path::new(env!("CARGO_TARGET_TMPDIR")).join("python");
+    if !imports(Some(&target)) {
+        let out = Command::new("python3")
+            .args(["-m", "pip", "install", "--quiet", "--target"])
+            .arg(&target)
+            .arg(spec)
+            .output()
+            .expect("python3 and pip");
+        assert!(
+            out.status.success(),
+            "pip install {spec}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    Some(target)
+}
+
 /// `mammoth serve` in its own process, killed when dropped.
 pub struct Server {
     child: Child,
