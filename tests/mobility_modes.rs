@@ -37,6 +37,11 @@ fn mode_scenario(kind: &str, direction_deg: f64, extent: &str) -> String {
     )
 }
 
+/// Inchworming's no-slip step per cycle, 2 L4 (cos 10 deg - cos 50 deg) (m).
+fn inchworm_step(g: &mammoth_kinematics::RoverGeometry) -> f64 {
+    2.0 * g.thigh_length * (10f64.to_radians().cos() - 50f64.to_radians().cos())
+}
+
 fn load(dir: &Path, name: &str, text: &str) -> Scenario {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
@@ -111,8 +116,7 @@ fn two_cycles_of_each_mode_advance_the_body_along_the_commanded_direction() {
         );
         assert_eq!(m.source, "truth");
         if name.starts_with("inchworming") {
-            let g = mammoth_kinematics::RoverGeometry::default();
-            let inch = 2.0 * g.thigh_length * (10f64.to_radians().cos() - 50f64.to_radians().cos());
+            let inch = inchworm_step(&mammoth_kinematics::RoverGeometry::default());
             let per_cycle = mode.distance_per_cycle_m.unwrap();
             assert!(
                 per_cycle <= inch,
@@ -130,7 +134,7 @@ fn kinematic_runs_move_by_the_geometry_and_report_no_energy() {
     let dir = temp_dir("kinematic");
     let g = mammoth_kinematics::RoverGeometry::default();
     let reach = g.hip_to_thigh + g.thigh_length * 55f64.to_radians().cos() + g.thigh_to_steering;
-    let inch = 2.0 * g.thigh_length * (10f64.to_radians().cos() - 50f64.to_radians().cos());
+    let inch = inchworm_step(&g);
     for (kind, expected) in [("rowing", reach), ("inchworming", inch)] {
         let s = load(
             &dir,

@@ -25,8 +25,6 @@ const HIP_TOLERANCE: f64 = 0.5 * DEG;
 /// A body turned this far from the heading its hips were laid out for gets them laid out again
 /// (rad).
 const RELAY_YAW: f64 = 2.0 * DEG;
-/// The hips' rate while the posture is taken (rad/s): rowing's 6 deg/s.
-const POSTURE_HIP_RATE: f64 = 6.0 * DEG;
 /// How far (m of stroke) a thigh's reference may run ahead of its nut: a quarter of a second at
 /// the ballscrew's full 11.2 mm/s, about two of the Linear Actuator Manager's 10 Hz reports.
 /// The reference slows from half of it on and stops at it, so a loaded screw sets the pace.
@@ -303,7 +301,7 @@ impl Inchworming {
         let (hip_rates, hip_goals) = match self.phase {
             InchwormPhase::Raise | InchwormPhase::Lower => ([0.0; LEG_COUNT], Some(hips)),
             _ => (
-                hip_rates_towards(estimate, &hips, POSTURE_HIP_RATE, lead),
+                hip_rates_towards(estimate, &hips, super::rowing::HIP_RATE_MAX, lead),
                 None,
             ),
         };
