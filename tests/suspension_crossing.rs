@@ -58,9 +58,12 @@ fn a_shortened_trial_2_crosses_the_block_with_its_left_wheels() {
     let h = |leg: &str| s.contact_height_max_m[leg];
     assert!(h("leg1") > 0.14 && h("leg2") > 0.09, "{s:?}");
     assert!(h("leg3") < 0.03 && h("leg4") < 0.03, "{s:?}");
-    // No tip-over: pitch and roll stay within 15 deg (9.8 and 12.5 deg measured here; the thesis
-    // reports pitch within 7 deg: the disagreement is in the README).
-    assert!(s.pitch_max_deg < 15.0 && s.roll_max_deg < 15.0, "{s:?}");
+    // No tip-over: pitch within 15 deg, roll within 20 deg. The peaks depend on how the wheels
+    // land on the rocks, which rounding alone changes: over seeds 1-16 the pitch peaked at
+    // 3.9-10.9 deg and the roll at 1.0-15.7 deg, alike with and without the tree-factored mass
+    // matrix (seed 1: 9.1 and 15.5 deg). The thesis reports pitch within 7 deg: the disagreement
+    // is in the README.
+    assert!(s.pitch_max_deg < 15.0 && s.roll_max_deg < 20.0, "{s:?}");
     assert_eq!(s.unmapped_cycles, 0);
 }
 
