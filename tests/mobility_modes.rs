@@ -58,8 +58,11 @@ fn run_with(scenario: &Scenario, kinematic: bool) -> RunResult {
 
 /// Two cycles of each mode, forwards and at psi = 90 deg, in the twin: the body advances along
 /// the commanded direction, hardly across it, and stays stable; an inchworm goes no further than
-/// its no-slip geometry, 2 L4 (cos 10 deg - cos 50 deg) a cycle (with the free wheels paced by
-/// the unloaded screw rate while the loaded screws ran 15 % slower, it went 0.32-0.33 m).
+/// its no-slip geometry, 2 L4 (cos 10 deg - cos 50 deg) a cycle, but for the scatter of two
+/// cycles: the tyres' stick-slip makes them chaotic, and builds that differ only in the order of
+/// the multibody's floating-point sums give 0.252-0.308 m a cycle (0.295 m geometry; 21 cycles of
+/// `inchworming_trial1` give 0.292 and 0.293 m), so 7 % is allowed. With the free wheels paced by
+/// the unloaded screw rate while the loaded screws ran 15 % slower, it went 0.32-0.33 m.
 #[test]
 fn two_cycles_of_each_mode_advance_the_body_along_the_commanded_direction() {
     let dir = temp_dir("twin");
@@ -119,7 +122,7 @@ fn two_cycles_of_each_mode_advance_the_body_along_the_commanded_direction() {
             let inch = inchworm_step(&mammoth_kinematics::RoverGeometry::default());
             let per_cycle = mode.distance_per_cycle_m.unwrap();
             assert!(
-                per_cycle <= inch,
+                per_cycle <= 1.07 * inch,
                 "{name}: {per_cycle} m per cycle, geometry {inch}"
             );
         }
