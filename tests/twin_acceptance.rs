@@ -370,6 +370,50 @@ fn the_same_seed_gives_bit_identical_runs() {
     assert_eq!(run(), run());
 }
 
+/// The twin treats the velocity-product forces explicitly (`multibody_implicit_coriolis` off, as
+/// MuJoCo's `implicitfast`); rapier's semi-implicit treatment gives the same standing height to
+/// 0.01 mm and the same place to 1 mm and 0.05 deg after 1 s standing then 5 s at 22.1 RPM.
+#[test]
+fn explicit_coriolis_forces_drive_as_the_semi_implicit_ones() {
+    let run = |implicit: bool| {
+        let mut start = StartState::table_7_1();
+        start.pose.position.x = 2.0;
+        start.steer = straight_ahead(&start);
+        let mut t = twin(&start);
+        assert!(!t.physics().parameters.multibody_implicit_coriolis);
+        t.physics_mut().parameters.multibody_implicit_coriolis = implicit;
+        t.advance(1.0);
+        let standing = t.body_pose();
+        for leg in 0..LEG_COUNT {
+            t.command_rotary(
+                id(leg, ActuatorRole::Wheel),
+                DxlCommand {
+                    position: 0.0,
+                    velocity: 22.1 * TAU / 60.0,
+                },
+            );
+        }
+        t.advance(5.0);
+        (standing, t.body_pose())
+    };
+    let (stand_explicit, drive_explicit) = run(false);
+    let (stand_implicit, drive_implicit) = run(true);
+    let height = (stand_explicit.position.z - stand_implicit.position.z).abs();
+    let gap = (drive_explicit.position - drive_implicit.position).norm();
+    let travelled = (drive_implicit.position - stand_implicit.position).norm();
+    let heading = (drive_explicit.yaw - drive_implicit.yaw).abs().to_degrees();
+    println!(
+        "explicit against semi-implicit: height {:.2e} mm, {:.3} mm apart after {travelled:.3} m, heading {heading:.4} deg",
+        height * 1e3,
+        gap * 1e3
+    );
+    assert!(travelled > 1.0, "drove {travelled} m");
+    assert!(gap > 0.0, "the parameter changes the integration");
+    assert!(height < 1e-5, "standing heights {height} m apart");
+    assert!(gap < 1e-3, "{gap} m apart after {travelled} m");
+    assert!(heading < 0.05, "headings {heading} deg apart");
+}
+
 /// The time (s) from now until each `(actuator, goal)` is within 1 deg of its goal, at most
 /// `limit` s, after writing every goal at `velocity`.
 fn move_times(

@@ -543,6 +543,12 @@ impl Twin {
         &self.physics
     }
 
+    /// The rapier world, to change its solver parameters ([`PhysicsWorld::parameters`]) before
+    /// stepping.
+    pub fn physics_mut(&mut self) -> &mut PhysicsWorld {
+        &mut self.physics
+    }
+
     /// The body frame B in the world.
     pub fn body_frame(&self) -> Frame {
         self.rover.link_frame(&self.physics.bodies, 0)
