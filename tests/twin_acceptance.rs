@@ -51,6 +51,27 @@ fn straight_ahead(start: &StartState) -> [f64; LEG_COUNT] {
         .map(|d| d.steer.unwrap())
 }
 
+/// The highway start: Table 7.1's pose moved to x = 2 m, wheels steered straight ahead.
+fn highway_start() -> StartState {
+    let mut start = StartState::table_7_1();
+    start.pose.position.x = 2.0;
+    start.steer = straight_ahead(&start);
+    start
+}
+
+/// Every wheel's velocity goal set to `rate` (rad/s).
+fn spin_wheels(t: &mut Twin, rate: f64) {
+    for leg in 0..LEG_COUNT {
+        t.command_rotary(
+            id(leg, ActuatorRole::Wheel),
+            DxlCommand {
+                position: 0.0,
+                velocity: rate,
+            },
+        );
+    }
+}
+
 #[test]
 fn stands_60_s_at_the_table_7_1_start() {
     let mut t = twin(&StartState::table_7_1());
@@ -99,21 +120,10 @@ fn stands_60_s_at_the_table_7_1_start() {
 
 #[test]
 fn drives_the_highway_at_0_23_m_per_s_with_wheels_at_22_1_rpm() {
-    let mut start = StartState::table_7_1();
-    start.pose.position.x = 2.0;
-    start.steer = straight_ahead(&start);
-    let mut t = twin(&start);
+    let mut t = twin(&highway_start());
     t.advance(0.5);
     let rate = 22.1 * TAU / 60.0;
-    for leg in 0..LEG_COUNT {
-        t.command_rotary(
-            id(leg, ActuatorRole::Wheel),
-            DxlCommand {
-                position: 0.0,
-                velocity: rate,
-            },
-        );
-    }
+    spin_wheels(&mut t, rate);
     t.advance(2.0); // spin up
     let (x0, t0) = (t.body_pose().position, t.time());
     let mut currents = [0.0; LEG_COUNT];
@@ -160,15 +170,7 @@ fn spot_turns_on_the_spot_at_the_kinematic_yaw_rate() {
         .xy()
         .norm();
     let w = 1.0;
-    for leg in 0..LEG_COUNT {
-        t.command_rotary(
-            id(leg, ActuatorRole::Wheel),
-            DxlCommand {
-                position: 0.0,
-                velocity: -w,
-            },
-        );
-    }
+    spin_wheels(&mut t, -w);
     t.advance(1.0);
     let (p0, t0) = (t.body_pose(), t.time());
     t.advance(4.0);
@@ -295,20 +297,9 @@ fn thigh_hard_stops_hold_and_the_parallelogram_tracks_at_full_load() {
 
 #[test]
 fn after_an_estop_mid_drive_the_rover_stops_and_stays_standing() {
-    let mut start = StartState::table_7_1();
-    start.pose.position.x = 2.0;
-    start.steer = straight_ahead(&start);
-    let mut t = twin(&start);
+    let mut t = twin(&highway_start());
     t.advance(0.5);
-    for leg in 0..LEG_COUNT {
-        t.command_rotary(
-            id(leg, ActuatorRole::Wheel),
-            DxlCommand {
-                position: 0.0,
-                velocity: 22.1 * TAU / 60.0,
-            },
-        );
-    }
+    spin_wheels(&mut t, 22.1 * TAU / 60.0);
     t.advance(3.0);
     let before = t.body_pose();
     let strokes: Vec<f64> = (0..LEG_COUNT)
@@ -376,23 +367,12 @@ fn the_same_seed_gives_bit_identical_runs() {
 #[test]
 fn explicit_coriolis_forces_drive_as_the_semi_implicit_ones() {
     let run = |implicit: bool| {
-        let mut start = StartState::table_7_1();
-        start.pose.position.x = 2.0;
-        start.steer = straight_ahead(&start);
-        let mut t = twin(&start);
+        let mut t = twin(&highway_start());
         assert!(!t.physics().parameters.multibody_implicit_coriolis);
         t.physics_mut().parameters.multibody_implicit_coriolis = implicit;
         t.advance(1.0);
         let standing = t.body_pose();
-        for leg in 0..LEG_COUNT {
-            t.command_rotary(
-                id(leg, ActuatorRole::Wheel),
-                DxlCommand {
-                    position: 0.0,
-                    velocity: 22.1 * TAU / 60.0,
-                },
-            );
-        }
+        spin_wheels(&mut t, 22.1 * TAU / 60.0);
         t.advance(5.0);
         (standing, t.body_pose())
     };
