@@ -14,9 +14,10 @@ The peer is MuJoCo (the `mujoco` PyPI package) loading urdf/mammoth.urdf with:
   - 2 ms steps, implicitfast, one thread, steps taken in chunks inside C (mj_step's nstep).
 It stands at 0.7 m with hips at 0 (scenarios/stand.toml) and drives with every wheel at
 22.1 RPM (scenarios/drive_highway.toml). The twin runs those two scenarios with `mammoth run`.
-Runs alternate (peer stand, twin stand, peer drive, twin drive, ...) and medians are printed,
+Runs alternate (twin stand, peer stand, twin drive, peer drive, ...) and medians are printed,
 with the peer's body height, distance and speed beside the twin's so that the physics can be
-compared too.
+compared too, then the twin-to-peer ratios: the ratio of the medians, and the median of the
+rounds' ratios (each twin run against the peer run right after it).
 
 Usage: benches/peers/mujoco_peer.py [--mammoth target/release/mammoth] [--rounds 5]
 Needs: python3 -m pip install mujoco (4.1 was used for BENCHMARKS.md).
@@ -200,7 +201,12 @@ def main():
         print(f"| {k} | {v['rtf']:.1f}x | {v['height_m']:.3f} | {v['distance_m']:.3f} | {v['speed_mps']:.4f} |")
     for what in ("stand", "drive"):
         ratio = med[f"twin {what}"]["rtf"] / med[f"peer {what}"]["rtf"]
-        print(f"twin / MuJoCo, {what}: {ratio:.3f}")
+        # Each twin run against the peer run right after it (as farm-bench pairs two commands):
+        # the machine's drift between rounds cancels within a pair.
+        paired = statistics.median(
+            t["rtf"] / p["rtf"] for t, p in zip(rows[f"twin {what}"], rows[f"peer {what}"])
+        )
+        print(f"twin / MuJoCo, {what}: {ratio:.3f} (medians' ratio), {paired:.3f} (median of the rounds' ratios)")
 
 
 if __name__ == "__main__":
