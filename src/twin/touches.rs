@@ -3,9 +3,10 @@
 //! the peak contact force). They are what a plan that clips an obstacle, or a rover that tips
 //! onto its body or a thigh, leaves in the physics.
 
-use std::collections::HashMap;
-
 use mammoth_world::ShapeRole;
+// parry's map (foldhash): a step looks up its contacts' colliders about 16 times, and std's
+// SipHash took 0.7 % of a step's instructions; only `get` and `insert` are used, no iteration.
+use rapier3d_f64::parry::utils::hashmap::HashMap;
 use rapier3d_f64::prelude::ColliderHandle;
 use serde::Serialize;
 
@@ -76,7 +77,7 @@ impl TouchLog {
                 .collect(),
             links,
             parts: fixed.iter().map(|p| (p.name.clone(), p.role)).collect(),
-            open: HashMap::new(),
+            open: HashMap::default(),
             touches: Vec::new(),
         }
     }
