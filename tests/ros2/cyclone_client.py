@@ -98,8 +98,17 @@ def main():
     js = wait_for(joints, 10.0)
     out["joint_names"] = list(js.name) if js else []
     out["joint_positions"] = list(js.position) if js else []
-    t = wait_for(tf, 10.0)
-    out["tf_frames"] = sorted({x.child_frame_id for x in t.transforms}) if t else []
+    # odom -> body joins /tf once the controller has its first estimate (after its first
+    # complete sensor frame), so early messages may lack it: wait for one that has it, and
+    # report every frame seen on the way.
+    frames = set()
+
+    def with_estimate(s):
+        frames.update(x.child_frame_id for x in s.transforms)
+        return "body" in frames
+
+    wait_for(tf, 10.0, with_estimate)
+    out["tf_frames"] = sorted(frames)
     d = wait_for(description, 10.0)
     out["robot_description_chars"] = len(d.data) if d else 0
 
