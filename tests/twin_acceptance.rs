@@ -59,6 +59,9 @@ fn highway_start() -> StartState {
     start
 }
 
+/// The wheel servos' nominal 22.1 RPM (0.23 m/s), at which the highway drives run, in rad/s.
+const HIGHWAY_WHEEL_RATE: f64 = 22.1 * TAU / 60.0;
+
 /// Every wheel's velocity goal set to `rate` (rad/s).
 fn spin_wheels(t: &mut Twin, rate: f64) {
     for leg in 0..LEG_COUNT {
@@ -122,7 +125,7 @@ fn stands_60_s_at_the_table_7_1_start() {
 fn drives_the_highway_at_0_23_m_per_s_with_wheels_at_22_1_rpm() {
     let mut t = twin(&highway_start());
     t.advance(0.5);
-    let rate = 22.1 * TAU / 60.0;
+    let rate = HIGHWAY_WHEEL_RATE;
     spin_wheels(&mut t, rate);
     t.advance(2.0); // spin up
     let (x0, t0) = (t.body_pose().position, t.time());
@@ -299,7 +302,7 @@ fn thigh_hard_stops_hold_and_the_parallelogram_tracks_at_full_load() {
 fn after_an_estop_mid_drive_the_rover_stops_and_stays_standing() {
     let mut t = twin(&highway_start());
     t.advance(0.5);
-    spin_wheels(&mut t, 22.1 * TAU / 60.0);
+    spin_wheels(&mut t, HIGHWAY_WHEEL_RATE);
     t.advance(3.0);
     let before = t.body_pose();
     let strokes: Vec<f64> = (0..LEG_COUNT)
@@ -372,7 +375,7 @@ fn explicit_coriolis_forces_drive_as_the_semi_implicit_ones() {
         t.physics_mut().parameters.multibody_implicit_coriolis = implicit;
         t.advance(1.0);
         let standing = t.body_pose();
-        spin_wheels(&mut t, 22.1 * TAU / 60.0);
+        spin_wheels(&mut t, HIGHWAY_WHEEL_RATE);
         t.advance(5.0);
         (standing, t.body_pose())
     };
