@@ -111,7 +111,7 @@ impl PhysicsWorld {
             // rover's links turn at a few rad/s (2.3 for the wheels at 22.1 RPM), so `dt` times
             // their rates is about 0.5 %, and the free accelerations reuse the constraints' tree
             // factorization instead of the Coriolis derivative and a dense LU (a quarter of a
-            // step's instructions). `tests/twin_acceptance.rs` compares the two.
+            // step's instructions). `tests/closed_loop/twin_acceptance.rs` compares the two.
             multibody_implicit_coriolis: false,
             // No continuous collision detection: at 2 ms steps no part of the rover moves a
             // tenth of its thinnest collider (the 0.06 m thigh bars) per step below 3 m/s, and

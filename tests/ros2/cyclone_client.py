@@ -3,7 +3,7 @@
 With no ROS installed it joins the twin's domain, reads /clock, /joint_states, /tf,
 /robot_description and /ground_truth/odom under their standard type names, sends a malformed, a
 wrongly typed and a non-finite /cmd_vel, then drives the rover with /cmd_vel at a set speed, and prints one JSON
-object of what it saw. tests/ros2_face.rs runs it against `mammoth serve --ros2`.
+object of what it saw. tests/links/ros2_face.rs runs it against `mammoth serve --ros2`.
 
 Then it takes the hips with joint goals on /hip_position_controller/commands, and stops sending
 them, for the managers' watchdog to stop the rover. It reads /imu, /odom, /actuator_power,

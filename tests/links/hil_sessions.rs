@@ -2,7 +2,7 @@
 //! one client is in control at a time, each manager takes only its own commands, a restarted
 //! client or server is served within a cycle (epochs), and a run with no server fails fast.
 
-mod common;
+use crate::common;
 
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};

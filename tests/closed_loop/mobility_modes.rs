@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 use mammoth::scenario::runner::RunResult;
 use mammoth::scenario::{RunOptions, Scenario, run};

@@ -4,7 +4,7 @@
 //! taking its hips with joint goals.
 #![cfg(feature = "ros2")]
 
-mod common;
+use crate::common;
 
 use std::io::Read;
 use std::process::{Command, Stdio};

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 use mammoth::scenario::Scenario;
 use mammoth::scenario::{RunOptions, run};
@@ -34,7 +34,7 @@ fn every_shipped_scenario_meets_its_criteria() {
     files.sort();
     // The plan-following trials of Table 7.2 and the rowing and inchworming trials of Table
     // 5.1 are minutes each: `mammoth report plan-following` and `mammoth report mobility-modes`
-    // run them (their shortened cuts are tests/plan_following.rs and tests/mobility_modes.rs).
+    // run them (their shortened cuts are tests/closed_loop/plan_following.rs and tests/closed_loop/mobility_modes.rs).
     // Here they must load. The suspension trials of sec. 5.3 (2-3 minutes each) do not yet
     // cross the block in the twin (issue 21): they too must load.
     let long = [

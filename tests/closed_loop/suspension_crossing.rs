@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
+use crate::common;
 
 use common::Server;
 use mammoth::scenario::{CycleView, Observer, RunOptions, Scenario, run};
