@@ -78,7 +78,8 @@ impl InProcessLink {
         loop {
             let now = self.bus.time();
             while let Some(p) = self.uplink.receive(now + half_step) {
-                if self.bus_inbox.admit(&p, &mut self.bus_stats) {
+                let port = p.body.kind().endpoint().unwrap_or(Endpoint::Rotary);
+                if self.bus_inbox.admit(&p, port, &mut self.bus_stats) {
                     self.bus.deliver(&p.body);
                 }
             }
@@ -93,7 +94,8 @@ impl InProcessLink {
             self.outgoing.clear();
             self.bus.advance_to(next, &mut self.outgoing);
             for r in self.outgoing.drain(..) {
-                let p = self.bus_outbox.packet(r.stamp, r.body);
+                let port = r.body.kind().endpoint().unwrap_or(Endpoint::Sensors);
+                let p = self.bus_outbox.packet(port, r.stamp, r.body);
                 self.bus_stats.sent += 1;
                 self.downlink.send(&self.faults, &mut self.rng, p.stamp, p);
             }
@@ -121,7 +123,8 @@ impl Transport for InProcessLink {
             Body::RotaryWrite(commands.rotary),
             Body::LinearCommand(commands.linear),
         ] {
-            let packet = self.outbox.packet(now, body);
+            let port = body.kind().endpoint().unwrap_or(Endpoint::Rotary);
+            let packet = self.outbox.packet(port, now, body);
             self.assembler.count_sent(1);
             self.uplink.send(&self.faults, &mut self.rng, now, packet);
         }

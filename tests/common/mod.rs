@@ -114,6 +114,42 @@ impl Server {
         }
     }
 
+    /// Send the server process `signal` (`INT`, `TERM`) with kill(1).
+    pub fn signal(&self, signal: &str) {
+        let status = Command::new("kill")
+            .arg(format!("-{signal}"))
+            .arg(self.child.id().to_string())
+            .status()
+            .expect("kill(1)");
+        assert!(status.success(), "kill -{signal}");
+    }
+
+    /// [`Self::finish`], then the process's exit status (waited for at most `limit`) and every
+    /// line it wrote to standard error after its address.
+    pub fn finish_and_exit(
+        mut self,
+        limit: std::time::Duration,
+    ) -> (BTreeMap<String, u64>, std::process::ExitStatus, String) {
+        let mut text = String::new();
+        for line in (&mut self.stderr).lines() {
+            let line = line.unwrap();
+            text.push_str(&line);
+            text.push('\n');
+        }
+        let start = std::time::Instant::now();
+        let status = loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                break status;
+            }
+            assert!(
+                start.elapsed() < limit,
+                "still running after {limit:?}: {text}"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        (counters(&text), status, text)
+    }
+
     /// Read standard error to the end of the run: the counters of its report (`accepted`,
     /// `corrupt`, ..., `sessions`, `watchdog stops`) and the true final (x, y).
     pub fn finish(mut self) -> (BTreeMap<String, u64>, (f64, f64)) {
@@ -121,15 +157,7 @@ impl Server {
         let mut end = None;
         for line in (&mut self.stderr).lines() {
             let line = line.unwrap();
-            if let Some(rest) = line.split("received: ").nth(1) {
-                let rest = rest.replace(';', ",");
-                for part in rest.split(", ") {
-                    let mut words = part.split_whitespace();
-                    if let Some(Ok(v)) = words.next().map(str::parse::<u64>) {
-                        counts.insert(words.collect::<Vec<_>>().join(" "), v);
-                    }
-                }
-            }
+            counts.append(&mut counters(&line));
             if let Some(rest) = line.strip_prefix("mammoth serve: final pose x ") {
                 let v: Vec<f64> = rest
                     .split_whitespace()
@@ -141,6 +169,24 @@ impl Server {
         }
         (counts, end.expect("the server printed no final pose"))
     }
+}
+
+/// The counters of a `mammoth serve` report line in `text` ("... received: 12 accepted, 0
+/// corrupt, ...; 1 sessions, 0 watchdog stops"), by name.
+fn counters(text: &str) -> BTreeMap<String, u64> {
+    let mut counts = BTreeMap::new();
+    for line in text.lines() {
+        if let Some(rest) = line.split("received: ").nth(1) {
+            let rest = rest.replace(';', ",");
+            for part in rest.split(", ") {
+                let mut words = part.split_whitespace();
+                if let Some(Ok(v)) = words.next().map(str::parse::<u64>) {
+                    counts.insert(words.collect::<Vec<_>>().join(" "), v);
+                }
+            }
+        }
+    }
+    counts
 }
 
 /// `work` on every item two at a time (CI has two cores): the even items on one thread, the odd

@@ -1,6 +1,8 @@
 //! The HIL link behaves like the real bus: bad packets are counted by kind and never acted on,
 //! one client is in control at a time, each manager takes only its own commands, a restarted
-//! client or server is served within a cycle (epochs), and a run with no server fails fast.
+//! client or server is served within a cycle (epochs), every datagram lands in one counter and
+//! nothing is counted lost on a loss-free link, a signal stops `mammoth serve` cleanly, and a
+//! run with no server fails fast.
 
 use crate::common;
 
@@ -163,6 +165,63 @@ fn a_second_client_is_refused_while_the_first_is_in_control() {
     assert_eq!(counts["sessions"], 1);
 }
 
+#[test]
+fn subscriptions_sent_to_the_four_ports_in_any_order_are_all_accepted() {
+    // Each port keeps its own sequence: ten bursts to P+3, P+2, P+1 and P, each port's numbers
+    // rising from 1, all from one socket. A receiver that drains its sockets one after another
+    // sees P's burst before P+3's, whatever order they were sent in.
+    let server = Server::start("127.0.0.1:0", &["--speed", "4", "--duration", "2"]);
+    let client = UdpSocket::bind("127.0.0.1:0").unwrap();
+    for burst in 1..=10 {
+        for e in Endpoint::ALL.into_iter().rev() {
+            client
+                .send_to(&packet(41, burst, Body::Subscribe), port(server.addr, e))
+                .unwrap();
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let (counts, _) = server.finish();
+    println!("{counts:?}");
+    assert_eq!(counts["accepted"], 40, "{counts:?}");
+    assert_eq!(counts["out of order"], 0, "{counts:?}");
+    assert_eq!(counts["duplicate"], 0, "{counts:?}");
+    assert_eq!(counts["lost"], 0, "{counts:?}");
+}
+
+#[test]
+fn a_client_that_takes_over_has_lost_nothing_it_sent_while_refused() {
+    // The session lapses after 2.5 s of simulated time: 1.25 s of wall at 2x.
+    let server = Server::start("127.0.0.1:0", &["--speed", "2", "--duration", "5"]);
+    let addr = server.addr;
+    let mut first = UdpLink::connect(addr).unwrap();
+    assert!(first_turning(&mut first, 1.0, 1.0).is_some());
+    let second = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let rotary = port(addr, Endpoint::Rotary);
+    for sequence in 1..=10 {
+        second
+            .send_to(&packet(42, sequence, Body::Subscribe), rotary)
+            .unwrap();
+    }
+    // The first goes quiet; once its session has lapsed the second's next subscription takes
+    // over: the ten it sent before were received (as foreign), not lost.
+    drop(first);
+    std::thread::sleep(Duration::from_millis(1600));
+    second
+        .send_to(&packet(42, 11, Body::Subscribe), rotary)
+        .unwrap();
+    second
+        .set_read_timeout(Some(Duration::from_secs(5)))
+        .unwrap();
+    let mut buffer = [0u8; 2048];
+    let (n, _) = second.recv_from(&mut buffer).unwrap();
+    assert_eq!(decode(&buffer[..n]).unwrap().sequence, 1, "served");
+    let (counts, _) = server.finish();
+    println!("{counts:?}");
+    assert_eq!(counts["foreign"], 10, "{counts:?}");
+    assert_eq!(counts["sessions"], 2, "{counts:?}");
+    assert_eq!(counts["lost"], 0, "{counts:?}");
+}
+
 /// A free local address below Linux's ephemeral ports (32768-60999): no other test's `bind` to
 /// port 0 (nor the four consecutive ports a server takes from one) can take it in the moment
 /// between a client's close and its restart on the same address.
@@ -239,10 +298,14 @@ fn a_restarted_server_is_heard_within_one_cycle() {
     let at = heard.expect("the restarted server was never heard");
     println!("heard the new server {at:.3} s after it started");
     assert!(at < 0.5, "{at} s");
-    // Nothing of the new server's was taken for a late packet of the old one.
+    // Nothing of the new server's was taken for a late packet of the old one, and on loopback
+    // neither side lost anything: the new server takes the client's numbers up where it first
+    // hears them (the client's epoch goes on across the server's restart).
     assert_eq!(link.stats().out_of_order, 0, "{:?}", link.stats());
+    assert_eq!(link.stats().lost, 0, "{:?}", link.stats());
     let (counts, _) = second.finish();
     assert_eq!(counts["sessions"], 1, "{counts:?}");
+    assert_eq!(counts["lost"], 0, "{counts:?}");
 }
 
 #[test]
@@ -353,5 +416,101 @@ fn a_short_soak_of_mammoth_serve_keeps_memory_flat_and_the_watchdog_quiet() {
     assert!(
         text.contains("[ok] memory flat") && text.contains("[ok] no missed watchdog"),
         "{text}"
+    );
+}
+
+/// `mammoth serve` with no duration, driven for a second, then sent `signal`: it stops at its
+/// next cycle, prints its counters and final pose, and exits 0.
+fn serve_stops_cleanly_on(signal: &str) {
+    let server = Server::start("127.0.0.1:0", &["--speed", "2"]);
+    let mut link = UdpLink::connect(server.addr).unwrap();
+    assert!(first_turning(&mut link, 3.0, 1.0).is_some());
+    server.signal(signal);
+    let (counts, status, text) = server.finish_and_exit(Duration::from_secs(10));
+    println!("{text}");
+    assert_eq!(status.code(), Some(0), "SIG{signal}: {status:?}\n{text}");
+    assert!(text.contains("stopped by a signal"), "{text}");
+    assert!(text.contains("mammoth serve: final pose x "), "{text}");
+    assert!(
+        counts["accepted"] > 0 && counts["sessions"] == 1,
+        "{counts:?}"
+    );
+}
+
+#[test]
+fn sigint_stops_mammoth_serve_with_its_counters_and_exit_0() {
+    serve_stops_cleanly_on("INT");
+}
+
+#[test]
+fn sigterm_stops_mammoth_serve_with_its_counters_and_exit_0() {
+    serve_stops_cleanly_on("TERM");
+}
+
+#[test]
+fn a_server_told_to_stop_holds_the_rover_as_its_watchdog_does() {
+    use mammoth::hardware::{FaultSchedule, HardwareBus, HardwareServer};
+    use mammoth::twin::sensors::SensorNoise;
+    use mammoth::twin::{ActuatorId, RoverBuild, StartState, Twin};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let twin = Twin::new(
+        mammoth::default_world(),
+        &mammoth::default_robot(),
+        RoverBuild::default(),
+        &StartState::table_7_1(),
+        1,
+    )
+    .unwrap();
+    let bus = HardwareBus::new(twin, SensorNoise::default(), 1);
+    let mut server = HardwareServer::bind(
+        bus,
+        "127.0.0.1:0".parse().unwrap(),
+        FaultSchedule::default(),
+        1,
+    )
+    .unwrap();
+    let addr = server.local_addr().unwrap();
+    let stop = AtomicBool::new(false);
+    let wheel = ActuatorId {
+        leg: 0,
+        role: ActuatorRole::Wheel,
+    };
+    std::thread::scope(|scope| {
+        let running = scope.spawn(|| server.run(2.0, None, None, &stop).unwrap());
+        let mut link = UdpLink::connect(addr).unwrap();
+        assert!(first_turning(&mut link, 3.0, 1.0).is_some());
+        // Still commanding the wheel when the stop comes.
+        link.send(10.0, &wheel_1_at(1.0)).unwrap();
+        std::thread::sleep(Duration::from_millis(100));
+        stop.store(true, Ordering::Relaxed);
+        running.join().unwrap()
+    });
+    let twin = server.bus().twin();
+    assert_eq!(
+        twin.servo(wheel).unwrap().goal().velocity,
+        0.0,
+        "wheel stopped"
+    );
+    let thigh = twin.thigh_actuator(0);
+    assert_eq!(thigh.goal().speed, 0.0, "thigh held");
+    assert_eq!(
+        thigh.goal().stroke,
+        thigh.stroke(),
+        "thigh held where it is"
+    );
+}
+
+#[test]
+fn serve_help_names_the_four_ports() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args(["serve", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&out.stdout).replace('\n', " ");
+    let help = help.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        help.contains("the depth stream listen on the next three ports")
+            && help.contains("Port 0 picks four consecutive free ports"),
+        "{help}"
     );
 }

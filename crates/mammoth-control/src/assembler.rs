@@ -13,10 +13,11 @@ use crate::protocol::{Body, DecodeError, DepthFragment, Endpoint, Kind, Packet, 
 /// How many epochs a receiver remembers having left.
 const RETIRED_EPOCHS: usize = 8;
 
-/// Drops packets whose sequence number is not newer than the last accepted one of their kind.
+/// Drops packets whose sequence number is not newer than the last accepted one of their kind on
+/// their port (docs/protocol.md: each kind is numbered per port).
 #[derive(Clone, Debug, Default)]
 pub struct SequenceFilter {
-    last: HashMap<Kind, u32>,
+    last: HashMap<(Kind, Endpoint), u32>,
 }
 
 /// What a receiver decided about a packet.
@@ -36,18 +37,21 @@ pub enum Verdict {
 }
 
 impl SequenceFilter {
-    /// Judge a packet of `kind` numbered `sequence`, and remember it if accepted.
-    pub fn judge(&mut self, kind: Kind, sequence: u32) -> Verdict {
-        match self.last.get(&kind) {
+    /// Judge a packet of `kind` on `port` numbered `sequence`, and remember it if accepted.
+    ///
+    /// Only gaps between accepted numbers are lost packets. The numbers before the first packet
+    /// accepted of a kind and port in an epoch are not counted: the receiver cannot tell them
+    /// from packets sent before it was listening, or refused (foreign) before the sender's
+    /// session opened.
+    pub fn judge(&mut self, kind: Kind, port: Endpoint, sequence: u32) -> Verdict {
+        match self.last.get(&(kind, port)) {
             Some(&last) if last == sequence => Verdict::Duplicate,
             Some(&last) if !is_newer(sequence, last) => Verdict::OutOfOrder,
             last => {
-                // A kind's first packet of an epoch is numbered 1: numbers before it were lost.
-                let gap = match last {
-                    Some(l) => u64::from(sequence.wrapping_sub(*l).saturating_sub(1)),
-                    None => u64::from(sequence.saturating_sub(1)),
-                };
-                self.last.insert(kind, sequence);
+                let gap = last.map_or(0, |l| {
+                    u64::from(sequence.wrapping_sub(*l).saturating_sub(1))
+                });
+                self.last.insert((kind, port), sequence);
                 Verdict::Accept { gap }
             }
         }
@@ -69,9 +73,10 @@ impl Inbox {
         self.epoch
     }
 
-    /// Judge `packet`: a new epoch is taken up at once (the peer restarted: its numbers start
-    /// over), one left before is stale, the current one goes through the sequence filter.
-    pub fn judge(&mut self, packet: &Packet) -> Verdict {
+    /// Judge `packet`, which reached (or came from) `port`: a new epoch is taken up at once (the
+    /// peer restarted: its numbers start over), one left before is stale, the current one goes
+    /// through the sequence filter.
+    pub fn judge(&mut self, packet: &Packet, port: Endpoint) -> Verdict {
         if self.retired.contains(&packet.epoch) {
             return Verdict::Stale;
         }
@@ -84,12 +89,12 @@ impl Inbox {
             }
             self.filter = SequenceFilter::default();
         }
-        self.filter.judge(packet.body.kind(), packet.sequence)
+        self.filter.judge(packet.body.kind(), port, packet.sequence)
     }
 
-    /// Judge `packet` and count the verdict in `stats`; true when it is to be used.
-    pub fn admit(&mut self, packet: &Packet, stats: &mut LinkStats) -> bool {
-        match self.judge(packet) {
+    /// Judge `packet` on `port` and count the verdict in `stats`; true when it is to be used.
+    pub fn admit(&mut self, packet: &Packet, port: Endpoint, stats: &mut LinkStats) -> bool {
+        match self.judge(packet, port) {
             Verdict::Accept { gap } => {
                 stats.accepted += 1;
                 stats.lost += gap;
@@ -184,7 +189,7 @@ impl FrameAssembler {
             self.stats.misrouted += 1;
             return;
         }
-        if !self.inbox.admit(packet, &mut self.stats) {
+        if !self.inbox.admit(packet, from, &mut self.stats) {
             return;
         }
         let t = packet.stamp;
@@ -243,9 +248,13 @@ impl FrameAssembler {
         self.stats
     }
 
-    /// Count a datagram refused before decoding because it came from a stranger.
-    pub fn count_foreign(&mut self) {
-        self.stats.foreign += 1;
+    /// Count a datagram from a stranger (not one of the hardware's endpoints): corrupt if it is
+    /// malformed, else foreign; nothing in it is used.
+    pub fn count_stranger(&mut self, bytes: &[u8]) {
+        match decode(bytes) {
+            Ok(_) => self.stats.foreign += 1,
+            Err(_) => self.stats.corrupt += 1,
+        }
     }
 
     /// Count packets sent on this link.
@@ -332,6 +341,33 @@ mod tests {
             (s.accepted, s.lost, s.duplicate, s.out_of_order),
             (2, 2, 1, 1)
         );
+    }
+
+    #[test]
+    fn each_port_keeps_its_own_sequence_and_nothing_before_the_first_packet_is_lost() {
+        let subscribe = |sequence| Packet {
+            epoch: 3,
+            sequence,
+            stamp: 0.0,
+            body: Body::Subscribe,
+        };
+        let mut inbox = Inbox::default();
+        let mut stats = LinkStats::default();
+        // A client's bursts to the four ports, in reverse port order and arriving port by port
+        // (a receiver that drains one socket, then the next): each port numbers from 1.
+        for port in Endpoint::ALL.into_iter().rev() {
+            for sequence in 1..=10 {
+                assert!(inbox.admit(&subscribe(sequence), port, &mut stats));
+            }
+        }
+        assert_eq!((stats.accepted, stats.out_of_order, stats.lost), (40, 0, 0));
+        // A sender heard first at number 11 (its first ten refused, or sent before this
+        // receiver listened) has lost nothing; a gap after that is lost.
+        let mut late = Inbox::default();
+        let mut stats = LinkStats::default();
+        late.admit(&subscribe(11), Endpoint::Rotary, &mut stats);
+        late.admit(&subscribe(14), Endpoint::Rotary, &mut stats);
+        assert_eq!((stats.accepted, stats.lost), (2, 2));
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //!
 //! Every packet carries its sender's **epoch**, a nonzero number the sender draws when it starts
 //! (and a server draws again for each new client session), and a **sequence number** per kind
-//! that starts at 1 in each epoch ([`Outbox`]). A receiver that sees a new epoch starts over;
+//! and port that starts at 1 in each epoch ([`Outbox`]). A receiver that sees a new epoch starts over;
 //! packets of an epoch it has left are stale ([`crate::assembler::Inbox`]).
 
 use thiserror::Error;
@@ -17,7 +17,7 @@ pub use mammoth_perception::DepthCloud;
 /// First two bytes of every packet: "MT".
 pub const MAGIC: [u8; 2] = *b"MT";
 /// Protocol version.
-pub const VERSION: u8 = 2;
+pub const VERSION: u8 = 3;
 /// Bytes before the payload: magic (2), version (1), kind (1), epoch (4), sequence (4), stamp (8),
 /// length (2).
 pub const HEADER_LEN: usize = 22;
@@ -345,8 +345,8 @@ impl Body {
     }
 }
 
-/// A depth fragment's payload, checked: its length against its point count, the index against
-/// the count, every coordinate finite.
+/// A depth fragment's payload, checked: its point count at most [`FRAGMENT_POINTS`] and its
+/// length against it, the reserved field 0, the index against the count, every coordinate finite.
 fn decode_fragment(payload: &[u8]) -> Result<DepthFragment, DecodeError> {
     let bad = |want: usize| DecodeError::BadLength {
         kind: Kind::DepthFragment as u8,
@@ -362,6 +362,9 @@ fn decode_fragment(payload: &[u8]) -> Result<DepthFragment, DecodeError> {
     let want = FRAGMENT_HEADER + 12 * usize::from(len);
     if usize::from(len) > FRAGMENT_POINTS || payload.len() != want {
         return Err(bad(want.min(FRAGMENT_HEADER + 12 * FRAGMENT_POINTS)));
+    }
+    if u16_at(10) != 0 {
+        return Err(DecodeError::ReservedNotZero(u16_at(10)));
     }
     if count == 0 || index >= count {
         return Err(DecodeError::BadFragment { index, count });
@@ -388,8 +391,8 @@ fn decode_fragment(payload: &[u8]) -> Result<DepthFragment, DecodeError> {
 pub struct Packet {
     /// The sender's session, nonzero: drawn when the sender starts (see [`new_epoch`]).
     pub epoch: u32,
-    /// Per-sender, per-kind counter from 1 in each epoch; receivers drop packets not newer than
-    /// the last accepted.
+    /// Per-sender counter of the packet's kind and port, from 1 in each epoch; receivers drop
+    /// packets not newer than the last accepted.
     pub sequence: u32,
     /// The sender's clock when sent or sampled (s).
     pub stamp: f64,
@@ -407,7 +410,7 @@ pub enum DecodeError {
     #[error("bad magic")]
     BadMagic,
     /// Another protocol version.
-    #[error("protocol version {0}, expected 1")]
+    #[error("protocol version {0}, expected {VERSION}")]
     BadVersion(u8),
     /// An unknown kind code.
     #[error("unknown message kind 0x{0:02x}")]
@@ -431,6 +434,9 @@ pub enum DecodeError {
     /// The epoch is 0, which no sender uses.
     #[error("epoch 0")]
     ZeroEpoch,
+    /// A depth fragment's reserved field (bytes 10-11 of its payload) is not 0.
+    #[error("depth fragment with reserved field {0}, not 0")]
+    ReservedNotZero(u16),
     /// A depth fragment's index is not below its frame's fragment count.
     #[error("depth fragment {index} of {count}")]
     BadFragment {
@@ -540,7 +546,7 @@ pub fn new_epoch() -> u32 {
 #[derive(Clone, Debug)]
 pub struct Outbox {
     epoch: u32,
-    sent: [u32; Kind::ALL.len()],
+    sent: [[u32; Endpoint::ALL.len()]; Kind::ALL.len()],
 }
 
 impl Outbox {
@@ -548,7 +554,7 @@ impl Outbox {
     pub fn new(epoch: u32) -> Self {
         Self {
             epoch: epoch.max(1),
-            sent: [0; Kind::ALL.len()],
+            sent: [[0; Endpoint::ALL.len()]; Kind::ALL.len()],
         }
     }
 
@@ -562,17 +568,20 @@ impl Outbox {
         *self = Self::new(epoch);
     }
 
-    /// The next packet of `body`'s kind, stamped `stamp`.
-    pub fn packet(&mut self, stamp: f64, body: Body) -> Packet {
+    /// The next packet of `body`'s kind on `port` (the endpoint a client sends it to, or the one
+    /// the hardware sends it from), stamped `stamp`. Each kind is numbered per port: the four
+    /// endpoints are four receivers, so a `SUBSCRIBE` to each has its own sequence.
+    pub fn packet(&mut self, port: Endpoint, stamp: f64, body: Body) -> Packet {
         let kind = body.kind();
         let i = Kind::ALL
             .iter()
             .position(|k| *k == kind)
             .expect("every kind is listed");
-        self.sent[i] = self.sent[i].wrapping_add(1).max(1);
+        let n = &mut self.sent[i][port as usize];
+        *n = n.wrapping_add(1).max(1);
         Packet {
             epoch: self.epoch,
-            sequence: self.sent[i],
+            sequence: *n,
             stamp,
             body,
         }
@@ -646,14 +655,22 @@ mod tests {
     }
 
     #[test]
-    fn an_outbox_numbers_each_kind_from_1_in_its_epoch() {
+    fn an_outbox_numbers_each_kind_and_port_from_1_in_its_epoch() {
         let mut o = Outbox::new(5);
-        let a = o.packet(0.0, Body::Subscribe);
-        let b = o.packet(0.1, Body::Subscribe);
-        let c = o.packet(0.1, Body::Imu(crate::messages::ImuSample::default()));
-        assert_eq!((a.epoch, a.sequence, b.sequence, c.sequence), (5, 1, 2, 1));
+        let a = o.packet(Endpoint::Rotary, 0.0, Body::Subscribe);
+        let b = o.packet(Endpoint::Rotary, 0.1, Body::Subscribe);
+        let c = o.packet(
+            Endpoint::Sensors,
+            0.1,
+            Body::Imu(crate::messages::ImuSample::default()),
+        );
+        let e = o.packet(Endpoint::Linear, 0.1, Body::Subscribe);
+        assert_eq!(
+            (a.epoch, a.sequence, b.sequence, c.sequence, e.sequence),
+            (5, 1, 2, 1, 1)
+        );
         o.restart(6);
-        let d = o.packet(0.2, Body::Subscribe);
+        let d = o.packet(Endpoint::Rotary, 0.2, Body::Subscribe);
         assert_eq!((d.epoch, d.sequence), (6, 1));
         assert_ne!(new_epoch(), 0);
         for k in Kind::ALL {
@@ -662,6 +679,45 @@ mod tests {
                 k.endpoint().is_none() || matches!(k, Kind::RotaryWrite | Kind::LinearCommand)
             );
         }
+    }
+
+    #[test]
+    fn a_fragment_over_112_points_or_with_its_reserved_field_set_is_corrupt() {
+        let cloud = DepthCloud {
+            frame_id: 1,
+            stamp: 0.0,
+            points: vec![[0.0, 0.0, 1.0]; 10],
+        };
+        let packet = |f| Packet {
+            epoch: 1,
+            sequence: 1,
+            stamp: 0.0,
+            body: Body::DepthFragment(f),
+        };
+        let good = encode(&packet(fragments(&cloud)[0]));
+        assert!(decode(&good).is_ok());
+        // The bytes with a correct length field and CRC, so that only the fragment is wrong.
+        let seal = |mut bytes: Vec<u8>| {
+            let payload = (bytes.len() - HEADER_LEN) as u16;
+            bytes[20..22].copy_from_slice(&payload.to_le_bytes());
+            let crc = crc32fast::hash(&bytes);
+            bytes.extend_from_slice(&crc.to_le_bytes());
+            bytes
+        };
+        let unsealed = &good[..good.len() - TRAILER_LEN];
+        let mut reserved = unsealed.to_vec();
+        reserved[HEADER_LEN + 10] = 1;
+        assert_eq!(
+            decode(&seal(reserved)),
+            Err(DecodeError::ReservedNotZero(1))
+        );
+        let mut big = unsealed[..HEADER_LEN + FRAGMENT_HEADER].to_vec();
+        big[HEADER_LEN + 8..HEADER_LEN + 10].copy_from_slice(&113u16.to_le_bytes());
+        big.extend(std::iter::repeat_n(0u8, 12 * 113));
+        assert!(matches!(
+            decode(&seal(big)),
+            Err(DecodeError::BadLength { .. })
+        ));
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The controller's side of the UDP protocol (docs/protocol.md): one local socket talking to the
-//! four endpoints of the hardware (rotary manager, linear manager, sensor stream, depth stream), which listen
-//! on three consecutive ports.
+//! four endpoints of the hardware (rotary manager, linear manager, sensor stream, depth stream),
+//! which listen on four consecutive ports.
 //!
 //! The link draws a fresh epoch when it connects, so a restarted client is served at once even
 //! from the same address; it follows the hardware's epoch likewise, so a restarted server is heard
@@ -33,8 +33,8 @@ pub struct UdpLink {
 }
 
 impl UdpLink {
-    /// A link to the server whose rotary manager is at `server` (linear manager at the next
-    /// port, sensor stream at the one after), from a free local port.
+    /// A link to the server whose rotary manager is at `server` (the linear manager, the sensor
+    /// stream and the depth stream on the next three ports), from a free local port.
     pub fn connect(server: SocketAddr) -> Result<Self, TransportError> {
         let local: SocketAddr = if server.is_ipv4() {
             "0.0.0.0:0".parse().expect("a socket address")
@@ -97,8 +97,10 @@ impl UdpLink {
 
     fn subscribe(&mut self, now: f64) -> Result<(), TransportError> {
         self.last_subscribe = now;
+        // One sequence per port (the four endpoints are four receivers), so the order in which
+        // the four go out, or arrive, does not matter.
         for to in Endpoint::ALL {
-            let p = self.outbox.packet(now, Body::Subscribe);
+            let p = self.outbox.packet(to, now, Body::Subscribe);
             self.send_packet(to, &p)?;
         }
         Ok(())
@@ -114,15 +116,17 @@ impl Transport for UdpLink {
         loop {
             match self.socket.recv_from(&mut buffer) {
                 Ok((n, from)) => {
-                    let Some(endpoint) = Endpoint::ALL
+                    // Malformed datagrams are counted as corrupt whoever sent them (the
+                    // protocol's order of precedence), then strangers' as foreign.
+                    match Endpoint::ALL
                         .into_iter()
                         .find(|e| self.endpoints[*e as usize] == from)
-                    else {
-                        self.assembler.count_foreign();
-                        continue;
-                    };
-                    // Malformed packets are counted by the assembler and otherwise ignored.
-                    let _ = self.assembler.take_bytes(&buffer[..n], endpoint);
+                    {
+                        Some(endpoint) => {
+                            let _ = self.assembler.take_bytes(&buffer[..n], endpoint);
+                        }
+                        None => self.assembler.count_stranger(&buffer[..n]),
+                    }
                 }
                 Err(e) if e.kind() == ErrorKind::WouldBlock => break,
                 // An ICMP "port unreachable" from an earlier send: the server is not up yet.
@@ -139,11 +143,13 @@ impl Transport for UdpLink {
                 "refusing to send a command that is not finite".into(),
             ));
         }
-        let rotary = self.outbox.packet(now, Body::RotaryWrite(commands.rotary));
-        self.send_packet(Endpoint::Rotary, &rotary)?;
-        let linear = self
+        let rotary = self
             .outbox
-            .packet(now, Body::LinearCommand(commands.linear));
+            .packet(Endpoint::Rotary, now, Body::RotaryWrite(commands.rotary));
+        self.send_packet(Endpoint::Rotary, &rotary)?;
+        let linear =
+            self.outbox
+                .packet(Endpoint::Linear, now, Body::LinearCommand(commands.linear));
         self.send_packet(Endpoint::Linear, &linear)
     }
 
