@@ -3,7 +3,8 @@
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -22,8 +23,8 @@ pub struct ServeArgs {
     /// World file; without it, the scenario's world or the embedded Mars Lab.
     #[arg(long, value_name = "FILE")]
     pub world: Option<PathBuf>,
-    /// Address of the rotary-actuator manager; the linear-actuator manager and the sensor stream
-    /// listen on the next two ports. Port 0 picks three free ports.
+    /// Address of the rotary-actuator manager; the linear-actuator manager, the sensor stream and
+    /// the depth stream listen on the next three ports. Port 0 picks four consecutive free ports.
     #[arg(long, value_name = "HOST:PORT", default_value = "127.0.0.1:7400")]
     pub bind: SocketAddr,
     /// Scenario whose world, start state, seed, duration and faults to serve.
@@ -89,10 +90,34 @@ fn seconds(text: &str) -> Result<f64, String> {
     bounded(text, 1e7)
 }
 
+/// A flag that SIGINT and SIGTERM set, so that `mammoth serve` stops at its next cycle, holds
+/// the rover, prints its counters and exits 0. A second signal while it stops ends the process
+/// at once with the shell's status for the signal (130 for SIGINT, 143 for SIGTERM).
+fn stop_on_signals() -> Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let stop = Arc::new(AtomicBool::new(false));
+    for signal in [SIGINT, SIGTERM] {
+        // Registered first, so that it sees the flag as the previous signal left it.
+        signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&stop))
+            .context("cannot install the signal handlers")?;
+        signal_hook::flag::register(signal, Arc::clone(&stop))
+            .context("cannot install the signal handlers")?;
+    }
+    Ok(stop)
+}
+
+/// The line that says why the server stopped, when a signal stopped it.
+fn say_if_signalled(stop: &AtomicBool) {
+    if stop.load(Ordering::Relaxed) {
+        eprintln!("mammoth serve: stopped by a signal; the rover is held where it is");
+    }
+}
+
 /// Run `mammoth serve`.
 pub fn run(args: &ServeArgs) -> Result<ExitCode> {
+    let stop = stop_on_signals()?;
     if args.ros2 {
-        return run_ros2(args);
+        return run_ros2(args, &stop);
     }
     let scenario = args.scenario.as_ref().map(Scenario::load).transpose()?;
     let world = match (&args.world, &scenario) {
@@ -141,12 +166,8 @@ pub fn run(args: &ServeArgs) -> Result<ExitCode> {
         args.speed
     );
     let duration = args.duration.or(scenario.as_ref().map(|s| s.duration));
-    let report = server.run(
-        args.speed,
-        duration,
-        args.idle_exit,
-        &AtomicBool::new(false),
-    )?;
+    let report = server.run(args.speed, duration, args.idle_exit, &stop)?;
+    say_if_signalled(&stop);
     let s = report.stats;
     let counts: Vec<String> = s
         .named()
@@ -182,7 +203,7 @@ fn print_final_pose(p: &mammoth_kinematics::BodyPose) {
 
 /// `mammoth serve --ros2`.
 #[cfg(feature = "ros2")]
-fn run_ros2(args: &ServeArgs) -> Result<ExitCode> {
+fn run_ros2(args: &ServeArgs, stop: &AtomicBool) -> Result<ExitCode> {
     use mammoth::ros2::{Ros2Options, serve};
     let mut scenario = match &args.scenario {
         Some(path) => Scenario::load(path)?,
@@ -207,7 +228,8 @@ fn run_ros2(args: &ServeArgs) -> Result<ExitCode> {
         "mammoth serve: ROS 2 node /mammoth_twin on DDS domain {} ({}x real time)",
         args.domain_id, args.speed
     );
-    let r = serve(&scenario, &options, &AtomicBool::new(false))?;
+    let r = serve(&scenario, &options, stop)?;
+    say_if_signalled(stop);
     eprintln!(
         "mammoth serve: {:.1} s simulated in {:.1} s; {} samples published ({} dropped), {} commands taken, {} refused, {} watchdog stops",
         r.sim_time, r.wall_time, r.published, r.dropped, r.received, r.refused, r.watchdog_trips
@@ -218,6 +240,6 @@ fn run_ros2(args: &ServeArgs) -> Result<ExitCode> {
 
 /// `mammoth serve --ros2` in a build without the face.
 #[cfg(not(feature = "ros2"))]
-fn run_ros2(_args: &ServeArgs) -> Result<ExitCode> {
+fn run_ros2(_args: &ServeArgs, _stop: &AtomicBool) -> Result<ExitCode> {
     anyhow::bail!("--ros2: built without the ros2 feature: rebuild with --features ros2")
 }

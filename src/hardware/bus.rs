@@ -248,6 +248,13 @@ impl HardwareBus {
             return;
         }
         self.watchdog_tripped = true;
+        self.hold();
+    }
+
+    /// Stop the rover safely, as the watchdog does: wheels to zero, the hips, ankles and thighs
+    /// held where they are, until the next command (`mammoth serve` does this when it is told to
+    /// stop).
+    pub fn hold(&mut self) {
         let mut hold = [RotaryCommand::default(); ROTARY_COUNT];
         for (i, h) in hold.iter_mut().enumerate() {
             h.position = self.twin.joint_position(rotary_actuator(i));

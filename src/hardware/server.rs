@@ -76,7 +76,8 @@ pub struct HardwareServer {
 }
 
 impl HardwareServer {
-    /// Bind the three endpoints, the rotary manager at `addr` (port 0 picks free ports).
+    /// Bind the four endpoints, the rotary manager at `addr` and the others on the next three
+    /// ports (port 0 picks four consecutive free ports).
     pub fn bind(
         bus: HardwareBus,
         addr: SocketAddr,
@@ -122,7 +123,7 @@ impl HardwareServer {
         self
     }
 
-    /// Three consecutive free ports.
+    /// Four consecutive free ports.
     fn bind_free(addr: SocketAddr) -> std::io::Result<[UdpSocket; Endpoint::ALL.len()]> {
         for _ in 0..64 {
             let first = UdpSocket::bind(addr)?;
@@ -140,7 +141,8 @@ impl HardwareServer {
         ))
     }
 
-    /// The rotary manager's address (the linear manager and sensors are on the next ports).
+    /// The rotary manager's address (the linear manager, sensor and depth streams are on the
+    /// next three ports).
     pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
         self.sockets[0].local_addr()
     }
@@ -209,7 +211,7 @@ impl HardwareServer {
         }
         let session = self.session.as_mut().expect("opened above");
         let epoch = session.inbox.epoch();
-        if !session.inbox.admit(p, &mut self.stats) {
+        if !session.inbox.admit(p, endpoint, &mut self.stats) {
             return;
         }
         session.last_heard = now;
@@ -257,7 +259,8 @@ impl HardwareServer {
     }
 
     /// Run at `speed` times real time until the simulated time reaches `until` (s), `stop` is
-    /// set, or (with `idle_exit`) no command has come for that long (s) after the first.
+    /// set, or (with `idle_exit`) no command has come for that long (s) after the first. When
+    /// `stop` ends the run, the managers hold the rover as their watchdog does.
     pub fn run(
         &mut self,
         speed: f64,
@@ -273,7 +276,11 @@ impl HardwareServer {
                 (Some(limit), Some(last)) => self.bus.time() - last > limit,
                 _ => false,
             };
-            if idle || stop.load(Ordering::Relaxed) || until.is_some_and(|u| self.bus.time() >= u) {
+            if stop.load(Ordering::Relaxed) {
+                self.bus.hold();
+                break;
+            }
+            if idle || until.is_some_and(|u| self.bus.time() >= u) {
                 break;
             }
             self.poll()?;
@@ -293,7 +300,8 @@ impl HardwareServer {
                 // then show as gaps.
                 if self.session.is_some() {
                     for r in self.produced.drain(..) {
-                        let p = self.outbox.packet(r.stamp, r.body);
+                        let port = r.body.kind().endpoint().unwrap_or(Endpoint::Sensors);
+                        let p = self.outbox.packet(port, r.stamp, r.body);
                         self.stats.sent += 1;
                         self.outgoing.send(&self.link, &mut self.rng, p.stamp, p);
                     }

@@ -295,10 +295,12 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
             (Some(limit), Some(last)) => now - last > limit,
             _ => false,
         };
-        if idle
-            || stop.load(Ordering::Relaxed)
-            || options.until.is_some_and(|u| now + 0.5 * CLOCK_PERIOD >= u)
-        {
+        if stop.load(Ordering::Relaxed) {
+            // Told to stop: the managers hold the rover, as their watchdog does.
+            link.bus_mut().hold();
+            break;
+        }
+        if idle || options.until.is_some_and(|u| now + 0.5 * CLOCK_PERIOD >= u) {
             break;
         }
         let t = (k + 1) as f64 * CLOCK_PERIOD;
