@@ -333,13 +333,12 @@ fn a_udp_run_with_no_server_fails_fast_with_exit_2() {
     assert!(took < 8.0, "{took} s");
 }
 
-#[test]
-fn random_and_damaged_datagrams_at_every_port_are_counted_and_never_acted_on() {
+/// The hardware server in this process (the rover standing at Table 7.1's start) on four free
+/// ports, to be run on a thread of the test's.
+fn in_process_server() -> mammoth::hardware::HardwareServer {
     use mammoth::hardware::{FaultSchedule, HardwareBus, HardwareServer};
     use mammoth::twin::sensors::SensorNoise;
     use mammoth::twin::{RoverBuild, StartState, Twin};
-    use rand::{RngExt, SeedableRng};
-    use std::sync::atomic::{AtomicBool, Ordering};
     let twin = Twin::new(
         mammoth::default_world(),
         &mammoth::default_robot(),
@@ -349,13 +348,20 @@ fn random_and_damaged_datagrams_at_every_port_are_counted_and_never_acted_on() {
     )
     .unwrap();
     let bus = HardwareBus::new(twin, SensorNoise::default(), 1);
-    let mut server = HardwareServer::bind(
+    HardwareServer::bind(
         bus,
         "127.0.0.1:0".parse().unwrap(),
         FaultSchedule::default(),
         1,
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn random_and_damaged_datagrams_at_every_port_are_counted_and_never_acted_on() {
+    use rand::{RngExt, SeedableRng};
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let mut server = in_process_server();
     let addr = server.local_addr().unwrap();
     let stop = AtomicBool::new(false);
     let sent = 600;
@@ -449,26 +455,9 @@ fn sigterm_stops_mammoth_serve_with_its_counters_and_exit_0() {
 
 #[test]
 fn a_server_told_to_stop_holds_the_rover_as_its_watchdog_does() {
-    use mammoth::hardware::{FaultSchedule, HardwareBus, HardwareServer};
-    use mammoth::twin::sensors::SensorNoise;
-    use mammoth::twin::{ActuatorId, RoverBuild, StartState, Twin};
+    use mammoth::twin::ActuatorId;
     use std::sync::atomic::{AtomicBool, Ordering};
-    let twin = Twin::new(
-        mammoth::default_world(),
-        &mammoth::default_robot(),
-        RoverBuild::default(),
-        &StartState::table_7_1(),
-        1,
-    )
-    .unwrap();
-    let bus = HardwareBus::new(twin, SensorNoise::default(), 1);
-    let mut server = HardwareServer::bind(
-        bus,
-        "127.0.0.1:0".parse().unwrap(),
-        FaultSchedule::default(),
-        1,
-    )
-    .unwrap();
+    let mut server = in_process_server();
     let addr = server.local_addr().unwrap();
     let stop = AtomicBool::new(false);
     let wheel = ActuatorId {
