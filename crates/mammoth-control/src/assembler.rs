@@ -371,6 +371,19 @@ mod tests {
     }
 
     #[test]
+    fn a_strangers_datagram_is_corrupt_if_malformed_else_foreign() {
+        let mut a = FrameAssembler::default();
+        let good = encode(&mobility(7, 1, 0.1));
+        a.count_stranger(&good);
+        a.count_stranger(&good[..good.len() - 1]);
+        a.count_stranger(b"not a packet");
+        let s = a.stats();
+        assert_eq!((s.foreign, s.corrupt, s.accepted), (1, 2, 0));
+        assert_eq!(s.received(), 3);
+        assert_eq!(a.frame().rotary[0].position, 0.0, "nothing used");
+    }
+
+    #[test]
     fn a_restarted_sender_is_heard_at_once_and_its_old_packets_are_stale() {
         let mut a = FrameAssembler::default();
         for seq in 1..=500 {
