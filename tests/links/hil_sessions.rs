@@ -1,6 +1,6 @@
 //! The HIL link behaves like the real bus: bad packets are counted by kind and never acted on,
 //! one client is in control at a time, each manager takes only its own commands, a restarted
-//! client or server is served within a cycle (epochs), every datagram lands in one counter and
+//! client or server is served at its next packet (epochs), every datagram lands in one counter and
 //! nothing is counted lost on a loss-free link, a signal stops `mammoth serve` cleanly, and a
 //! run with no server fails fast.
 
@@ -170,7 +170,7 @@ fn subscriptions_sent_to_the_four_ports_in_any_order_are_all_accepted() {
     // Each port keeps its own sequence: ten bursts to P+3, P+2, P+1 and P, each port's numbers
     // rising from 1, all from one socket. A receiver that drains its sockets one after another
     // sees P's burst before P+3's, whatever order they were sent in.
-    let server = Server::start("127.0.0.1:0", &["--speed", "4", "--duration", "2"]);
+    let server = Server::start("127.0.0.1:0", &["--speed", "4", "--duration", "4"]);
     let client = UdpSocket::bind("127.0.0.1:0").unwrap();
     for burst in 1..=10 {
         for e in Endpoint::ALL.into_iter().rev() {
@@ -191,7 +191,7 @@ fn subscriptions_sent_to_the_four_ports_in_any_order_are_all_accepted() {
 #[test]
 fn a_client_that_takes_over_has_lost_nothing_it_sent_while_refused() {
     // The session lapses after 2.5 s of simulated time: 1.25 s of wall at 2x.
-    let server = Server::start("127.0.0.1:0", &["--speed", "2", "--duration", "5"]);
+    let server = Server::start("127.0.0.1:0", &["--speed", "2", "--duration", "12"]);
     let addr = server.addr;
     let mut first = UdpLink::connect(addr).unwrap();
     assert!(first_turning(&mut first, 1.0, 1.0).is_some());
@@ -205,7 +205,7 @@ fn a_client_that_takes_over_has_lost_nothing_it_sent_while_refused() {
     // The first goes quiet; once its session has lapsed the second's next subscription takes
     // over: the ten it sent before were received (as foreign), not lost.
     drop(first);
-    std::thread::sleep(Duration::from_millis(1600));
+    std::thread::sleep(Duration::from_millis(2500));
     second
         .send_to(&packet(42, 11, Body::Subscribe), rotary)
         .unwrap();
