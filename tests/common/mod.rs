@@ -1,6 +1,6 @@
 //! Shared by the integration tests: `mammoth serve` in its own process, and runs two at a time.
 
-#![allow(dead_code)] // each test file uses its own part
+#![allow(dead_code)] // each test binary uses its own part
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
