@@ -1,7 +1,7 @@
 //! The ROS 2 face against another DDS implementation: `mammoth serve --ros2` on a domain of its
 //! own, and tests/ros2/cyclone_client.py (Cyclone DDS from PyPI, no ROS installed) reading its
 //! topics under their standard type names, refusing bad samples, driving it with /cmd_vel and
-//! taking its hips with joint goals.
+//! taking its hips with joint goals; and SIGTERM stopping the node cleanly.
 #![cfg(feature = "ros2")]
 
 use crate::common;
@@ -159,4 +159,33 @@ fn a_cyclone_dds_client_reads_the_twin_and_drives_it_at_the_commanded_speed() {
     }
     assert!(count_before(summary, "watchdog stops") >= 1, "{summary}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sigterm_stops_the_ros2_face_with_its_report_and_exit_0() {
+    use std::io::{BufRead, BufReader};
+    let domain = 200 + std::process::id() % 30;
+    let mut serve = Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args(["serve", "--ros2", "--domain-id", &domain.to_string()])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(serve.stderr.take().unwrap());
+    let mut first = String::new();
+    stderr.read_line(&mut first).unwrap();
+    assert!(first.contains("ROS 2 node /mammoth_twin"), "{first}");
+    // A second of the node running, then the signal a service manager sends.
+    std::thread::sleep(std::time::Duration::from_secs(1));
+    let kill = Command::new("kill")
+        .args(["-TERM", &serve.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let mut log = String::new();
+    stderr.read_to_string(&mut log).unwrap();
+    let status = serve.wait().unwrap();
+    assert_eq!(status.code(), Some(0), "{status:?}: {log}");
+    assert!(log.contains("stopped by a signal"), "{log}");
+    assert!(log.contains("samples published"), "{log}");
+    assert!(log.contains("mammoth serve: final pose x "), "{log}");
 }
