@@ -114,39 +114,32 @@ impl Server {
         }
     }
 
-    /// Send the server process `signal` (`INT`, `TERM`) with kill(1).
+    /// Send the server process `signal` (`INT`, `TERM`).
     pub fn signal(&self, signal: &str) {
-        let status = Command::new("kill")
-            .arg(format!("-{signal}"))
-            .arg(self.child.id().to_string())
-            .status()
-            .expect("kill(1)");
-        assert!(status.success(), "kill -{signal}");
+        send_signal(self.child.id(), signal);
     }
 
-    /// [`Self::finish`], then the process's exit status (waited for at most `limit`) and every
-    /// line it wrote to standard error after its address.
+    /// Wait (at most `limit`) for the process to exit, then its report's counters, its exit
+    /// status and every line it wrote to standard error after its address.
     pub fn finish_and_exit(
         mut self,
         limit: std::time::Duration,
     ) -> (BTreeMap<String, u64>, std::process::ExitStatus, String) {
-        let mut text = String::new();
-        for line in (&mut self.stderr).lines() {
-            let line = line.unwrap();
-            text.push_str(&line);
-            text.push('\n');
-        }
+        // Waited for first, so that a server that never exits fails the test rather than
+        // blocking it on a standard error that never closes (its few lines fit the pipe).
         let start = std::time::Instant::now();
         let status = loop {
             if let Some(status) = self.child.try_wait().unwrap() {
                 break status;
             }
-            assert!(
-                start.elapsed() < limit,
-                "still running after {limit:?}: {text}"
-            );
+            assert!(start.elapsed() < limit, "still running after {limit:?}");
             std::thread::sleep(std::time::Duration::from_millis(20));
         };
+        let mut text = String::new();
+        for line in (&mut self.stderr).lines() {
+            text.push_str(&line.unwrap());
+            text.push('\n');
+        }
         (counters(&text), status, text)
     }
 
@@ -169,6 +162,16 @@ impl Server {
         }
         (counts, end.expect("the server printed no final pose"))
     }
+}
+
+/// Send process `pid` the signal `signal` (`INT`, `TERM`) with kill(1).
+pub fn send_signal(pid: u32, signal: &str) {
+    let status = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(pid.to_string())
+        .status()
+        .expect("kill(1)");
+    assert!(status.success(), "kill -{signal} {pid}");
 }
 
 /// The counters of a `mammoth serve` report line in `text` ("... received: 12 accepted, 0

@@ -176,11 +176,7 @@ fn sigterm_stops_the_ros2_face_with_its_report_and_exit_0() {
     assert!(first.contains("ROS 2 node /mammoth_twin"), "{first}");
     // A second of the node running, then the signal a service manager sends.
     std::thread::sleep(std::time::Duration::from_secs(1));
-    let kill = Command::new("kill")
-        .args(["-TERM", &serve.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
+    common::send_signal(serve.id(), "TERM");
     let mut log = String::new();
     stderr.read_to_string(&mut log).unwrap();
     let status = serve.wait().unwrap();
