@@ -3,8 +3,8 @@
 //!
 //! Every packet carries its sender's **epoch**, a nonzero number the sender draws when it starts
 //! (and a server draws again for each new client session), and a **sequence number** per kind
-//! and port that starts at 1 in each epoch ([`Outbox`]). A receiver that sees a new epoch starts over;
-//! packets of an epoch it has left are stale ([`crate::assembler::Inbox`]).
+//! and port that starts at 1 in each epoch ([`Outbox`]). A receiver that sees a new epoch starts
+//! over; packets of an epoch it has left are stale ([`crate::assembler::Inbox`]).
 
 use thiserror::Error;
 
