@@ -14,6 +14,9 @@ pub(crate) struct ScenarioFile {
     #[serde(default)]
     pub description: String,
     pub world: Option<Spanned<String>>,
+    /// The soil, in place of the world's: a table like a world file's `[soil]`.
+    #[serde(default)]
+    pub soil: Option<Spanned<toml::Value>>,
     pub seed: Option<u64>,
     pub duration_s: Spanned<f64>,
     pub link: Option<Spanned<String>>,

@@ -219,13 +219,18 @@ impl Scenario {
         let bad = |b: check::Bad| fail(b.at, &b.field, b.message);
         let file: ScenarioFile = toml::from_str(text)
             .map_err(|e| fail(e.span().map(|s| s.start), "", e.message().to_string()))?;
-        let world = match &file.world {
+        let mut world = match &file.world {
             None => crate::default_world(),
             Some(w) => {
                 let p = path.parent().unwrap_or(Path::new(".")).join(w.get_ref());
                 World::load(&p).map_err(|e| fail(Some(w.span().start), "world", e.to_string()))?
             }
         };
+        if let Some(soil) = &file.soil {
+            world.soil =
+                mammoth_world::SoilMap::from_table(soil.get_ref().clone(), &world.extent())
+                    .map_err(|(field, message)| fail(Some(soil.span().start), &field, message))?;
+        }
         let duration = check::duration(&file.duration_s).map_err(bad)?;
         let link = match &file.link {
             None => LinkSpec::InProcess,

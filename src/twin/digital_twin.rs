@@ -24,10 +24,14 @@ use crate::twin::physics_world::{PHYSICS_DT, PhysicsWorld};
 use crate::twin::rapier_rover::{RapierRover, RoverContact, from_vector, to_vector};
 use crate::twin::robot_description::RobotDescription;
 use crate::twin::rover_build::RoverBuild;
-use crate::twin::soil::{SoilContact, WheelShear};
 use crate::twin::start_state::StartState;
+use crate::twin::terramechanics::rigid_ground::{SoilContact, WheelShear};
+use crate::twin::terramechanics::{
+    GroundPlane, RutGrid, SoilContactFilter, Tyre, WheelMotion, WheelSoil, WheelSoilForce,
+};
 use crate::twin::touches::{Touch, TouchLog};
 use mammoth_control::actuators::{ActuatorId, ActuatorRole};
+use mammoth_world::{ShapeRole, Soil};
 use rapier3d_f64::prelude::ColliderHandle;
 
 /// Torsional stiffness of the thigh's actuator, screw and structure at the joint (N m/rad): a
@@ -86,6 +90,10 @@ pub struct Twin {
     thighs: [LinearActuator; LEG_COUNT],
     thigh_load: [f64; LEG_COUNT],
     soil: [WheelShear; LEG_COUNT],
+    terrain_soil: [WheelSoil; LEG_COUNT],
+    soil_readings: [WheelSoilForce; LEG_COUNT],
+    ruts: RutGrid,
+    tyre: Tyre,
     unpowered: Vec<ActuatorId>,
     bus: PowerBus,
     rng: ChaCha8Rng,
@@ -225,6 +233,10 @@ impl Twin {
             thighs: thigh_actuators,
             thigh_load: [0.0; LEG_COUNT],
             soil: [WheelShear::default(); LEG_COUNT],
+            terrain_soil: [WheelSoil::default(); LEG_COUNT],
+            soil_readings: [WheelSoilForce::default(); LEG_COUNT],
+            ruts: RutGrid::default(),
+            tyre: Tyre::mammoth(),
             unpowered: Vec::new(),
             bus: PowerBus::default(),
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -244,6 +256,27 @@ impl Twin {
                     .collect::<Vec<_>>()
             })
             .collect();
+        if !twin.world.soil.all_rigid() {
+            let tyres = (0..LEG_COUNT)
+                .flat_map(|leg| {
+                    let wheel = twin.rover.joints[twin.slots[leg].wheel].child;
+                    twin.physics.bodies[wheel].colliders().to_vec()
+                })
+                .collect();
+            let ground = twin
+                .physics
+                .fixed
+                .iter()
+                .filter(|f| matches!(f.role, ShapeRole::Floor | ShapeRole::Terrain))
+                .map(|f| f.collider)
+                .collect();
+            let soil = twin.world.soil.clone();
+            twin.physics.filter_tyres(SoilContactFilter {
+                tyres,
+                ground,
+                soil,
+            });
+        }
         let names = description.links.iter().map(|l| l.name.clone()).collect();
         twin.touches = TouchLog::new(rover_colliders, names, &twin.physics.fixed);
         for (leg, thigh) in thighs.iter().enumerate() {
@@ -382,12 +415,53 @@ impl Twin {
         self.touches.record(t, self.physics.drain_forces());
     }
 
-    /// The soil's grip on each wheel ([`crate::twin::soil`]) from its contact in the last step.
+    /// The ground's action on each wheel: the grip of its rigid contacts in the last step
+    /// ([`crate::twin::terramechanics::rigid_ground`]), and the deformable soil under it
+    /// ([`crate::twin::terramechanics::wheel_soil`]).
     fn apply_soil(&mut self, dt: f64) {
         for leg in 0..LEG_COUNT {
             let slot = &self.rover.joints[self.slots[leg].wheel];
             let wheel = slot.child;
             let axle = from_vector(self.physics.bodies[wheel].rotation() * slot.axis);
+            let body = &self.physics.bodies[wheel];
+            let centre = from_vector(body.translation());
+            self.soil_readings[leg] = match self.world.soil.at(centre.x, centre.y) {
+                Soil::Rigid => {
+                    self.terrain_soil[leg].reset();
+                    WheelSoilForce::default()
+                }
+                Soil::Deformable(params) => {
+                    let [nx, ny, nz] = self.world.normal_at(centre.x, centre.y);
+                    let ground = GroundPlane {
+                        point: Vector3::new(
+                            centre.x,
+                            centre.y,
+                            self.world.height_at(centre.x, centre.y),
+                        ),
+                        normal: Vector3::new(nx, ny, nz),
+                    };
+                    let motion = WheelMotion {
+                        centre,
+                        axle,
+                        linvel: from_vector(body.linvel()),
+                        angvel: from_vector(body.angvel()),
+                    };
+                    self.terrain_soil[leg].step(
+                        params,
+                        &self.tyre,
+                        &motion,
+                        &ground,
+                        &mut self.ruts,
+                        dt,
+                    )
+                }
+            };
+            let reading = self.soil_readings[leg];
+            if reading.force != Vector3::zeros() {
+                let body = &mut self.physics.bodies[wheel];
+                body.add_force_at_point(to_vector(&reading.force), to_vector(&centre), false);
+                body.add_torque(to_vector(&reading.torque), false);
+            }
             let contact = self.physics.ground_contact(wheel);
             let soil = contact.map(|c| {
                 let n = from_vector(c.normal);
@@ -590,16 +664,33 @@ impl Twin {
     }
 
     /// The contact points of each wheel with the world (m) and the normal impulse of the last
-    /// step at each (N s).
+    /// step at each (N s): the solver's rigid contacts, and the soil's at the rim's lowest point.
     pub fn wheel_contacts(&self) -> [Vec<(Vector3<f64>, f64)>; LEG_COUNT] {
         std::array::from_fn(|leg| {
             let child = self.rover.joints[self.slots[leg].wheel].child;
-            self.physics
+            let mut points: Vec<_> = self
+                .physics
                 .contacts_of(child)
                 .into_iter()
                 .map(|(p, impulse)| (from_vector(p), impulse))
-                .collect()
+                .collect();
+            let soil = &self.soil_readings[leg];
+            if soil.load > 0.0 {
+                points.push((soil.point, soil.load * PHYSICS_DT));
+            }
+            points
         })
+    }
+
+    /// Each wheel's action from the deformable soil in the last step: sinkage, slip, load
+    /// (zero on rigid ground).
+    pub fn wheel_soil(&self) -> &[WheelSoilForce; LEG_COUNT] {
+        &self.soil_readings
+    }
+
+    /// The ruts the wheels have left.
+    pub fn ruts(&self) -> &RutGrid {
+        &self.ruts
     }
 
     /// How far leg `leg`'s wheel is above the world (m), up to 1 m.

@@ -17,8 +17,8 @@ pub mod rapier_rover;
 pub mod robot_description;
 pub mod rover_build;
 pub mod sensors;
-pub mod soil;
 mod start_state;
+pub mod terramechanics;
 pub mod touches;
 pub mod urdf_writer;
 

@@ -1,6 +1,8 @@
 //! The rapier world: the sets, the pipeline and the fixed colliders of a [`World`].
 
 use mammoth_world::{ShapeRole, World};
+
+use crate::twin::terramechanics::SoilContactFilter;
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::*;
 
@@ -94,6 +96,7 @@ pub struct PhysicsWorld {
     /// The world's fixed parts, in the order they were added.
     pub fixed: Vec<FixedPart>,
     forces: ForceLog,
+    tyre_filter: Option<SoilContactFilter>,
 }
 
 impl PhysicsWorld {
@@ -133,6 +136,7 @@ impl PhysicsWorld {
             parameters,
             fixed: Vec::new(),
             forces: ForceLog::default(),
+            tyre_filter: None,
         }
     }
 
@@ -159,8 +163,23 @@ impl PhysicsWorld {
         }
     }
 
+    /// Hand the tyres' contacts with the ground on deformable soil to the soil model
+    /// ([`SoilContactFilter`]).
+    pub fn filter_tyres(&mut self, filter: SoilContactFilter) {
+        for &c in &filter.ground {
+            if let Some(collider) = self.colliders.get_mut(c) {
+                collider.set_active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
+            }
+        }
+        self.tyre_filter = Some(filter);
+    }
+
     /// Advance by one step.
     pub fn step(&mut self) {
+        let hooks: &dyn PhysicsHooks = match &self.tyre_filter {
+            Some(filter) => filter,
+            None => &(),
+        };
         self.pipeline.step(
             Vector::new(0.0, 0.0, -GRAVITY),
             &self.parameters,
@@ -173,7 +192,7 @@ impl PhysicsWorld {
             &mut self.multibodies,
             &mut self.soft_bodies,
             &mut self.ccd,
-            &(),
+            hooks,
             &self.forces,
         );
     }

@@ -86,7 +86,7 @@ pub struct RoverContact {
     /// The links whose colliders are tyres (by name suffix, e.g. `_wheel`).
     pub tyre_suffix: &'static str,
     /// Tyre friction coefficient, combined with the ground's by the smaller (so 0 leaves the
-    /// tyres' grip to [`crate::twin::soil`]).
+    /// tyres' grip to [`crate::twin::terramechanics::rigid_ground`]).
     pub tyre_friction: f64,
     /// Friction of every other part.
     pub structure_friction: f64,

@@ -21,6 +21,8 @@ pub(crate) struct WorldFile {
     pub obstacles: Vec<Spanned<ObstacleFile>>,
     #[serde(default)]
     pub planning: Option<Spanned<crate::planning::PlanningFile>>,
+    #[serde(default)]
+    pub soil: Option<Spanned<crate::soil::SoilFile>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -50,6 +52,18 @@ pub(crate) struct PatchFile {
     pub mounds: Vec<MoundFile>,
     #[serde(default)]
     pub craters: Vec<CraterFile>,
+    #[serde(default)]
+    pub ramps: Vec<RampFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RampFile {
+    /// Where the incline starts and ends along x (m).
+    pub from_x: f64,
+    pub to_x: f64,
+    /// Its angle up along +x (deg).
+    pub angle_deg: f64,
 }
 
 fn default_taper() -> f64 {

@@ -35,6 +35,7 @@ mod file;
 mod obstacle;
 mod planning;
 mod rect;
+mod soil;
 mod terrain;
 mod world;
 
@@ -42,7 +43,8 @@ pub use error::WorldError;
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use planning::{MAX_SAMPLES, MAX_TIME_LIMIT_S, PlanningPose, PlanningSetup};
 pub use rect::Rect;
-pub use terrain::{Crater, HeightGrid, Mound, Terrain, TerrainPatch};
+pub use soil::{SOIL_PRESETS, Soil, SoilMap, SoilParameters};
+pub use terrain::{Crater, HeightGrid, Mound, Ramp, Terrain, TerrainPatch};
 pub use world::{PlacedShape, Region, ShapeRole, Walls, World};
 
 /// Re-exported so that users of the shapes need no separate dependency.

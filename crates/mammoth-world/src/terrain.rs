@@ -27,6 +27,23 @@ pub struct Crater {
     pub rim_height: f64,
 }
 
+/// An incline up along +x: flat before `from_x`, rising at `angle` to `to_x`, level beyond.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ramp {
+    /// Where it starts (m).
+    pub from_x: f64,
+    /// Where it ends (m).
+    pub to_x: f64,
+    /// Its angle (rad).
+    pub angle: f64,
+}
+
+impl Ramp {
+    fn height_at(&self, x: f64) -> f64 {
+        self.angle.tan() * (x.clamp(self.from_x, self.to_x) - self.from_x)
+    }
+}
+
 impl Mound {
     fn height_at(&self, x: f64, y: f64) -> f64 {
         let (dx, dy) = (x - self.center[0], y - self.center[1]);
@@ -62,6 +79,8 @@ pub struct TerrainPatch {
     pub mounds: Vec<Mound>,
     /// Its craters.
     pub craters: Vec<Crater>,
+    /// Its inclines.
+    pub ramps: Vec<Ramp>,
 }
 
 impl TerrainPatch {
@@ -71,7 +90,8 @@ impl TerrainPatch {
             return 0.0;
         }
         let raw: f64 = self.mounds.iter().map(|m| m.height_at(x, y)).sum::<f64>()
-            + self.craters.iter().map(|c| c.height_at(x, y)).sum::<f64>();
+            + self.craters.iter().map(|c| c.height_at(x, y)).sum::<f64>()
+            + self.ramps.iter().map(|r| r.height_at(x)).sum::<f64>();
         raw * self.blend(x, y)
     }
 

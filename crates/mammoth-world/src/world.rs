@@ -7,9 +7,10 @@ use parry3d_f64::shape::SharedShape;
 use parry3d_f64::utils::Array2;
 
 use crate::file::{ObstacleFile, WorldFile};
+use crate::soil::{SoilFile, SoilMap};
 use crate::{
-    Crater, HeightGrid, Mound, Obstacle, ObstacleShape, PlanningSetup, Rect, Terrain, TerrainPatch,
-    WorldError,
+    Crater, HeightGrid, Mound, Obstacle, ObstacleShape, PlanningSetup, Ramp, Rect, Terrain,
+    TerrainPatch, WorldError,
 };
 
 /// A named area of the ground (the highway, the mounds, ...).
@@ -76,6 +77,8 @@ pub struct World {
     pub obstacles: Vec<Obstacle>,
     /// The planning problem posed in this world, if any.
     pub planning: Option<PlanningSetup>,
+    /// The soil under the wheels (rigid where the file has no `[soil]`).
+    pub soil: SoilMap,
     /// The file it came from.
     pub source: PathBuf,
 }
@@ -248,12 +251,34 @@ impl World {
                     rim_height: c.rim_height,
                 });
             }
+            let mut ramps = Vec::new();
+            for (k, r) in p.ramps.iter().enumerate() {
+                let ok = r.from_x.is_finite()
+                    && r.to_x.is_finite()
+                    && r.to_x > r.from_x
+                    && r.angle_deg.is_finite()
+                    && r.angle_deg.abs() < 60.0
+                    && (r.to_x - r.from_x) * r.angle_deg.to_radians().tan().abs() <= MAX_HEIGHT;
+                if !ok {
+                    return Err(err(
+                        format!("{field}.ramps[{k}]"),
+                        at,
+                        "needs from_x < to_x and an angle within ±60 deg".into(),
+                    ));
+                }
+                ramps.push(Ramp {
+                    from_x: r.from_x,
+                    to_x: r.to_x,
+                    angle: r.angle_deg.to_radians(),
+                });
+            }
             patches.push(TerrainPatch {
                 name: p.name.clone(),
                 area,
                 taper: p.taper,
                 mounds,
                 craters,
+                ramps,
             });
         }
         let walls = match &file.walls {
@@ -386,7 +411,13 @@ impl World {
             ),
             None => None,
         };
+        let soil = match &file.soil {
+            Some(spanned) => soil_map(spanned, &extent)
+                .map_err(|(field, msg)| err(field, Some(spanned.span().start), msg))?,
+            None => SoilMap::default(),
+        };
         Ok(World {
+            soil,
             planning,
             name: file.name,
             description: file.description,
@@ -402,6 +433,16 @@ impl World {
             obstacles,
             source: path.to_path_buf(),
         })
+    }
+
+    /// The terrain's upward unit normal at (x, y), obstacles aside, from central differences
+    /// over a centimetre.
+    pub fn normal_at(&self, x: f64, y: f64) -> [f64; 3] {
+        let h = 0.005;
+        let dx = (self.height_at(x + h, y) - self.height_at(x - h, y)) / (2.0 * h);
+        let dy = (self.height_at(x, y + h) - self.height_at(x, y - h)) / (2.0 * h);
+        let norm = (dx * dx + dy * dy + 1.0).sqrt();
+        [-dx / norm, -dy / norm, 1.0 / norm]
     }
 
     /// The world's extent.
@@ -509,4 +550,62 @@ fn patch_heightfield(terrain: &Terrain, patch: &TerrainPatch) -> (Pose, SharedSh
         pose,
         SharedShape::heightfield(Array2::new(rows, cols, data), scale),
     )
+}
+
+impl SoilMap {
+    /// A `[soil]` table given apart from a world file (a scenario's soil in place of its
+    /// world's), checked against the world's `extent`; errors as (field, what is wrong), the
+    /// field starting `soil.`.
+    pub fn from_table(table: toml::Value, extent: &Rect) -> Result<SoilMap, (String, String)> {
+        // Through text, which carries the regions' spans.
+        let text = toml::to_string(&table).map_err(|e| ("soil".to_string(), e.to_string()))?;
+        let file: SoilFile = toml::from_str(&text)
+            .map_err(|e: toml::de::Error| ("soil".to_string(), e.message().to_string()))?;
+        soil_map_of(&file, extent)
+    }
+}
+
+/// The `[soil]` table as a map, or (field, what is wrong).
+fn soil_map(spanned: &toml::Spanned<SoilFile>, extent: &Rect) -> Result<SoilMap, (String, String)> {
+    soil_map_of(spanned.get_ref(), extent)
+}
+
+fn soil_map_of(file: &SoilFile, extent: &Rect) -> Result<SoilMap, (String, String)> {
+    if let Some(key) = file.unknown.keys().next() {
+        return Err((format!("soil.{key}"), "unknown field".into()));
+    }
+    let default = file
+        .fields
+        .soil()
+        .map_err(|(f, m)| (format!("soil.{f}"), m))?;
+    let mut regions = Vec::new();
+    for (i, r) in file.regions.iter().enumerate() {
+        let r = r.get_ref();
+        let field = format!("soil.regions[{i}]");
+        if let Some(key) = r.unknown.keys().next() {
+            return Err((format!("{field}.{key}"), "unknown field".into()));
+        }
+        let area = Rect {
+            min: r.min,
+            max: r.max,
+        };
+        if !finite(&r.min) || !finite(&r.max) || r.max[0] <= r.min[0] || r.max[1] <= r.min[1] {
+            return Err((
+                field,
+                format!("soil region \"{}\": min must be below max", r.name),
+            ));
+        }
+        if area.intersection(extent).is_none() {
+            return Err((
+                field,
+                format!("soil region \"{}\" lies outside the world", r.name),
+            ));
+        }
+        let soil = r
+            .fields
+            .soil()
+            .map_err(|(f, m)| (format!("{field}.{f}"), m))?;
+        regions.push((r.name.clone(), area, soil));
+    }
+    Ok(SoilMap { default, regions })
 }

@@ -1,5 +1,5 @@
-//! How a wheel grips the ground: the shear of the soil under it, in place of the solver's rigid
-//! Coulomb friction.
+//! How a wheel grips rigid ground (the `rigid` soil, obstacles and walls): the shear of the
+//! contact, in place of the solver's rigid Coulomb friction.
 //!
 //! Rigid friction holds a wheel exactly where it stands until the tangential force reaches
 //! mu N, so four wheels on the ground close a stiff loop through the legs, and any mismatch
