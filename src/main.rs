@@ -51,6 +51,7 @@ fn dispatch(cli: cli::Cli) -> anyhow::Result<ExitCode> {
         cli::Command::Plan(args) => cli::plan::run(&args),
         cli::Command::Bench(args) => cli::planner_bench::run(&args),
         cli::Command::Sweep(args) => cli::sweep::run(&args),
+        cli::Command::Rig(args) => cli::rig::run(&args),
         cli::Command::Report(args) => match &args.what {
             cli::ReportWhat::PlanFollowing(a) => cli::plan_following_report::run_report(a),
             cli::ReportWhat::MobilityModes(a) => cli::mobility_report::run_report(a),

@@ -15,6 +15,7 @@ pub mod plan_following_plots;
 pub mod plan_following_report;
 pub mod planner_bench;
 pub mod planner_plots;
+pub mod rig;
 pub mod run;
 pub mod scenarios;
 pub mod serve;
@@ -62,6 +63,9 @@ pub enum Command {
     /// [--jobs N] [--shard K/N]` runs the cases (one JSON each, finished ones skipped);
     /// `mammoth sweep merge DIR` gathers them into cases.csv, summary.md and plots.
     Sweep(sweep::SweepArgs),
+    /// Test rigs: `mammoth rig wheel` runs a wheel on a carriage over a soil bin (drawbar pull,
+    /// torque and sinkage against slip).
+    Rig(rig::RigArgs),
 }
 
 /// Arguments of `mammoth report`.

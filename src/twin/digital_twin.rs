@@ -233,7 +233,7 @@ impl Twin {
             thighs: thigh_actuators,
             thigh_load: [0.0; LEG_COUNT],
             soil: [WheelShear::default(); LEG_COUNT],
-            terrain_soil: [WheelSoil::default(); LEG_COUNT],
+            terrain_soil: std::array::from_fn(|leg| WheelSoil::new(leg as u8)),
             soil_readings: [WheelSoilForce::default(); LEG_COUNT],
             ruts: RutGrid::default(),
             tyre: Tyre::mammoth(),

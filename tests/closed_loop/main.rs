@@ -16,3 +16,4 @@ mod suspension_crossing;
 mod terrain_mapping;
 mod twin_acceptance;
 mod urdf_model;
+mod wheel_soil;

@@ -16,10 +16,29 @@ pub const RUT_CELL: f64 = 0.02;
 /// A fixed-key hasher, so that the grid's layout never depends on the process.
 type FixedHasher = BuildHasherDefault<std::collections::hash_map::DefaultHasher>;
 
+/// Who pressed a cell last, and when along its own travel: a wheel tells its own fresh track
+/// (the rear of its contact, which Wong and Reece's distribution covers) from an older rut.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Presser {
+    /// The wheel (a leg's index).
+    pub wheel: u8,
+    /// How far the wheel had rolled over the ground when it pressed the cell (m).
+    pub travel: f64,
+}
+
+/// One cell: its plastic sinkage (m) and who made it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RutCell {
+    /// The plastic sinkage below the original surface (m).
+    pub depth: f64,
+    /// The wheel that last pressed it deeper.
+    pub by: Presser,
+}
+
 /// The ruts: the plastic sinkage of each touched cell (m).
 #[derive(Clone, Debug, Default)]
 pub struct RutGrid {
-    cells: HashMap<(i32, i32), f64, FixedHasher>,
+    cells: HashMap<(i32, i32), RutCell, FixedHasher>,
 }
 
 fn cell(x: f64, y: f64) -> (i32, i32) {
@@ -29,7 +48,12 @@ fn cell(x: f64, y: f64) -> (i32, i32) {
 impl RutGrid {
     /// The plastic sinkage at (x, y) (m): 0 on soil no wheel has pressed.
     pub fn sinkage_at(&self, x: f64, y: f64) -> f64 {
-        self.cells.get(&cell(x, y)).copied().unwrap_or(0.0)
+        self.cells.get(&cell(x, y)).map_or(0.0, |c| c.depth)
+    }
+
+    /// The cell at (x, y), if pressed.
+    pub fn cell_at(&self, x: f64, y: f64) -> Option<RutCell> {
+        self.cells.get(&cell(x, y)).copied()
     }
 
     /// The centre of the cell that holds (x, y).
@@ -39,13 +63,13 @@ impl RutGrid {
     }
 
     /// Record that the soil at (x, y) has been pressed `depth` (m) below its original surface.
-    pub fn press(&mut self, x: f64, y: f64, depth: f64) {
+    pub fn press(&mut self, x: f64, y: f64, depth: f64, by: Presser) {
         if depth <= 0.0 {
             return;
         }
-        let slot = self.cells.entry(cell(x, y)).or_insert(0.0);
-        if depth > *slot {
-            *slot = depth;
+        let slot = self.cells.entry(cell(x, y)).or_default();
+        if depth > slot.depth {
+            *slot = RutCell { depth, by };
         }
     }
 
@@ -61,7 +85,7 @@ impl RutGrid {
 
     /// Every pressed cell as (centre x, centre y, sinkage), sorted by cell.
     pub fn cells(&self) -> Vec<(f64, f64, f64)> {
-        let mut keys: Vec<_> = self.cells.iter().map(|(&k, &d)| (k, d)).collect();
+        let mut keys: Vec<_> = self.cells.iter().map(|(&k, c)| (k, c.depth)).collect();
         keys.sort_by_key(|&(k, _)| k);
         keys.into_iter()
             .map(|((i, j), d)| ((i as f64 + 0.5) * RUT_CELL, (j as f64 + 0.5) * RUT_CELL, d))
@@ -86,12 +110,13 @@ mod tests {
     #[test]
     fn a_cell_keeps_its_deepest_pressing() {
         let mut g = RutGrid::default();
+        let by = Presser::default();
         assert_eq!(g.sinkage_at(1.0, 2.0), 0.0);
-        g.press(1.001, 2.001, 0.02);
-        g.press(1.005, 2.005, 0.01);
+        g.press(1.001, 2.001, 0.02, by);
+        g.press(1.005, 2.005, 0.01, by);
         assert_eq!(g.sinkage_at(1.009, 2.009), 0.02);
         assert_eq!(g.sinkage_at(1.021, 2.0), 0.0);
-        g.press(-0.001, 0.0, 0.03);
+        g.press(-0.001, 0.0, 0.03, by);
         assert_eq!(g.sinkage_at(-0.019, 0.001), 0.03);
         assert_eq!(g.len(), 2);
     }

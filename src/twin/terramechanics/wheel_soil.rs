@@ -35,7 +35,7 @@
 use mammoth_world::SoilParameters;
 use nalgebra::{Vector2, Vector3};
 
-use super::rut_grid::RutGrid;
+use super::rut_grid::{Presser, RutGrid};
 
 /// Points along the contact arc, per line.
 pub const ARC_POINTS: usize = 8;
@@ -192,6 +192,10 @@ pub struct WheelSoil {
     /// How far the arc has turned from the standing wheel's symmetric shape (0) to the rolling
     /// wheel's (+1 rolling forward, -1 backward).
     rolling: f64,
+    /// How far the wheel has rolled over the ground (m), forwards and backwards alike.
+    travel: f64,
+    /// Which wheel it is, to tell its fresh track from older ruts.
+    pub wheel: u8,
 }
 
 /// The pressure law of one soil under one tyre.
@@ -253,9 +257,21 @@ impl PressureLaw {
 }
 
 impl WheelSoil {
+    /// Wheel `wheel`'s soil state.
+    pub fn new(wheel: u8) -> Self {
+        Self {
+            wheel,
+            ..Self::default()
+        }
+    }
+
     /// Forget the shear and the arc's shape (the wheel left the soil).
     pub fn reset(&mut self) {
-        *self = Self::default();
+        *self = Self {
+            travel: self.travel,
+            wheel: self.wheel,
+            ..Self::default()
+        };
     }
 
     /// The soil's action on the wheel over a step of `dt` (s); the shear state and the ruts
@@ -289,6 +305,7 @@ impl WheelSoil {
         let r_omega = v_f - bottom_velocity.dot(&forward);
         let slip = ((r_omega - v_f) / r_omega.abs().max(v_f.abs()).max(CREEP)).clamp(-1.0, 1.0);
         let spin = m.angvel.dot(&a);
+        let shape_turn = m.angvel - a * spin;
         // The rear of the arc unloads as the wheel leaves the soil it pressed: over a travel of
         // the arc's half chord, not at once (a wheel rocking on the spot keeps its shape).
         let chord = r * theta1.sin();
@@ -301,6 +318,16 @@ impl WheelSoil {
         };
         self.rolling += (toward - self.rolling) * (v_f.abs() * dt / chord.max(1e-3)).min(1.0);
         let moving = self.rolling.abs();
+        self.travel += v_f.abs() * dt;
+        let me = Presser {
+            wheel: self.wheel,
+            travel: self.travel,
+        };
+        // A cell this wheel pressed within the last two chords is its own track.
+        let older_rut = |ruts: &RutGrid, q: &Vector3<f64>| {
+            ruts.cell_at(q.x, q.y)
+                .is_some_and(|c| c.by.wheel != me.wheel || me.travel - c.by.travel > 2.0 * chord)
+        };
         let dir = if self.rolling < 0.0 { -1.0 } else { 1.0 };
         let slip = slip * moving;
         // The arc in the frame of the motion: entry `front`, exit `rear`, peak `theta_m`.
@@ -374,24 +401,34 @@ impl WheelSoil {
                 if j.norm() > limit {
                     j *= limit / j.norm();
                 }
-                // The normal stress: local in front of theta_m, mirrored behind it.
-                let eval = if along >= theta_m {
-                    theta
-                } else {
-                    dir * (front - (along - rear) / (theta_m - rear) * (front - theta_m))
+                // The normal stress: local in front of theta_m; behind it Wong and Reece's
+                // mirror of the front, or in a rut the soil's own stress where that is more.
+                let local = |q: &Vector3<f64>| {
+                    // The soil under q sinks as the tyre's shape moves over it: its spin about
+                    // the axle moves no soil.
+                    let rate = -(m.linvel + shape_turn.cross(&(q - m.centre))).dot(&n);
+                    law.soil_stress(depth_of(q), rate, ruts.sinkage_at(q.x, q.y), rim_at_cell(q))
                 };
-                let (_, q) = point_at(&side, eval);
-                let rate = -(m.linvel + m.angvel.cross(&(q - m.centre))).dot(&n);
-                let sigma = law.soil_stress(
-                    depth_of(&q),
-                    rate,
-                    ruts.sinkage_at(q.x, q.y),
-                    rim_at_cell(&q),
-                ) + law
-                    .base_stress(depth_of(&p), -(m.linvel + m.angvel.cross(&lever)).dot(&n));
+                let soil_sigma = if along >= theta_m {
+                    local(&p)
+                } else {
+                    let mirror =
+                        dir * (front - (along - rear) / (theta_m - rear) * (front - theta_m));
+                    let ahead = point_at(&side, mirror).1;
+                    let wong_reece = local(&ahead);
+                    // Wong and Reece's rear mirrors virgin soil ahead; rolling in an older rut,
+                    // the rear bears on the rut's floor.
+                    if older_rut(ruts, &ahead) {
+                        wong_reece.max(local(&p))
+                    } else {
+                        wong_reece
+                    }
+                };
+                let sigma = soil_sigma
+                    + law.base_stress(depth_of(&p), -(m.linvel + m.angvel.cross(&lever)).dot(&n));
                 for across in [-0.25, 0.25] {
                     let c = p + a * (across * line_width);
-                    ruts.press(c.x, c.y, rim_at_cell(&c).min(law.layer));
+                    ruts.press(c.x, c.y, rim_at_cell(&c).min(law.layer), me);
                 }
                 if sigma <= 0.0 {
                     j = Vector2::zeros();
