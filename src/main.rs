@@ -55,6 +55,7 @@ fn dispatch(cli: cli::Cli) -> anyhow::Result<ExitCode> {
         cli::Command::Report(args) => match &args.what {
             cli::ReportWhat::PlanFollowing(a) => cli::plan_following_report::run_report(a),
             cli::ReportWhat::MobilityModes(a) => cli::mobility_report::run_report(a),
+            cli::ReportWhat::SoftSoil(a) => cli::soft_soil_report::run_report(a),
         },
     }
 }

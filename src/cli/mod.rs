@@ -20,6 +20,7 @@ pub mod run;
 pub mod scenarios;
 pub mod serve;
 pub mod soak;
+pub mod soft_soil_report;
 pub mod sweep;
 pub mod sweep_plots;
 
@@ -84,6 +85,9 @@ pub enum ReportWhat {
     /// Tables 5.1 and 5.2: rowing, inchworming and driving in the twin and in the kinematic
     /// model, beside the thesis (Figs 5.5, 5.7, 5.9).
     MobilityModes(mobility_report::MobilityArgs),
+    /// Beyond the thesis (sec. 5.2.4's open question): driving, rowing and inchworming up
+    /// inclines of soft sand and of the Mars Lab's soil; a table and a mobility map.
+    SoftSoil(soft_soil_report::SoftSoilArgs),
 }
 
 /// Arguments of `mammoth urdf`.

@@ -206,6 +206,7 @@ pub(crate) fn start(
 fn check_start(s: &StartFile, world: &World, g: &RoverGeometry) -> Checked<StartState> {
     let position = inside("start.position", world, s.position)?;
     let yaw = in_range("start.yaw_deg", s.yaw_deg, -360.0, 360.0, "deg")?;
+    let pitch = in_range("start.pitch_deg", s.pitch_deg, -30.0, 30.0, "deg")?;
     let hips = hips("start.hips_deg", g, s.hips_deg)?;
     let steer = each("start.steer_deg", s.steer_deg, |f, v| {
         in_range(f, v, -360.0, 360.0, "deg")
@@ -233,7 +234,14 @@ fn check_start(s: &StartFile, world: &World, g: &RoverGeometry) -> Checked<Start
         }
     };
     Ok(StartState {
-        pose: BodyPose::new(position[0], position[1], z, 0.0, 0.0, yaw.to_radians()),
+        pose: BodyPose::new(
+            position[0],
+            position[1],
+            z,
+            0.0,
+            pitch.to_radians(),
+            yaw.to_radians(),
+        ),
         hips,
         thighs,
         steer: deg4(steer),

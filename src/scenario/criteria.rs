@@ -91,6 +91,13 @@ pub const SUSPENSION_METRICS: &[&str] = &[
     "wheel_airborne_s.total",
 ];
 
+/// The scalars a run on deformable soil adds ([`super::soil_metrics::SoilMetrics`]).
+pub const SOIL_METRICS: &[&str] = &[
+    "wheel_slip_mean",
+    "sinkage_mean_m",
+    "sinkage_max_m",
+];
+
 /// Whether `metric` names one wheel of a per-wheel metric: `PREFIX.leg1` .. `PREFIX.leg4`.
 fn per_wheel(metric: &str, prefix: &str) -> bool {
     metric
@@ -122,6 +129,7 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
         || MODE_METRICS.contains(&metric)
         || per_wheel(metric, "slip_m.")
         || SUSPENSION_METRICS.contains(&metric)
+        || SOIL_METRICS.contains(&metric)
         || per_wheel(metric, "wheel_airborne_s.")
         || per_wheel(metric, "contact_height_max_m.")
         || subspace("nrmse.")
@@ -131,11 +139,13 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
             "unknown metric `{metric}`; known: {}, energy_j.leg1_hip .. energy_j.leg4_wheel; \
              for a plan task {}, nrmse.SUBSPACE and rmse_j.SUBSPACE (translation, z, yaw, \
              q_h1 .. q_u4); for rowing and inchworming {}, slip_m.leg1 .. slip_m.leg4; for \
-             the suspension {}, wheel_airborne_s.leg1 .. leg4, contact_height_max_m.leg1 .. leg4",
+             the suspension {}, wheel_airborne_s.leg1 .. leg4, contact_height_max_m.leg1 .. leg4; \
+             on deformable soil {}",
             METRICS.join(", "),
             plan.join(", "),
             MODE_METRICS.join(", "),
-            SUSPENSION_METRICS.join(", ")
+            SUSPENSION_METRICS.join(", "),
+            SOIL_METRICS.join(", ")
         ));
     }
     let op = match op {

@@ -42,6 +42,9 @@ pub(crate) struct StartFile {
     pub position: [f64; 2],
     #[serde(default)]
     pub yaw_deg: f64,
+    /// The body's pitch at the start (deg, positive nose down), to stand across a slope.
+    #[serde(default)]
+    pub pitch_deg: f64,
     pub height_m: Option<f64>,
     #[serde(default)]
     pub hips_deg: [f64; LEG_COUNT],

@@ -14,6 +14,7 @@ use serde::Serialize;
 
 use super::mobility_metrics::{ModeMeter, ModeMetrics};
 use super::run_loop::CycleView;
+use super::soil_metrics::{SoilMeter, SoilMetrics};
 use super::suspension_metrics::{SuspensionMeter, SuspensionMetrics};
 use super::{Scenario, TaskSpec};
 use crate::plan_following::{FollowMeter, PlanFollowingMetrics};
@@ -88,6 +89,9 @@ pub struct Metrics {
     /// A suspension task's measurements (sec. 5.3).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub suspension: Option<SuspensionMetrics>,
+    /// The soil's measurements, where a wheel met deformable soil in-process.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub soil: Option<SoilMetrics>,
 }
 
 impl Metrics {
@@ -100,6 +104,9 @@ impl Metrics {
             return v;
         }
         if let Some(v) = self.suspension.as_ref().and_then(|s| s.value(name)) {
+            return v;
+        }
+        if let Some(v) = self.soil.as_ref().and_then(|s| s.value(name)) {
             return v;
         }
         if let Some(leg) = name.strip_prefix("slip_m.") {
@@ -153,6 +160,7 @@ pub struct Meter {
     follow: Option<FollowMeter>,
     mode: Option<ModeMeter>,
     suspension: Option<SuspensionMeter>,
+    soil: SoilMeter,
 }
 
 impl Meter {
@@ -187,6 +195,7 @@ impl Meter {
             mode: matches!(scenario.task, TaskSpec::Mode(_)).then(ModeMeter::default),
             suspension: matches!(scenario.task, TaskSpec::Suspension(_))
                 .then(SuspensionMeter::default),
+            soil: SoilMeter::default(),
             targets,
             goal,
             start: None,
@@ -258,6 +267,7 @@ impl Meter {
         if let Some(s) = &mut self.suspension {
             s.observe(view);
         }
+        self.soil.observe(view);
     }
 
     /// Whether a plan task has ended: its goal reached or its follower stopped.
@@ -330,6 +340,7 @@ impl Meter {
             plan_following,
             mobility,
             suspension: self.suspension.as_ref().map(SuspensionMeter::finish),
+            soil: self.soil.finish(),
             energy_per_distance_kj_m: (along > 0.01 && !energy_j.is_empty())
                 .then(|| energy_j_total / 1e3 / along),
             source,

@@ -19,6 +19,7 @@ pub mod mobility_metrics;
 pub mod run_loop;
 pub mod runner;
 pub mod setup;
+pub mod soil_metrics;
 pub mod suspension_metrics;
 
 use std::path::{Path, PathBuf};

@@ -699,13 +699,15 @@ impl Twin {
         self.physics.clearance(wheel, 1.0).unwrap_or(1.0)
     }
 
-    /// The legs whose wheel is on the world now, within [`WHEEL_ON_GROUND`] of it: the support
-    /// the physics really has, which stability is judged on. A lifted wheel drops out.
+    /// The legs whose wheel is on the world now, in deformable soil or within
+    /// [`WHEEL_ON_GROUND`] of a rigid part: the support the physics really has, which stability
+    /// is judged on. A lifted wheel drops out.
     pub fn wheels_on_ground(&self) -> ContactSet {
         (0..LEG_COUNT)
             .filter(|&leg| {
                 let wheel = self.rover.joints[self.slots[leg].wheel].child;
-                self.physics.clearance(wheel, WHEEL_ON_GROUND).is_some()
+                self.soil_readings[leg].load > 0.0
+                    || self.physics.clearance(wheel, WHEEL_ON_GROUND).is_some()
             })
             .fold(ContactSet::NONE, |set, leg| set.with(leg))
     }
