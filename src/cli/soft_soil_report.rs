@@ -97,7 +97,10 @@ fn modes(text: &str) -> Result<NameList, String> {
     let names: Vec<String> = text.split(',').map(|s| s.trim().to_string()).collect();
     for n in &names {
         if !MODES.contains(&n.as_str()) {
-            return Err(format!("\"{n}\" is not a mode (one of {})", MODES.join(", ")));
+            return Err(format!(
+                "\"{n}\" is not a mode (one of {})",
+                MODES.join(", ")
+            ));
         }
     }
     Ok(NameList(names))
@@ -431,7 +434,10 @@ fn mobility_map(path: &Path, outcomes: &[Outcome], args: &SoftSoilArgs) -> Resul
                     )))
                     .map_err(plot_error(path))?;
                 if o.immobilised {
-                    for (a, b) in [(corner(i, k), corner(i + 1, k + 1)), (corner(i, k + 1), corner(i + 1, k))] {
+                    for (a, b) in [
+                        (corner(i, k), corner(i + 1, k + 1)),
+                        (corner(i, k + 1), corner(i + 1, k)),
+                    ] {
                         chart
                             .draw_series(std::iter::once(PathElement::new(
                                 vec![a, b],
@@ -444,13 +450,12 @@ fn mobility_map(path: &Path, outcomes: &[Outcome], args: &SoftSoilArgs) -> Resul
                     .draw_series(std::iter::once(Text::new(
                         format!("{:.2}", o.progress_m_per_min),
                         (SegmentValue::CenterOf(i), SegmentValue::CenterOf(k)),
-                        ("sans-serif", 18)
-                            .into_font()
-                            .color(&WHITE)
-                            .pos(plotters::style::text_anchor::Pos::new(
+                        ("sans-serif", 18).into_font().color(&WHITE).pos(
+                            plotters::style::text_anchor::Pos::new(
                                 plotters::style::text_anchor::HPos::Center,
                                 plotters::style::text_anchor::VPos::Center,
-                            )),
+                            ),
+                        ),
                     )))
                     .map_err(plot_error(path))?;
             }

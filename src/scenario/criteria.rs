@@ -92,11 +92,7 @@ pub const SUSPENSION_METRICS: &[&str] = &[
 ];
 
 /// The scalars a run on deformable soil adds ([`super::soil_metrics::SoilMetrics`]).
-pub const SOIL_METRICS: &[&str] = &[
-    "wheel_slip_mean",
-    "sinkage_mean_m",
-    "sinkage_max_m",
-];
+pub const SOIL_METRICS: &[&str] = &["wheel_slip_mean", "sinkage_mean_m", "sinkage_max_m"];
 
 /// Whether `metric` names one wheel of a per-wheel metric: `PREFIX.leg1` .. `PREFIX.leg4`.
 fn per_wheel(metric: &str, prefix: &str) -> bool {

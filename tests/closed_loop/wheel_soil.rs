@@ -146,3 +146,181 @@ fn on_the_mars_lab_the_sand_ends_at_the_hard_base() {
         );
     }
 }
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("mammoth-soil-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn mammoth(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// The shortened `mammoth report soft-soil`: driving up 20 deg of deep dry sand the rover is
+/// immobilised, and up 15 deg its wheels slip and it crawls; the same 15 deg drive from the
+/// report's own scenario file with the sand's give switched off (the same sand as a layer of no
+/// depth over the rigid base: its strength, no sinkage) climbs the metre.
+#[test]
+fn driving_up_deep_dry_sand_stalls_and_on_hard_ground_it_climbs() {
+    let dir = temp_dir("soft");
+    let out = dir.to_str().unwrap();
+    let report = mammoth(&[
+        "report",
+        "soft-soil",
+        "--slopes",
+        "15,20",
+        "--soils",
+        "dry_sand",
+        "--modes",
+        "drive",
+        "--distance-m",
+        "1",
+        "--jobs",
+        "2",
+        "--out",
+        out,
+    ]);
+    assert!(
+        report.status.success(),
+        "{}",
+        String::from_utf8_lossy(&report.stderr)
+    );
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("soft_soil.json")).unwrap())
+            .unwrap();
+    let (at15, at20) = (&rows[0], &rows[1]);
+    assert_eq!(at20["slope_deg"], 20.0);
+    assert_eq!(at20["immobilised"], true, "{at20}");
+    assert!(at15["gain_m"].as_f64().unwrap() < 0.3, "{at15}");
+    assert!(at15["slip_mean"].as_f64().unwrap() > 0.3, "{at15}");
+    assert!(at15["sinkage_mean_m"].as_f64().unwrap() > 0.02, "{at15}");
+    // The ablation: the report's scenario with no depth of sand.
+    let text = std::fs::read_to_string(dir.join("scenarios/drive_dry_sand_15deg.toml")).unwrap();
+    let hard = text.replace(
+        "soil = { preset = \"dry_sand\" }",
+        "soil = { preset = \"dry_sand\", layer_depth = 0.0 }",
+    );
+    assert_ne!(hard, text);
+    let path = dir.join("scenarios/drive_hard_15deg.toml");
+    std::fs::write(&path, hard).unwrap();
+    let json = dir.join("hard.json");
+    let run = mammoth(&[
+        "run",
+        path.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.code().is_some_and(|c| c < 2),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let result = if result.is_array() {
+        &result[0]
+    } else {
+        &result
+    };
+    let x = result["metrics"]["final_pose"]["x"].as_f64().unwrap();
+    assert!(x > 3.0 + 0.9, "on hard ground the drive climbs: x {x}");
+    let sinkage = result["metrics"]["soil"]["sinkage_mean_m"]
+        .as_f64()
+        .unwrap();
+    assert!(sinkage < 0.01, "the tyre's deflection alone: {sinkage} m");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The ruts are part of the world's state: the same run leaves the same cells, bit for bit.
+#[test]
+fn the_same_run_leaves_the_same_ruts() {
+    use mammoth::scenario::run_loop::{CycleView, Observer};
+    struct Ruts(u64, usize);
+    impl Observer for Ruts {
+        fn cycle(&mut self, view: &CycleView) {
+            if let Some(t) = view.twin {
+                *self = Ruts(t.ruts().digest(), t.ruts().len());
+            }
+        }
+    }
+    let text = "name = \"ruts\"\nseed = 4\nduration_s = 8.0\n\
+                [start]\nposition = [4.5, 4.0]\n\
+                [task]\nkind = \"waypoints\"\nmax_speed_mps = 0.1\n\
+                waypoints = [{ x = 5.2, y = 4.2, height_m = 0.7 }]\n";
+    let scenario = mammoth::scenario::Scenario::from_toml(text, "ruts.toml").unwrap();
+    let once = || {
+        let mut ruts = Ruts(0, 0);
+        mammoth::scenario::run(&scenario, &Default::default(), &mut [&mut ruts]).unwrap();
+        (ruts.0, ruts.1)
+    };
+    let (a, b) = (once(), once());
+    assert!(a.1 > 50, "the wheels pressed {} cells", a.1);
+    assert_eq!(a, b);
+}
+
+/// A soil value out of range, in a world file or in a scenario's own `[soil]`, exits 2 naming
+/// the file and the field.
+#[test]
+fn bad_soil_values_name_the_file_and_field() {
+    let dir = temp_dir("bad");
+    let world = dir.join("bad_world.toml");
+    std::fs::write(
+        &world,
+        "name = \"bad\"\nsize = [5.0, 5.0]\n[terrain]\nresolution = 0.05\nfriction = 0.8\n\
+         [soil]\npreset = \"dry_sand\"\nn = 0.0\n",
+    )
+    .unwrap();
+    let scenario = |soil: &str, world: bool| {
+        format!(
+            "name = \"s\"\n{}{soil}duration_s = 1.0\n[start]\nposition = [2.0, 2.0]\n\
+             [task]\nkind = \"hold\"\n",
+            if world {
+                "world = \"bad_world.toml\"\n"
+            } else {
+                ""
+            }
+        )
+    };
+    let cases = [
+        (scenario("", true), "bad_world.toml", "soil.n"),
+        (
+            scenario(
+                "soil = { preset = \"mars_lab\", friction_angle_deg = 75.0 }\n",
+                false,
+            ),
+            "s2.toml",
+            "soil.friction_angle_deg",
+        ),
+        (
+            scenario(
+                "soil = { preset = \"mars_lab\", layer_depth = -0.01 }\n",
+                false,
+            ),
+            "s3.toml",
+            "soil.layer_depth",
+        ),
+        (
+            scenario("soil = { preset = \"quicksand\" }\n", false),
+            "s4.toml",
+            "soil.preset",
+        ),
+        (
+            scenario("soil = { preset = \"mars_lab\", k_phi = nan }\n", false),
+            "s5.toml",
+            "soil.k_phi",
+        ),
+    ];
+    for (i, (text, file, field)) in cases.iter().enumerate() {
+        let path = dir.join(format!("s{}.toml", i + 1));
+        std::fs::write(&path, text).unwrap();
+        let out = mammoth(&["run", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{text}: {err}");
+        assert!(err.contains(file) && err.contains(field), "{text}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

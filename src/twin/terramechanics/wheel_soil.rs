@@ -303,7 +303,14 @@ impl WheelSoil {
         let v_f = m.linvel.dot(&forward);
         let bottom_velocity = m.linvel + m.angvel.cross(&(down * r));
         let r_omega = v_f - bottom_velocity.dot(&forward);
-        let slip = ((r_omega - v_f) / r_omega.abs().max(v_f.abs()).max(CREEP)).clamp(-1.0, 1.0);
+        // Positive when the rim runs ahead of the ground, whichever way the axle points.
+        let sense = if r_omega.abs() >= v_f.abs() {
+            r_omega.signum()
+        } else {
+            v_f.signum()
+        };
+        let slip =
+            (sense * (r_omega - v_f) / r_omega.abs().max(v_f.abs()).max(CREEP)).clamp(-1.0, 1.0);
         let spin = m.angvel.dot(&a);
         let shape_turn = m.angvel - a * spin;
         // The rear of the arc unloads as the wheel leaves the soil it pressed: over a travel of
@@ -332,12 +339,16 @@ impl WheelSoil {
         let slip = slip * moving;
         // The arc in the frame of the motion: entry `front`, exit `rear`, peak `theta_m`.
         let front = theta1;
-        let rear = -(1.0 - moving) * theta1;
+        let exit = -(1.0 - moving) * theta1;
         let share = ((1.0 - moving) * 0.5 + moving * (soil.theta_m_c1 + soil.theta_m_c2 * slip))
             .clamp(0.05, 0.95);
-        let theta_m = rear + share * (front - rear);
-        let spacing = (front - rear) / ARC_POINTS as f64;
+        let theta_m = exit + share * (front - exit);
         let law = PressureLaw::new(soil, tyre);
+        // The tyre flattens on the base symmetrically about its bottom: the arc reaches back at
+        // least as far as the rim is below the base.
+        let below_base = (sinkage - law.layer).max(0.0);
+        let rear = exit.min(-(1.0 - below_base.min(r) / r).acos());
+        let spacing = (front - rear) / ARC_POINTS as f64;
         let tan_phi = soil.friction();
         let k_shear = soil.shear_modulus;
         let line_width = tyre.width / LINES as f64;
@@ -345,6 +356,19 @@ impl WheelSoil {
         let point_at = |side: &Vector3<f64>, theta: f64| {
             let radial = down * theta.cos() + forward * theta.sin();
             (radial, m.centre + side + radial * r)
+        };
+        // Where a rim point below the base really is (the tread flattened onto the base), and
+        // the direction the tread shears there; a point above the base is where it is.
+        let along_base = (forward - n * n.dot(&forward))
+            .try_normalize(1e-9)
+            .unwrap_or(forward);
+        let tread = |q: Vector3<f64>, tangent: Vector3<f64>| {
+            let below = depth_of(&q) - law.layer;
+            if below > 0.0 {
+                (q + n * below, along_base)
+            } else {
+                (q, tangent)
+            }
         };
         // The rim's depth at the centre of the rut cell under a point of the arc.
         let rim_at_cell = |p: &Vector3<f64>| {
@@ -380,7 +404,6 @@ impl WheelSoil {
                 let along = dir * theta;
                 let (radial, p) = point_at(&side, theta);
                 let tangent = forward * theta.cos() - down * theta.sin();
-                let lever = p - m.centre;
                 // The rim's element here was omega dt further round last step (Wong and Reece's
                 // shear displacement follows the rim through the arc). Its slip is taken
                 // halfway to the next point upstream, so that in steady rolling the sum along
@@ -392,8 +415,8 @@ impl WheelSoil {
                 };
                 let at = theta + spacing * upstream * (spin / TURNING).tanh();
                 let (_, slipping) = point_at(&side, at);
+                let (slipping, tangent_s) = tread(slipping, forward * at.cos() - down * at.sin());
                 let v_s = m.linvel + m.angvel.cross(&(slipping - m.centre));
-                let tangent_s = forward * at.cos() - down * at.sin();
                 let mut j = line.carried(theta + spin * dt, spin >= 0.0)
                     + Vector2::new(v_s.dot(&tangent_s), v_s.dot(&a)) * dt;
                 let before = line.carried(theta, spin >= 0.0);
@@ -411,9 +434,13 @@ impl WheelSoil {
                 };
                 let soil_sigma = if along >= theta_m {
                     local(&p)
+                } else if along < exit {
+                    // Behind Wong and Reece's exit, on the base: the soil there bears only as an
+                    // older rut's floor.
+                    if older_rut(ruts, &p) { local(&p) } else { 0.0 }
                 } else {
                     let mirror =
-                        dir * (front - (along - rear) / (theta_m - rear) * (front - theta_m));
+                        dir * (front - (along - exit) / (theta_m - exit) * (front - theta_m));
                     let ahead = point_at(&side, mirror).1;
                     let wong_reece = local(&ahead);
                     // Wong and Reece's rear mirrors virgin soil ahead; rolling in an older rut,
@@ -424,8 +451,13 @@ impl WheelSoil {
                         wong_reece
                     }
                 };
-                let sigma = soil_sigma
-                    + law.base_stress(depth_of(&p), -(m.linvel + m.angvel.cross(&lever)).dot(&n));
+                // On the base the tyre's tread lies flat: it bears along the base's normal and
+                // shears along the base, at the flattened point.
+                let (contact, tangent) = tread(p, tangent);
+                let lever = contact - m.centre;
+                let base_sigma =
+                    law.base_stress(depth_of(&p), -(m.linvel + m.angvel.cross(&lever)).dot(&n));
+                let sigma = soil_sigma + base_sigma;
                 for across in [-0.25, 0.25] {
                     let c = p + a * (across * line_width);
                     ruts.press(c.x, c.y, rim_at_cell(&c).min(law.layer), me);
@@ -447,7 +479,8 @@ impl WheelSoil {
                 } else {
                     Vector3::zeros()
                 };
-                let d_force = (-radial * sigma + shear) * area;
+                let d_force =
+                    (-radial * soil_sigma + n * (base_sigma * theta.cos()) + shear) * area;
                 out.force += d_force;
                 out.torque += lever.cross(&d_force);
             }
