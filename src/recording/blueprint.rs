@@ -91,6 +91,10 @@ fn series_views() -> Vec<ViewSpec> {
             "Suspension: v_Cz per leg (m/s), commanded (eq. 4.41) and measured",
             vec!["+ /plots/suspension/**".into()],
         ),
+        series(
+            "Soil: each wheel's sinkage (mm) and slip ratio",
+            vec!["+ /plots/soil/**".into()],
+        ),
     ]
 }
 

@@ -21,6 +21,7 @@ mod plan;
 pub mod rrd_file;
 mod scene;
 mod series;
+mod soil;
 mod suspension;
 
 use std::collections::BTreeMap;

@@ -1,7 +1,7 @@
 //! What a recording shows every logged cycle: the rover's links posed, its trajectory, the wheel
-//! contacts, the support polygon and the centre of mass on it; time series of beta and each
-//! edge's eta, of every actuator's commanded and measured position and velocity, current and
-//! energy, and of the link's counters.
+//! contacts, the support polygon and the centre of mass on it, the ruts; time series of beta and
+//! each edge's eta, of every actuator's commanded and measured position and velocity, current and
+//! energy, of each wheel's sinkage and slip, and of the link's counters.
 
 use mammoth_control::messages::{LINEAR_COUNT, ROTARY_COUNT, rotary_name};
 use mammoth_kinematics::LEG_COUNT;
@@ -76,6 +76,7 @@ impl Recorder {
         }
         self.record_mode(view)?;
         self.record_suspension(view)?;
+        self.record_soil(view)?;
         if self.logs.is_multiple_of(TRAIL_EVERY) {
             let trail = self.trail.clone();
             self.log(

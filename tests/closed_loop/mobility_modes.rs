@@ -121,8 +121,11 @@ fn two_cycles_of_each_mode_advance_the_body_along_the_commanded_direction() {
         if name.starts_with("inchworming") {
             let inch = inchworm_step(&mammoth_kinematics::RoverGeometry::default());
             let per_cycle = mode.distance_per_cycle_m.unwrap();
+            // At most a tenth past the no-slip step: on the Mars Lab's sand the anchored wheels
+            // creep 1-3 cm a primitive the way of travel (the free wheels' tread pushes at the
+            // commanded rate, and a wheel's velocity loop at 0 rad/s holds no position).
             assert!(
-                per_cycle <= 1.07 * inch,
+                per_cycle <= 1.10 * inch,
                 "{name}: {per_cycle} m per cycle, geometry {inch}"
             );
         }

@@ -83,8 +83,8 @@ fn every_shipped_scenario_meets_its_criteria() {
     // What the trial files state: with the thighs sharing the load, trials 3 and 4 keep all four
     // wheels down (without it they rode on a diagonal pair, beta -9.6 and -5.5 deg).
     for (name, beta, attitude) in [
-        ("kinematic_validation_trial3", 52.25, 0.11),
-        ("kinematic_validation_trial4", 42.12, 0.11),
+        ("kinematic_validation_trial3", 52.28, 0.11),
+        ("kinematic_validation_trial4", 41.80, 0.115),
     ] {
         let (_, r) = results
             .iter()
@@ -213,7 +213,7 @@ fn every_recording_carries_its_viewer_layout() {
     };
     assert!(entities.iter().any(|e| e == "/viewport"), "{entities:?}");
     assert_eq!(count("/container/", ""), 4, "{entities:?}");
-    assert_eq!(count("/view/", "/ViewContents"), 14, "{entities:?}");
+    assert_eq!(count("/view/", "/ViewContents"), 15, "{entities:?}");
     assert_eq!(count("/view/", "/EyeControls3D"), 1, "{entities:?}");
     // The 3D view, its eye following the body, and the grouped time series by name.
     let text: String = layout.iter().map(|c| format!("{c}")).collect();
@@ -224,6 +224,7 @@ fn every_recording_carries_its_viewer_layout() {
         "Hips: position",
         "Wheels: velocity",
         "Currents (A) and total energy (J)",
+        "Soil: each wheel's sinkage (mm) and slip ratio",
         "Scenario",
         "Result",
     ] {

@@ -54,10 +54,11 @@ fn a_shortened_trial_2_crosses_the_block_with_its_left_wheels() {
     // Across: the block's back face is at x = 6.2 m; the body ends at least 1 m past it.
     assert!(m.task_done, "the distance was driven");
     assert!(m.final_pose.x > 7.2, "ends at x {}", m.final_pose.x);
-    // Both left wheels went up the block; the right ones met only the rocks (under 3 cm).
+    // Both left wheels went up the block; the right ones met only the rocks (their tops stand
+    // up to 4 cm above the floor).
     let h = |leg: &str| s.contact_height_max_m[leg];
     assert!(h("leg1") > 0.14 && h("leg2") > 0.09, "{s:?}");
-    assert!(h("leg3") < 0.03 && h("leg4") < 0.03, "{s:?}");
+    assert!(h("leg3") < 0.04 && h("leg4") < 0.04, "{s:?}");
     // No tip-over: pitch within 15 deg, roll within 20 deg. The peaks depend on how the wheels
     // land on the rocks, which rounding alone changes: over seeds 1-16 the pitch peaked at
     // 3.9-10.9 deg and the roll at 1.0-15.7 deg, alike with and without the tree-factored mass

@@ -12,14 +12,22 @@ use mammoth_kinematics::{LEG_COUNT, RoverGeometry};
 use nalgebra::{Vector4, Vector6};
 
 fn twin(start: &StartState) -> Twin {
-    Twin::new(
-        default_world(),
-        &default_robot(),
-        RoverBuild::default(),
-        start,
-        7,
-    )
-    .unwrap()
+    twin_on(start, None)
+}
+
+/// The twin in the Mars Lab, on another soil if given.
+fn twin_on(start: &StartState, soil: Option<mammoth_world::Soil>) -> Twin {
+    let mut world = default_world();
+    if let Some(soil) = soil {
+        world.soil.default = soil;
+    }
+    Twin::new(world, &default_robot(), RoverBuild::default(), start, 7).unwrap()
+}
+
+/// The wheels' mean sinkage now (m): the body stands that much below the kinematic model's
+/// flat-ground height.
+fn mean_sinkage(t: &Twin) -> f64 {
+    t.wheel_soil().iter().map(|w| w.sinkage).sum::<f64>() / LEG_COUNT as f64
 }
 
 fn id(leg: usize, role: ActuatorRole) -> ActuatorId {
@@ -102,9 +110,13 @@ fn stands_60_s_at_the_table_7_1_start() {
     );
     assert!(drift < 5e-3, "drift {drift} m");
     assert!(worst_attitude.to_degrees() < 0.5);
+    // On the Mars Lab's sand: its centimetre over the base and the tyre's 5 mm under a quarter
+    // of the rover, within a millimetre.
+    let sinkage = mean_sinkage(&t);
+    assert!((sinkage - 0.015).abs() < 1e-3, "sinkage {sinkage} m");
     assert!(
-        (end.position.z - 0.70).abs() < 5e-3,
-        "stands at {}",
+        (end.position.z - (0.70 - sinkage)).abs() < 5e-3,
+        "stands at {} with the wheels {sinkage} m in",
         end.position.z
     );
     assert!(worst_parallelogram.to_degrees() < 0.1);
@@ -284,8 +296,11 @@ fn thigh_hard_stops_hold_and_the_parallelogram_tracks_at_full_load() {
         } else {
             g.limits.thigh_min
         });
-        println!("thigh stops: body at {z:.4} m (flat-ground model {want:.4} m)");
-        assert!((z - want).abs() < 5e-3);
+        let sinkage = mean_sinkage(&t);
+        println!(
+            "thigh stops: body at {z:.4} m (flat-ground model {want:.4} m, the wheels {sinkage:.4} m in)"
+        );
+        assert!((z - (want - sinkage)).abs() < 5e-3);
     }
     println!(
         "thigh stops: q_U {:.3}..{:.3} deg, parallelogram {:.5} deg",
@@ -430,16 +445,20 @@ fn ankles_and_hips_of_the_standing_rover_follow_their_profile_velocity() {
     // enough for an ankle scrubbing its tyre in the soil, not to swing the leg up to speed at
     // once, so the move is done within three times its profile's time (and not before it, but
     // for the last degree's share).
+    // On rigid ground, the servo's subject: in the Mars Lab's sand, hip 1 at 3 rad/s drags its
+    // wheel through the sand at 1.8 m/s, where the soil's rate damping alone takes more than the
+    // H54 has left.
     let start = StartState::table_7_1();
     let ankles = [-45f64, 45.0, 135.0, -135.0];
+    let rigid = || Some(mammoth_world::Soil::Rigid);
     for v in [0.3, 1.0, 3.0] {
-        let mut t = twin(&start);
+        let mut t = twin_on(&start, rigid());
         t.advance(0.5);
         let goals: Vec<(ActuatorId, f64)> = (0..LEG_COUNT)
             .map(|leg| (id(leg, ActuatorRole::Steer), ankles[leg].to_radians()))
             .collect();
         let times = move_times(&mut t, &goals, v, 10.0);
-        let mut t = twin(&start);
+        let mut t = twin_on(&start, rigid());
         t.advance(0.5);
         t.set_powered(id(0, ActuatorRole::Wheel), false);
         let hip = move_times(&mut t, &[(id(0, ActuatorRole::Hip), 0.5)], v, 5.0);

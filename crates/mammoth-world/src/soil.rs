@@ -381,7 +381,8 @@ mod tests {
         let Some(Soil::Deformable(good)) = Soil::preset("dry_sand") else {
             panic!()
         };
-        let cases: [(fn(&mut SoilParameters), &str); 6] = [
+        type Spoil = fn(&mut SoilParameters);
+        let cases: [(Spoil, &str); 6] = [
             (|p| p.n = 0.0, "n"),
             (|p| p.friction_angle_deg = 61.0, "friction_angle_deg"),
             (|p| p.k_phi = -1.0, "k_phi"),

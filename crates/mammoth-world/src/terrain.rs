@@ -204,7 +204,21 @@ mod tests {
                 height: 0.2,
             }],
             craters: vec![],
+            ramps: vec![],
         }
+    }
+
+    #[test]
+    fn a_ramp_rises_at_its_angle_and_levels_off() {
+        let r = Ramp {
+            from_x: 1.0,
+            to_x: 3.0,
+            angle: 20f64.to_radians(),
+        };
+        let tan = 20f64.to_radians().tan();
+        assert_eq!(r.height_at(0.5), 0.0);
+        assert!((r.height_at(2.0) - tan).abs() < 1e-12);
+        assert!((r.height_at(5.0) - 2.0 * tan).abs() < 1e-12);
     }
 
     #[test]

@@ -206,3 +206,71 @@ fn a_planning_section_is_read_in_si_units_and_checked_field_by_field() {
     let unknown = refused(&format!("{GOOD_HEAD}{PLANNING}speed = 3\n"));
     assert!(unknown.contains("speed"), "{unknown}");
 }
+
+const FLAT: &str =
+    "name = \"f\"\nsize = [6.0, 4.0]\n[terrain]\nresolution = 0.05\nfriction = 0.8\n";
+
+#[test]
+fn soils_are_presets_with_explicit_values_and_regions() {
+    use mammoth_world::Soil;
+    // No [soil]: rigid, today's model.
+    let w = World::from_toml(FLAT, "f.toml").unwrap();
+    assert!(w.soil.all_rigid());
+    let w = mars_lab();
+    let Soil::Deformable(lab) = w.soil.at(5.0, 4.0) else {
+        panic!("the Mars Lab's highway is sand")
+    };
+    assert_eq!(lab.name, "mars_lab");
+    assert_eq!(lab.layer_depth, Some(0.01));
+    let text = format!(
+        "{FLAT}[soil]\npreset = \"dry_sand\"\nshear_modulus = 0.015\n\
+         [[soil.regions]]\nname = \"pad\"\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\npreset = \"rigid\"\n\
+         [[soil.regions]]\nname = \"thin\"\nmin = [2.0, 0.0]\nmax = [3.0, 4.0]\npreset = \"lunar_regolith_simulant\"\nlayer_depth = 0.02\n"
+    );
+    let w = World::from_toml(&text, "s.toml").unwrap();
+    let Soil::Deformable(sand) = w.soil.at(4.0, 2.0) else {
+        panic!()
+    };
+    assert_eq!(sand.name, "dry_sand (modified)");
+    assert_eq!((sand.shear_modulus, sand.layer_depth), (0.015, None));
+    assert_eq!(w.soil.at(0.5, 0.5), &Soil::Rigid);
+    let Soil::Deformable(thin) = w.soil.at(2.5, 2.0) else {
+        panic!()
+    };
+    assert_eq!((thin.n, thin.layer_depth), (1.0, Some(0.02)));
+    // "deep" takes a preset's layer away.
+    let w = World::from_toml(
+        &format!("{FLAT}[soil]\npreset = \"mars_lab\"\nlayer_depth = \"deep\"\n"),
+        "d.toml",
+    )
+    .unwrap();
+    assert_eq!(w.soil.at(1.0, 1.0).parameters().unwrap().layer_depth, None);
+}
+
+#[test]
+fn bad_soils_name_the_file_and_field() {
+    for (soil, field) in [
+        ("n = 0.0", "soil.n"),
+        ("n = -1.0", "soil.n"),
+        ("friction_angle_deg = 61.0", "soil.friction_angle_deg"),
+        ("k_c = -5.0", "soil.k_c"),
+        ("layer_depth = -0.1", "soil.layer_depth"),
+        ("cohesion = nan", "soil.cohesion"),
+        ("preset = \"mud\"", "soil.preset"),
+        ("mu = 0.5", "soil.mu"),
+        ("preset = \"rigid\"\nn = 1.0", "soil.preset"),
+    ] {
+        let text = format!("{FLAT}[soil]\n{soil}\n");
+        let e = World::from_toml(&text, "bad.toml").unwrap_err().to_string();
+        assert!(
+            e.starts_with("bad.toml:") && e.contains(field),
+            "{soil}: {e}"
+        );
+    }
+    let text = format!(
+        "{FLAT}[soil]\npreset = \"mars_lab\"\n[[soil.regions]]\nname = \"r\"\nmin = [1.0, 1.0]\n\
+         max = [0.0, 2.0]\n"
+    );
+    let e = World::from_toml(&text, "bad.toml").unwrap_err().to_string();
+    assert!(e.contains("soil.regions[0]"), "{e}");
+}
