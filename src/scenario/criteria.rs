@@ -60,6 +60,7 @@ impl Criterion {
 /// and a plan task adds [`crate::plan_following::PlanFollowingMetrics::SCALARS`].
 pub const METRICS: &[&str] = &[
     "body_drift_m",
+    "body_drift_xy_m",
     "body_speed_mean_mps",
     "distance_m",
     "beta_min_deg",

@@ -45,6 +45,8 @@ pub struct Metrics {
     pub source: &'static str,
     /// Distance between the start and final body positions (m).
     pub body_drift_m: f64,
+    /// The same in the ground plane (m): the drift without the wheels settling into soil.
+    pub body_drift_xy_m: f64,
     /// Mean body speed over the run (m/s).
     pub body_speed_mean_mps: f64,
     /// Path length of the body in the ground plane (m).
@@ -114,6 +116,7 @@ impl Metrics {
         }
         Some(match name {
             "body_drift_m" => self.body_drift_m,
+            "body_drift_xy_m" => self.body_drift_xy_m,
             "body_speed_mean_mps" => self.body_speed_mean_mps,
             "distance_m" => self.distance_m,
             "beta_min_deg" => self.beta_min_deg,
@@ -345,6 +348,7 @@ impl Meter {
                 .then(|| energy_j_total / 1e3 / along),
             source,
             body_drift_m: (end.position - start.position).norm(),
+            body_drift_xy_m: (end.position - start.position).xy().norm(),
             body_speed_mean_mps: if sim_time > 0.0 {
                 self.distance / sim_time
             } else {

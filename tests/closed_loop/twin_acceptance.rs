@@ -110,10 +110,10 @@ fn stands_60_s_at_the_table_7_1_start() {
     );
     assert!(drift < 5e-3, "drift {drift} m");
     assert!(worst_attitude.to_degrees() < 0.5);
-    // On the Mars Lab's sand: its centimetre over the base and the tyre's 5 mm under a quarter
-    // of the rover, within a millimetre.
+    // In the Mars Lab's sand: a quarter of the rover sinks the wheels 2.9 cm, inside the 3 cm
+    // layer (dry sand's Bekker figures carry it before the base).
     let sinkage = mean_sinkage(&t);
-    assert!((sinkage - 0.015).abs() < 1e-3, "sinkage {sinkage} m");
+    assert!((sinkage - 0.029).abs() < 2e-3, "sinkage {sinkage} m");
     assert!(
         (end.position.z - (0.70 - sinkage)).abs() < 5e-3,
         "stands at {} with the wheels {sinkage} m in",

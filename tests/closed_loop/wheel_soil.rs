@@ -129,22 +129,25 @@ fn on_the_mars_lab_the_sand_ends_at_the_hard_base() {
         c.settle(p, &tyre, 2.0);
         c.step(p, &tyre, 0.0, 0.0).sinkage
     };
-    for load in [184.0, 500.0] {
-        let on_lab = sink(&lab, load);
-        // The sand's centimetre and the tyre's deflection on the base (5 mm at 184 N by its
-        // definition, W ~ delta^1.5 above).
-        let tyre_deflection = 0.005 * (load / 184.0).powf(1.0 / 1.5);
-        assert!(
-            on_lab < depth + 1.2 * tyre_deflection,
-            "{load} N: {on_lab} m on the Mars Lab"
-        );
-        assert!(on_lab > depth, "{load} N: the tyre reaches the base");
-        let in_deep_sand = sink(&deep, load);
-        assert!(
-            in_deep_sand > on_lab + 0.01,
-            "{load} N: deep sand sinks further ({in_deep_sand} m)"
-        );
-    }
+    // A quarter of the rover standing: its sand carries it above the base, as deep sand does.
+    let (on_lab, in_deep_sand) = (sink(&lab, 184.0), sink(&deep, 184.0));
+    assert!(on_lab < depth, "{on_lab} m");
+    assert!(
+        (on_lab - in_deep_sand).abs() < 1e-3,
+        "{on_lab} / {in_deep_sand} m"
+    );
+    // Under 600 N the sand gives out at the base, and the tyre takes the rest (5 mm at 184 N by
+    // its definition, W ~ delta^1.5 above); deep sand sinks on.
+    let (on_lab, in_deep_sand) = (sink(&lab, 600.0), sink(&deep, 600.0));
+    let tyre_deflection = 0.005 * (600.0f64 / 184.0).powf(1.0 / 1.5);
+    assert!(
+        on_lab > depth && on_lab < depth + tyre_deflection,
+        "{on_lab} m"
+    );
+    assert!(
+        in_deep_sand > on_lab + 0.01,
+        "{in_deep_sand} m in deep sand"
+    );
 }
 
 fn temp_dir(name: &str) -> std::path::PathBuf {

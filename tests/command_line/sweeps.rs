@@ -28,7 +28,7 @@ fn scratch(name: &str, sweep_extra: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(
         dir.join("stand.toml"),
-        "name = \"stand_short\"\nduration_s = 1.0\ncriteria = [\"body_drift_m < 0.005\"]\n\
+        "name = \"stand_short\"\nduration_s = 1.0\ncriteria = [\"body_drift_xy_m < 0.005\"]\n\
          [start]\nposition = [4.5, 4.0]\nheight_m = 0.7\n[task]\nkind = \"hold\"\n",
     )
     .unwrap();

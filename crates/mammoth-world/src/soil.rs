@@ -118,7 +118,8 @@ impl Soil {
             })
         };
         Some(match name {
-            // Dry sand's strength and moduli over a hard base 1 cm down (docs/soil.md).
+            // Dry sand's strength and moduli over a hard base 3 cm down, the depth fitted to
+            // Table 5.2's six driving trials (docs/soil.md).
             "mars_lab" => p(
                 1.1,
                 0.99e3,
@@ -127,7 +128,7 @@ impl Soil {
                 28.0,
                 0.01,
                 SAND_THETA_M,
-                Some(0.01),
+                Some(0.03),
             ),
             "dry_sand" => p(
                 1.1,

@@ -221,7 +221,7 @@ fn soils_are_presets_with_explicit_values_and_regions() {
         panic!("the Mars Lab's highway is sand")
     };
     assert_eq!(lab.name, "mars_lab");
-    assert_eq!(lab.layer_depth, Some(0.01));
+    assert_eq!(lab.layer_depth, Some(0.03));
     let text = format!(
         "{FLAT}[soil]\npreset = \"dry_sand\"\nshear_modulus = 0.015\n\
          [[soil.regions]]\nname = \"pad\"\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\npreset = \"rigid\"\n\

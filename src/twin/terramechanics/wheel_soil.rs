@@ -576,14 +576,18 @@ mod tests {
         let Some(Soil::Deformable(lab)) = Soil::preset("mars_lab") else {
             panic!()
         };
+        let depth = lab.layer_depth.unwrap();
         let tyre = Tyre::mammoth();
-        let (m, g) = standing(0.015);
+        let (m, g) = standing(depth + 0.005);
         let on_base =
             WheelSoil::default().step(&lab, &tyre, &m, &g, &mut RutGrid::default(), 0.002);
         let deep =
             WheelSoil::default().step(&dry_sand(), &tyre, &m, &g, &mut RutGrid::default(), 0.002);
-        // 5 mm of tyre on the base carries about a quarter of the rover (by the tyre's
-        // definition) on top of what the sand bears at 1 cm.
-        assert!(on_base.load > deep.load + 150.0, "{on_base:?} {deep:?}");
+        // 5 mm of tyre on the base carries a quarter of the rover (184 N, by the tyre's
+        // definition), less what deep sand bears over those 5 mm.
+        assert!(
+            on_base.load > deep.load + 100.0 && on_base.load < deep.load + 184.0,
+            "{on_base:?} {deep:?}"
+        );
     }
 }
