@@ -7,14 +7,40 @@
 //! world's state: the same run gives the same cells, bit for bit.
 
 use std::collections::HashMap;
-use std::hash::BuildHasherDefault;
+use std::hash::{BuildHasherDefault, Hasher};
 
 /// The grid's cell size (m): a quarter of the tyre's width, so that a wheel's track is four
 /// cells wide.
 pub const RUT_CELL: f64 = 0.02;
 
-/// A fixed-key hasher, so that the grid's layout never depends on the process.
-type FixedHasher = BuildHasherDefault<std::collections::hash_map::DefaultHasher>;
+/// The cells' hasher: a multiply-rotate of the two indices (FxHash's step), fixed so that the
+/// grid never depends on the process, and a fifth of SipHash's cost on these 8-byte keys (the
+/// wheels look up and press some 200 cells a step).
+#[derive(Clone, Copy, Debug, Default)]
+struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_i32(&mut self, i: i32) {
+        self.write_u64(u64::from(i as u32));
+    }
+
+    fn write_u64(&mut self, i: u64) {
+        const K: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(K);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type FixedHasher = BuildHasherDefault<CellHasher>;
 
 /// Who pressed a cell last, and when along its own travel: a wheel tells its own fresh track
 /// (the rear of its contact, which Wong and Reece's distribution covers) from an older rut.
@@ -94,7 +120,7 @@ impl RutGrid {
 
     /// A digest of every cell's bits, for determinism checks.
     pub fn digest(&self) -> u64 {
-        use std::hash::{Hash, Hasher};
+        use std::hash::Hash;
         let mut h = std::collections::hash_map::DefaultHasher::new();
         for (x, y, d) in self.cells() {
             (x.to_bits(), y.to_bits(), d.to_bits()).hash(&mut h);

@@ -185,6 +185,16 @@ impl ShearLine {
     }
 }
 
+/// A point of the arc: its angle (rad, geometric and in the frame of the motion), and the sines
+/// and cosines of it, of where its slip is taken, and of its mirror ahead of theta_m (behind it).
+struct ArcAngle {
+    theta: f64,
+    along: f64,
+    sin_cos: (f64, f64),
+    upstream: (f64, f64),
+    mirror: Option<(f64, f64)>,
+}
+
 /// One wheel's soil state: the shear along its arc.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WheelSoil {
@@ -353,8 +363,8 @@ impl WheelSoil {
         let k_shear = soil.shear_modulus;
         let line_width = tyre.width / LINES as f64;
         let area = r * line_width * spacing;
-        let point_at = |side: &Vector3<f64>, theta: f64| {
-            let radial = down * theta.cos() + forward * theta.sin();
+        let point_at = |side: &Vector3<f64>, (sin, cos): (f64, f64)| {
+            let radial = down * cos + forward * sin;
             (radial, m.centre + side + radial * r)
         };
         // Where a rim point below the base really is (the tread flattened onto the base), and
@@ -385,37 +395,55 @@ impl WheelSoil {
         };
         let mut elastic_stiffness = 0.0;
         let mut elastic_motion = Vector3::zeros();
+        let (lo, hi) = if dir > 0.0 {
+            (rear, front)
+        } else {
+            (-front, -rear)
+        };
+        // The arc's angles, their sines and cosines, shared by the lines.
+        let angles: [ArcAngle; ARC_POINTS] = std::array::from_fn(|k| {
+            let theta = lo + (k as f64 + 0.5) * spacing;
+            let along = dir * theta;
+            // The rim's slip is taken halfway to the next point upstream, so that in steady
+            // rolling the sum along the arc is the midpoint rule's, not the rectangle rule's.
+            let upstream = if k == 0 && spin < 0.0 || k == ARC_POINTS - 1 && spin >= 0.0 {
+                0.25
+            } else {
+                0.5
+            };
+            let at = theta + spacing * upstream * (spin / TURNING).tanh();
+            let mirror = (along < theta_m && along >= exit).then(|| {
+                let m = dir * (front - (along - exit) / (theta_m - exit) * (front - theta_m));
+                m.sin_cos()
+            });
+            ArcAngle {
+                theta,
+                along,
+                sin_cos: theta.sin_cos(),
+                upstream: at.sin_cos(),
+                mirror,
+            }
+        });
         for (index, line) in self.lines.iter_mut().enumerate() {
             let offset = tyre.width * ((index as f64 + 0.5) / LINES as f64 - 0.5);
             let side = a * offset;
-            let (lo, hi) = if dir > 0.0 {
-                (rear, front)
-            } else {
-                (-front, -rear)
-            };
             let mut next = ShearLine {
                 active: true,
                 lo,
                 hi,
                 ..ShearLine::default()
             };
-            for k in 0..ARC_POINTS {
-                let theta = lo + (k as f64 + 0.5) * spacing;
-                let along = dir * theta;
-                let (radial, p) = point_at(&side, theta);
-                let tangent = forward * theta.cos() - down * theta.sin();
+            for (k, angle) in angles.iter().enumerate() {
+                let (theta, along) = (angle.theta, angle.along);
+                let (radial, p) = point_at(&side, angle.sin_cos);
+                let tangent = forward * angle.sin_cos.1 - down * angle.sin_cos.0;
                 // The rim's element here was omega dt further round last step (Wong and Reece's
-                // shear displacement follows the rim through the arc). Its slip is taken
-                // halfway to the next point upstream, so that in steady rolling the sum along
-                // the arc is the midpoint rule's, not the rectangle rule's.
-                let upstream = if k == 0 && spin < 0.0 || k == ARC_POINTS - 1 && spin >= 0.0 {
-                    0.25
-                } else {
-                    0.5
-                };
-                let at = theta + spacing * upstream * (spin / TURNING).tanh();
-                let (_, slipping) = point_at(&side, at);
-                let (slipping, tangent_s) = tread(slipping, forward * at.cos() - down * at.sin());
+                // shear displacement follows the rim through the arc).
+                let (_, slipping) = point_at(&side, angle.upstream);
+                let (slipping, tangent_s) = tread(
+                    slipping,
+                    forward * angle.upstream.1 - down * angle.upstream.0,
+                );
                 let v_s = m.linvel + m.angvel.cross(&(slipping - m.centre));
                 let mut j = line.carried(theta + spin * dt, spin >= 0.0)
                     + Vector2::new(v_s.dot(&tangent_s), v_s.dot(&a)) * dt;
@@ -434,13 +462,7 @@ impl WheelSoil {
                 };
                 let soil_sigma = if along >= theta_m {
                     local(&p)
-                } else if along < exit {
-                    // Behind Wong and Reece's exit, on the base: the soil there bears only as an
-                    // older rut's floor.
-                    if older_rut(ruts, &p) { local(&p) } else { 0.0 }
-                } else {
-                    let mirror =
-                        dir * (front - (along - exit) / (theta_m - exit) * (front - theta_m));
+                } else if let Some(mirror) = angle.mirror {
                     let ahead = point_at(&side, mirror).1;
                     let wong_reece = local(&ahead);
                     // Wong and Reece's rear mirrors virgin soil ahead; rolling in an older rut,
@@ -450,6 +472,12 @@ impl WheelSoil {
                     } else {
                         wong_reece
                     }
+                } else if older_rut(ruts, &p) {
+                    // Behind Wong and Reece's exit, on the base: the soil there bears only as an
+                    // older rut's floor.
+                    local(&p)
+                } else {
+                    0.0
                 };
                 // On the base the tyre's tread lies flat: it bears along the base's normal and
                 // shears along the base, at the flattened point.
