@@ -21,7 +21,7 @@
 //!     r#"
 //!     name = "stand_briefly"
 //!     duration_s = 2.0
-//!     criteria = ["beta_min_deg > 50", "body_drift_m < 0.005"]
+//!     criteria = ["beta_min_deg > 50", "body_drift_xy_m < 0.005"]
 //!     [start]
 //!     position = [4.5, 4.0]
 //!     height_m = 0.7

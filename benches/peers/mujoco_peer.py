@@ -201,7 +201,7 @@ def main():
         print(f"| {k} | {v['rtf']:.1f}x | {v['height_m']:.3f} | {v['distance_m']:.3f} | {v['speed_mps']:.4f} |")
     for what in ("stand", "drive"):
         ratio = med[f"twin {what}"]["rtf"] / med[f"peer {what}"]["rtf"]
-        # Each twin run against the peer run right after it (as farm-bench pairs two commands):
+        # Each twin run against the peer run right after it (two commands paired run by run):
         # the machine's drift between rounds cancels within a pair.
         paired = statistics.median(
             t["rtf"] / p["rtf"] for t, p in zip(rows[f"twin {what}"], rows[f"peer {what}"])

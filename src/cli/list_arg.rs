@@ -1,6 +1,24 @@
 //! Comma-separated numeric flags (`--pose 4.5,4,0.7,0,0,0`), parsed and range-checked by clap so
 //! that a bad value exits with status 2 and a message naming the flag.
 
+/// One number within `lo..=hi`; `unit` follows the number in the message (" s", " m/s", "").
+pub fn within(text: &str, lo: f64, hi: f64, unit: &str) -> Result<f64, String> {
+    let v: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number"))?;
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v}{unit} is not in {lo}..={hi}{unit}"))
+    }
+}
+
+/// Comma-separated numbers, each within `lo..=hi`.
+pub fn each_within(text: &str, lo: f64, hi: f64, unit: &str) -> Result<Vec<f64>, String> {
+    text.split(',').map(|p| within(p, lo, hi, unit)).collect()
+}
+
 /// Parse exactly `N` comma-separated numbers.
 pub fn numbers<const N: usize>(text: &str) -> Result<[f64; N], String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();

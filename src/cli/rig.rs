@@ -11,6 +11,7 @@ use mammoth::twin::terramechanics::{Tyre, wheel_soil::TYRE_STIFFNESS};
 use mammoth_world::{SOIL_PRESETS, Soil, SoilParameters};
 use plotters::prelude::*;
 
+use super::list_arg::{each_within, within};
 use super::planner_plots::{colour, legend_and_present, plot_error, register_font};
 
 /// Arguments of `mammoth rig`.
@@ -88,47 +89,23 @@ fn soils(text: &str) -> Result<SoilList, String> {
 }
 
 fn slips(text: &str) -> Result<SlipList, String> {
-    let mut out = Vec::new();
-    for part in text.split(',').map(str::trim) {
-        let s: f64 = part
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| format!("'{part}' is not a number"))?;
-        if !(0.0..=0.95).contains(&s) {
-            return Err(format!("slip {s} is outside 0..=0.95"));
-        }
-        out.push(s);
-    }
-    Ok(SlipList(out))
-}
-
-fn within(text: &str, lo: f64, hi: f64, unit: &str) -> Result<f64, String> {
-    let v: f64 = text
-        .parse()
-        .ok()
-        .filter(|v: &f64| v.is_finite())
-        .ok_or_else(|| format!("'{text}' is not a number"))?;
-    if !(lo..=hi).contains(&v) {
-        return Err(format!("{v} {unit} is outside {lo}..={hi} {unit}"));
-    }
-    Ok(v)
+    each_within(text, 0.0, 0.95, "").map(SlipList)
 }
 
 fn load(text: &str) -> Result<f64, String> {
-    within(text, 1.0, 10_000.0, "N")
+    within(text, 1.0, 10_000.0, " N")
 }
 
 fn speed(text: &str) -> Result<f64, String> {
-    within(text, 0.01, 2.0, "m/s")
+    within(text, 0.01, 2.0, " m/s")
 }
 
 fn radius(text: &str) -> Result<f64, String> {
-    within(text, 0.02, 1.0, "m")
+    within(text, 0.02, 1.0, " m")
 }
 
 fn width(text: &str) -> Result<f64, String> {
-    within(text, 0.01, 1.0, "m")
+    within(text, 0.01, 1.0, " m")
 }
 
 /// One soil's rows.

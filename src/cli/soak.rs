@@ -12,6 +12,8 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail};
 use mammoth::scenario::{LinkSpec, RunOptions, Scenario, run};
 
+use super::list_arg::within;
+
 /// Arguments of `mammoth bench soak`.
 #[derive(Debug, clap::Args)]
 pub struct SoakArgs {
@@ -33,18 +35,6 @@ pub struct SoakArgs {
 }
 
 /// A number in `lo..=hi` (`unit` for the message).
-fn within(text: &str, lo: f64, hi: f64, unit: &str) -> Result<f64, String> {
-    let v: f64 = text
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{text}` is not a number"))?;
-    if v.is_finite() && (lo..=hi).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v}{unit} is not in {lo}..={hi}{unit}"))
-    }
-}
-
 fn sim_seconds(text: &str) -> Result<f64, String> {
     within(text, 1.0, 86_400.0, " s")
 }

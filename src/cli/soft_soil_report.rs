@@ -15,6 +15,7 @@ use mammoth_world::{SOIL_PRESETS, Soil};
 use plotters::prelude::*;
 use serde::Serialize;
 
+use super::list_arg::{each_within, within};
 use super::planner_plots::{plot_error, register_font};
 
 /// The modes the report compares.
@@ -59,22 +60,7 @@ pub struct SlopeList(pub Vec<f64>);
 pub struct NameList(pub Vec<String>);
 
 fn slopes(text: &str) -> Result<SlopeList, String> {
-    text.split(',')
-        .map(str::trim)
-        .map(|p| {
-            let v: f64 = p
-                .parse()
-                .ok()
-                .filter(|v: &f64| v.is_finite())
-                .ok_or_else(|| format!("'{p}' is not a number"))?;
-            if (0.0..=25.0).contains(&v) {
-                Ok(v)
-            } else {
-                Err(format!("slope {v} deg is outside 0..=25 deg"))
-            }
-        })
-        .collect::<Result<_, _>>()
-        .map(SlopeList)
+    each_within(text, 0.0, 25.0, " deg").map(SlopeList)
 }
 
 fn soils(text: &str) -> Result<NameList, String> {
@@ -107,16 +93,7 @@ fn modes(text: &str) -> Result<NameList, String> {
 }
 
 fn distance(text: &str) -> Result<f64, String> {
-    let v: f64 = text
-        .parse()
-        .ok()
-        .filter(|v: &f64| v.is_finite())
-        .ok_or_else(|| format!("'{text}' is not a number"))?;
-    if (0.5..=8.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} m is outside 0.5..=8 m"))
-    }
+    within(text, 0.5, 8.0, " m")
 }
 
 /// One case: a mode on a soil up a slope.
