@@ -241,6 +241,19 @@ fn every_recording_carries_its_viewer_layout() {
         .expect("an activation command");
     assert!(activation.make_active && activation.make_default);
     assert_eq!(activation.blueprint_id.kind(), StoreKind::Blueprint);
+    // On the Mars Lab's sand the recording shows the ruts and each wheel's sinkage and slip.
+    let data: Vec<String> = read_store(&rrd, StoreKind::Recording)
+        .unwrap()
+        .iter()
+        .map(|c| c.entity_path().to_string())
+        .collect();
+    for entity in [
+        "/world/ruts",
+        "/plots/soil/sinkage_mm/leg1",
+        "/plots/soil/slip/leg4",
+    ] {
+        assert!(data.iter().any(|e| e == entity), "no {entity} in the recording");
+    }
 }
 
 fn refused(name: &str, text: &str) -> String {
