@@ -13,21 +13,24 @@
 //!   half chord, as the rear leaves the soil it pressed.
 //! - Normal stress: in front of theta_m = theta_2 + (c1 + c2 s)(theta_1 - theta_2), the local
 //!   pressure at the rim's depth, p = (k_c / b + k_phi) z^n (Bekker); behind it, Wong and Reece's
-//!   mirrored distribution, sigma(theta) = sigma_front(theta_eq). Soil that a wheel has already
-//!   pressed deeper ([`RutGrid`]) reloads elastically (the soil's unloading modulus in series
-//!   with the tyre) until the old pressure, then follows Bekker again, so a rut carries a
-//!   second pass with less new sinkage. Under a layer of depth D the rim's points below the
-//!   base press the tyre instead: p = p_soil(D) + k_tyre (z - D), the tyre as a Winkler
-//!   foundation; on the base the contact is a patch, not a point. A damping on the speed of
-//!   loading (SCM's) is added where the soil bears.
-//! - Shear: each point of the arc carries the shear displacement j of the soil element under it,
-//!   in the rim's tangent and along the axle. The rim's elements move through the arc as the
-//!   wheel turns (the state is carried from where the element was the step before, as a tyre's
-//!   brush model carries its bristles) and shear with the rim's velocity over the soil; an
-//!   element enters the soil unsheared. In steady rolling this gives Wong and Reece's
+//!   mirrored distribution, sigma(theta) = sigma_front(theta_eq), or in an older rut the soil's
+//!   own stress on the rut's floor where that is more. Soil that a wheel has already pressed
+//!   deeper ([`RutGrid`]) reloads elastically (the soil's unloading modulus in series with the
+//!   tyre) until the old pressure, then follows Bekker again, so a rut carries a second pass
+//!   with less new sinkage. A damping on the speed of loading (SCM's) is added where the soil
+//!   bears.
+//! - The base: under a layer of depth D the soil ends, and a rim point below the base presses
+//!   the tyre, k_tyre (z - D) with its damping, a Winkler foundation whose tread lies flat on the
+//!   base (bearing along its normal, shearing along it); the arc then reaches behind the axle as
+//!   far as the rim is below the base, so hard ground gives a patch, not a point.
+//! - Shear: each point of the arc carries the shear displacement j of the rim's element there,
+//!   along the rim and along the axle. The elements move through the arc as the wheel turns (as
+//!   a tyre's brush model carries its bristles) and shear with the rim's velocity over the soil;
+//!   an element enters the soil unsheared. In steady rolling this gives Wong and Reece's
 //!   j(theta) = r[(theta_1 - theta) - (1 - s)(sin theta_1 - sin theta)] and the lateral j of a
 //!   side-slipping or steering wheel; a locked wheel's elements stay and slide; standing still
-//!   the shear holds like a spring. The stress is tau = (c + sigma tan phi)(1 - exp(-|j| / K)) against j.
+//!   the shear holds like a spring. The stress is tau = (c + sigma tan phi)(1 - exp(-|j| / K))
+//!   against j, its rate of change damped while the soil is still elastic.
 //! - The sums over the arc (two lines across the tyre's width, so that the patch resists
 //!   steering) give the force and the torque about the axle; the compaction resistance and the
 //!   slip-sinkage come out of them.
