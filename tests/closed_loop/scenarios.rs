@@ -252,7 +252,10 @@ fn every_recording_carries_its_viewer_layout() {
         "/plots/soil/sinkage_mm/leg1",
         "/plots/soil/slip/leg4",
     ] {
-        assert!(data.iter().any(|e| e == entity), "no {entity} in the recording");
+        assert!(
+            data.iter().any(|e| e == entity),
+            "no {entity} in the recording"
+        );
     }
 }
 
