@@ -74,6 +74,16 @@ fn the_rig_agrees_with_wong_and_reece_on_dry_sand_and_lunar_simulant() {
                 },
             );
             let (z, dp, torque) = wong_reece(&p, &tyre, load, slip);
+            println!(
+                "{name} s {slip}: sinkage {:.1} / {:.1} mm, torque {:.2} / {:.2} N m, \
+                 drawbar pull {:.1} / {:.1} N (rig / Wong-Reece)",
+                rig.sinkage_m * 1e3,
+                z * 1e3,
+                rig.torque_nm,
+                torque,
+                rig.drawbar_pull_n,
+                dp
+            );
             let what =
                 format!("{name} at s = {slip}: rig {rig:?}, Wong-Reece z {z} DP {dp} T {torque}");
             assert!((rig.sinkage_m / z - 1.0).abs() < 0.2, "sinkage: {what}");
