@@ -5,6 +5,9 @@
 //! servos give torques, applied as couples on their joints; each ballscrew moves its nut, which
 //! is the rest angle of a stiff implicit spring on the thigh joint), then steps rapier. The
 //! parallelogram's lower thigh joint is coupled to the thigh (q_Lo = -q_U) inside the multibody.
+//! The wheels meet the world's soil through [`crate::twin::terramechanics`]: deformable soil by
+//! its own model (the solver's tyre-ground contacts dropped), rigid ground and obstacles by the
+//! solver's contact and a shear-spring grip.
 
 use mammoth_kinematics::{BodyPose, ContactSet, Frame, LEG_COUNT, LegJoints, RoverState};
 use mammoth_world::World;
