@@ -558,6 +558,54 @@ mod tests {
         )
     }
 
+    /// The wheel held at `sinkage` in dry sand, rolling at 0.1 m/s along its heading while its
+    /// centre also moves `side` m/s along the axle and the wheel turns about the vertical at
+    /// `steer` rad/s, for 2 s; the last step's action.
+    fn rolling_sideways(side: f64, steer: f64) -> WheelSoilForce {
+        let soil = dry_sand();
+        let tyre = Tyre::mammoth();
+        let (mut m, g) = standing(0.04);
+        m.linvel = Vector3::new(0.1, side, 0.0);
+        m.angvel = Vector3::new(0.0, 1.0, steer);
+        let mut wheel = WheelSoil::default();
+        let mut ruts = RutGrid::default();
+        let mut f = WheelSoilForce::default();
+        for _ in 0..1000 {
+            f = wheel.step(&soil, &tyre, &m, &g, &mut ruts, 0.002);
+            m.centre += m.linvel * 0.002;
+        }
+        f
+    }
+
+    #[test]
+    fn side_slip_meets_a_lateral_force_that_grows_with_the_slip_angle() {
+        let straight = rolling_sideways(0.0, 0.0);
+        assert!(
+            straight.force.y.abs() < 1e-6 * straight.load,
+            "{straight:?}"
+        );
+        // 5 and 15 deg of side slip: the soil pushes back along the axle, harder at the larger
+        // angle, and never more than its strength (c A + W tan phi, well under the load).
+        let five = rolling_sideways(0.1 * 5f64.to_radians().tan(), 0.0);
+        let fifteen = rolling_sideways(0.1 * 15f64.to_radians().tan(), 0.0);
+        assert!(
+            five.force.y < 0.0 && fifteen.force.y < five.force.y,
+            "{five:?} {fifteen:?}"
+        );
+        assert!(-fifteen.force.y < 0.6 * fifteen.load, "{fifteen:?}");
+    }
+
+    #[test]
+    fn steering_in_the_soil_meets_a_resisting_torque() {
+        // The tyre turning about the vertical at 0.5 rad/s, either way: the patch's two lines
+        // shear against it.
+        for steer in [0.5, -0.5] {
+            let f = rolling_sideways(0.0, steer);
+            assert!(f.torque.z * steer < 0.0, "{steer}: {f:?}");
+            assert!(f.torque.z.abs() > 0.1, "{steer}: {f:?}");
+        }
+    }
+
     #[test]
     fn a_wheel_pressed_into_sand_bears_bekkers_load() {
         // Standing, the stress is the local Bekker pressure over the whole chord:
