@@ -220,6 +220,22 @@ impl SoilParameters {
         Ok(())
     }
 
+    /// The scalar fields a `[soil]` table may give explicitly, in the file's order.
+    fn values_mut(&mut self) -> [&mut f64; 10] {
+        [
+            &mut self.n,
+            &mut self.k_c,
+            &mut self.k_phi,
+            &mut self.cohesion,
+            &mut self.friction_angle_deg,
+            &mut self.shear_modulus,
+            &mut self.elastic_modulus,
+            &mut self.damping,
+            &mut self.theta_m_c1,
+            &mut self.theta_m_c2,
+        ]
+    }
+
     /// Bekker's modulus for a contact of width `b` (m): k_c / b + k_phi (N/m^(n+2)).
     pub fn bekker_modulus(&self, b: f64) -> f64 {
         self.k_c / b + self.k_phi
@@ -302,18 +318,21 @@ impl SoilFields {
                 ),
             ));
         };
+        // The explicit values, in the order of `SoilParameters::values_mut`.
+        let values = [
+            self.n,
+            self.k_c,
+            self.k_phi,
+            self.cohesion,
+            self.friction_angle_deg,
+            self.shear_modulus,
+            self.elastic_modulus,
+            self.damping,
+            self.theta_m_c1,
+            self.theta_m_c2,
+        ];
+        let explicit = values.iter().any(Option::is_some) || self.layer_depth.is_some();
         let Soil::Deformable(mut p) = base else {
-            let explicit = self.n.is_some()
-                || self.k_c.is_some()
-                || self.k_phi.is_some()
-                || self.cohesion.is_some()
-                || self.friction_angle_deg.is_some()
-                || self.shear_modulus.is_some()
-                || self.elastic_modulus.is_some()
-                || self.damping.is_some()
-                || self.theta_m_c1.is_some()
-                || self.theta_m_c2.is_some()
-                || self.layer_depth.is_some();
             if explicit {
                 return Err((
                     "preset".into(),
@@ -322,36 +341,17 @@ impl SoilFields {
             }
             return Ok(Soil::Rigid);
         };
-        let mut custom = false;
-        for (value, slot) in [
-            (self.n, &mut p.n),
-            (self.k_c, &mut p.k_c),
-            (self.k_phi, &mut p.k_phi),
-            (self.cohesion, &mut p.cohesion),
-            (self.friction_angle_deg, &mut p.friction_angle_deg),
-            (self.shear_modulus, &mut p.shear_modulus),
-            (self.elastic_modulus, &mut p.elastic_modulus),
-            (self.damping, &mut p.damping),
-            (self.theta_m_c1, &mut p.theta_m_c1),
-            (self.theta_m_c2, &mut p.theta_m_c2),
-        ] {
+        for (value, slot) in values.into_iter().zip(p.values_mut()) {
             if let Some(v) = value {
                 *slot = v;
-                custom = true;
             }
         }
         match self.layer_depth {
-            Some(LayerDepth::Metres(d)) => {
-                p.layer_depth = Some(d);
-                custom = true;
-            }
-            Some(LayerDepth::Named(DeepSoil::Deep)) => {
-                p.layer_depth = None;
-                custom = true;
-            }
+            Some(LayerDepth::Metres(d)) => p.layer_depth = Some(d),
+            Some(LayerDepth::Named(DeepSoil::Deep)) => p.layer_depth = None,
             None => {}
         }
-        if custom {
+        if explicit {
             p.name = format!("{preset} (modified)");
         }
         p.check().map_err(|(f, m)| (f.to_string(), m))?;
