@@ -34,7 +34,6 @@ pub struct SoakArgs {
     pub csv: Option<PathBuf>,
 }
 
-/// A number in `lo..=hi` (`unit` for the message).
 fn sim_seconds(text: &str) -> Result<f64, String> {
     within(text, 1.0, 86_400.0, " s")
 }
