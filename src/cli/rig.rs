@@ -9,6 +9,7 @@ use anyhow::Result;
 use mammoth::twin::terramechanics::wheel_rig::{RigResult, RigTest, run_rig};
 use mammoth::twin::terramechanics::{Tyre, wheel_soil::TYRE_STIFFNESS};
 use mammoth_world::{SOIL_PRESETS, Soil, SoilParameters};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::list_arg::{each_within, within};
@@ -220,20 +221,10 @@ fn plot(path: &Path, soils: &[SoilRows]) -> Result<()> {
         .map_err(plot_error(path))?;
     for (i, s) in soils.iter().enumerate() {
         let c = colour(i);
-        let points: Vec<(f64, f64)> = s.rows.iter().map(|r| (r.slip, ratio(r))).collect();
-        pull.draw_series(LineSeries::new(points.clone(), c.stroke_width(2)))
-            .map_err(plot_error(path))?
-            .label(s.soil)
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-        pull.draw_series(points.iter().map(|&p| Circle::new(p, 3, c.filled())))
-            .map_err(plot_error(path))?;
-        let points: Vec<(f64, f64)> = s.rows.iter().map(|r| (r.slip, r.sinkage_m * 1e3)).collect();
-        sink.draw_series(LineSeries::new(points.clone(), c.stroke_width(2)))
-            .map_err(plot_error(path))?
-            .label(s.soil)
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-        sink.draw_series(points.iter().map(|&p| Circle::new(p, 3, c.filled())))
-            .map_err(plot_error(path))?;
+        let pulls = s.rows.iter().map(|r| (r.slip, ratio(r))).collect();
+        curve(&mut pull, pulls, c, s.soil, path)?;
+        let sinkages = s.rows.iter().map(|r| (r.slip, r.sinkage_m * 1e3)).collect();
+        curve(&mut sink, sinkages, c, s.soil, path)?;
     }
     pull.configure_series_labels()
         .background_style(WHITE.mix(0.8))
@@ -242,4 +233,23 @@ fn plot(path: &Path, soils: &[SoilRows]) -> Result<()> {
         .draw()
         .map_err(plot_error(path))?;
     legend_and_present(&mut sink, &root, SeriesLabelPosition::LowerRight, path)
+}
+
+/// One soil's curve on a chart: the line, labelled, and a dot at each slip.
+fn curve<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: Vec<(f64, f64)>,
+    c: RGBColor,
+    label: &str,
+    path: &Path,
+) -> Result<()> {
+    chart
+        .draw_series(LineSeries::new(points.clone(), c.stroke_width(2)))
+        .map_err(plot_error(path))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+    chart
+        .draw_series(points.iter().map(|&p| Circle::new(p, 3, c.filled())))
+        .map_err(plot_error(path))?;
+    Ok(())
 }
