@@ -35,7 +35,7 @@ pub enum RigWhat {
 #[derive(Debug, clap::Args)]
 pub struct WheelRigArgs {
     /// Soil presets, comma-separated (mars_lab, dry_sand, lunar_regolith_simulant, sandy_loam).
-    #[arg(long, value_parser = soils, default_value = "dry_sand")]
+    #[arg(long, value_parser = deformable_soils, default_value = "dry_sand")]
     pub soil: SoilList,
     /// Vertical load on the wheel (N): 184 N is a quarter of the rover's weight.
     #[arg(long = "load-n", value_parser = load, default_value_t = 184.0)]
@@ -68,15 +68,14 @@ pub struct SoilList(pub Vec<SoilParameters>);
 #[derive(Clone, Debug)]
 pub struct SlipList(pub Vec<f64>);
 
-fn soils(text: &str) -> Result<SoilList, String> {
+/// Comma-separated deformable soil presets (the rig's and the soft-soil report's flag).
+pub fn deformable_soils(text: &str) -> Result<SoilList, String> {
     let mut out = Vec::new();
     for name in text.split(',').map(str::trim) {
         match Soil::preset(name) {
             Some(Soil::Deformable(p)) => out.push(p),
             Some(Soil::Rigid) => {
-                return Err(
-                    "the rig runs deformable soils; `rigid` has no Bekker parameters".into(),
-                );
+                return Err("`rigid` has no Bekker parameters: give deformable soils".into());
             }
             None => {
                 return Err(format!(

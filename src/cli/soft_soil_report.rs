@@ -11,12 +11,12 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use mammoth::scenario::run_loop::{CycleView, Observer};
 use mammoth::scenario::{RunOptions, RunResult, Scenario, run};
-use mammoth_world::{SOIL_PRESETS, Soil};
 use plotters::prelude::*;
 use serde::Serialize;
 
 use super::list_arg::{each_within, within};
 use super::planner_plots::{plot_error, register_font};
+use super::rig::{SoilList, deformable_soils};
 
 /// The modes the report compares.
 pub const MODES: [&str; 3] = ["drive", "row", "inchworm"];
@@ -35,8 +35,8 @@ pub struct SoftSoilArgs {
     #[arg(long, value_parser = slopes, default_value = "0,5,10,15,20,25")]
     pub slopes: SlopeList,
     /// Soils, comma-separated (deformable presets).
-    #[arg(long, value_parser = soils, default_value = "dry_sand,mars_lab")]
-    pub soils: NameList,
+    #[arg(long, value_parser = deformable_soils, default_value = "dry_sand,mars_lab")]
+    pub soils: SoilList,
     /// Modes, comma-separated (drive, row, inchworm).
     #[arg(long, value_parser = modes, default_value = "drive,row,inchworm")]
     pub modes: NameList,
@@ -61,22 +61,6 @@ pub struct NameList(pub Vec<String>);
 
 fn slopes(text: &str) -> Result<SlopeList, String> {
     each_within(text, 0.0, 25.0, " deg").map(SlopeList)
-}
-
-fn soils(text: &str) -> Result<NameList, String> {
-    let names: Vec<String> = text.split(',').map(|s| s.trim().to_string()).collect();
-    for n in &names {
-        match Soil::preset(n) {
-            Some(Soil::Deformable(_)) => {}
-            _ => {
-                return Err(format!(
-                    "\"{n}\" is not a deformable soil preset (one of {})",
-                    SOIL_PRESETS[..4].join(", ")
-                ));
-            }
-        }
-    }
-    Ok(NameList(names))
 }
 
 fn modes(text: &str) -> Result<NameList, String> {
@@ -253,7 +237,7 @@ pub fn run_cases(args: &SoftSoilArgs) -> Result<Vec<Outcome>> {
             for &slope_deg in &args.slopes.0 {
                 cases.push(Case {
                     mode: mode.clone(),
-                    soil: soil.clone(),
+                    soil: soil.name.clone(),
                     slope_deg,
                 });
             }
@@ -346,7 +330,7 @@ pub fn run_report(args: &SoftSoilArgs) -> Result<ExitCode> {
 /// show), crossed where immobilised.
 fn mobility_map(path: &Path, outcomes: &[Outcome], args: &SoftSoilArgs) -> Result<()> {
     register_font();
-    let soils = &args.soils.0;
+    let soils: Vec<&str> = args.soils.0.iter().map(|p| p.name.as_str()).collect();
     let modes = &args.modes.0;
     let slopes = &args.slopes.0;
     let root = BitMapBackend::new(path, (420 * soils.len() as u32 + 40, 460)).into_drawing_area();
@@ -393,7 +377,7 @@ fn mobility_map(path: &Path, outcomes: &[Outcome], args: &SoftSoilArgs) -> Resul
             for (k, slope) in slopes.iter().enumerate() {
                 let Some(o) = outcomes
                     .iter()
-                    .find(|o| &o.mode == mode && &o.soil == soil && o.slope_deg == *slope)
+                    .find(|o| &o.mode == mode && o.soil == soil && o.slope_deg == *slope)
                 else {
                     continue;
                 };
