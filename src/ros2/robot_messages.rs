@@ -292,9 +292,16 @@ mod tests {
         assert_eq!(at("leg3_thigh"), thigh);
         // The parallelogram: q_Lo = -q_U.
         assert!((at("leg3_lower_thigh") + thigh).abs() < 1e-3);
-        // Standing, each thigh carries about a quarter of the weight: a torque, not zero.
-        let effort = js.effort[js.name.iter().position(|x| x == "leg1_thigh").unwrap()];
-        assert!(effort.abs() > 10.0, "thigh effort {effort} N m");
+        // Standing, the thighs carry the weight: torques, not zero. (Which thighs: four wheels
+        // are one too many, and with the drives' backlash the load settles on a diagonal pair.)
+        let carried = (1..=4)
+            .map(|leg| {
+                let name = format!("leg{leg}_thigh");
+                js.effort[js.name.iter().position(|x| *x == name).unwrap()]
+            })
+            .filter(|e| e.abs() > 10.0)
+            .count();
+        assert!(carried >= 2, "{:?}", js.effort);
     }
 
     #[test]

@@ -9,10 +9,12 @@ use mammoth_kinematics::{BodyPose, LEG_COUNT, RoverGeometry};
 use mammoth_world::World;
 use toml::Spanned;
 
-use super::file::{CameraFile, ControllerFile, FaultFile, SensorsFile, StartFile, TaskFile};
+use super::file::{
+    CameraFile, ControllerFile, FaultFile, RoverFile, SensorsFile, StartFile, TaskFile,
+};
 use super::{TaskSpec, TeleopStep};
 use crate::hardware::faults::{Fault, FaultKind, SensorStream};
-use crate::twin::{ActuatorId, StartState};
+use crate::twin::{ActuatorId, RoverBuild, StartState};
 use mammoth_control::suspension::SuspensionConfig;
 use mammoth_perception::{DepthCamera, Resolution};
 
@@ -189,9 +191,67 @@ pub(crate) fn controller(file: Option<&Spanned<ControllerFile>>) -> Checked<Cont
         if f.icp == Some(true) {
             c.mapping.icp = Some(mammoth_perception::IcpConfig::default());
         }
+        if let Some(name) = &f.thigh_control {
+            c.teleop.thigh_control = name
+                .get_ref()
+                .parse()
+                .map_err(|m: String| Bad::new("controller.thigh_control", m).at(name))?;
+        }
         Ok(())
     })())?;
     Ok(c)
+}
+
+/// The rover the `[rover]` table builds: MAMMOTH's units drawn from its seed at its spread,
+/// units set outright over them, and its thighs' drive.
+pub(crate) fn rover(file: Option<&Spanned<RoverFile>>) -> Checked<RoverBuild> {
+    use crate::twin::actuators::units::{DEFAULT_UNITS_SEED, MAX_SPREAD, RoverUnits, UnitField};
+    let mut build = RoverBuild::default();
+    let Some(spanned) = file else {
+        return Ok(build);
+    };
+    let f = spanned.get_ref();
+    let wrap = |r: Checked<()>| r.map_err(|b| b.at(spanned));
+    wrap((|| -> Checked<()> {
+        let spread = match f.spread {
+            Some(v) => in_range("rover.spread", v, 0.0, MAX_SPREAD, "")?,
+            None => 1.0,
+        };
+        let seed = f.units_seed.unwrap_or(DEFAULT_UNITS_SEED);
+        let radius = build.geometry.wheel_radius;
+        build.units = RoverUnits::drawn(seed, spread, radius);
+        if let Some(b) = f.thigh_backlash_mm {
+            build.thigh_drive.backlash =
+                in_range("rover.thigh_backlash_mm", b, 0.0, 5.0, "mm")? * 1e-3;
+        }
+        if let Some(k) = f.thigh_stiffness_n_per_um {
+            build.thigh_drive.axial_stiffness =
+                in_range("rover.thigh_stiffness_n_per_um", k, 1.0, 1000.0, "N/um")? * 1e6;
+        }
+        for (name, fields) in &f.units {
+            let id = ActuatorId::from_name(name).ok_or_else(|| {
+                Bad::new(
+                    format!("rover.units.{name}"),
+                    "not an actuator: leg1..leg4 _hip, _thigh, _steer or _wheel",
+                )
+            })?;
+            for (key, value) in fields {
+                let field = format!("rover.units.{name}.{key}");
+                let known = UnitField::from_key(key).ok_or_else(|| {
+                    let keys: Vec<&str> = UnitField::ALL.iter().map(|f| f.key()).collect();
+                    Bad::new(&field, format!("unknown; a unit has {}", keys.join(", ")))
+                })?;
+                if !build.units.set(id, known, *value) {
+                    return Err(Bad::new(&field, format!("a {name} has no {key}")));
+                }
+            }
+        }
+        build
+            .units
+            .check(radius)
+            .map_err(|e| Bad::new(format!("rover.units.{}", e.field), e.message))
+    })())?;
+    Ok(build)
 }
 
 /// The start state on `world`.

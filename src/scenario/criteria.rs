@@ -68,6 +68,7 @@ pub const METRICS: &[&str] = &[
     "final_yaw_error_deg",
     "heading_error_max_deg",
     "energy_j_total",
+    "bus_energy_j_total",
     "attitude_max_deg",
     "speed_final_mps",
     "task_done",

@@ -23,6 +23,9 @@ pub(crate) struct ScenarioFile {
     #[serde(default)]
     pub stop_when_done: bool,
     pub start: Spanned<StartFile>,
+    /// The rover as built: its units and its thighs' drive.
+    #[serde(default)]
+    pub rover: Option<Spanned<RoverFile>>,
     #[serde(default)]
     pub controller: Option<Spanned<ControllerFile>>,
     pub task: Spanned<TaskFile>,
@@ -53,6 +56,23 @@ pub(crate) struct StartFile {
     pub steer_deg: [f64; LEG_COUNT],
 }
 
+/// `[rover]`: which rover of the build this is.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RoverFile {
+    /// The seed the 16 units are drawn from.
+    pub units_seed: Option<u64>,
+    /// The spreads' scale: 0 gives identical nominal units, 1 the stated spreads.
+    pub spread: Option<f64>,
+    /// The thighs' dead zone (mm of stroke).
+    pub thigh_backlash_mm: Option<f64>,
+    /// The thighs' axial drive stiffness (N/um).
+    pub thigh_stiffness_n_per_um: Option<f64>,
+    /// Units set outright: `[rover.units.leg2_hip] gear_friction_nm = 2.0`.
+    #[serde(default)]
+    pub units: std::collections::BTreeMap<String, std::collections::BTreeMap<String, f64>>,
+}
+
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ControllerFile {
@@ -65,6 +85,8 @@ pub(crate) struct ControllerFile {
     pub beta_min_deg: Option<f64>,
     /// Frame-to-frame ICP in the terrain mapping.
     pub icp: Option<bool>,
+    /// How the thighs are driven: `constant_speed`, `pwm_limited` or `synchronised`.
+    pub thigh_control: Option<Spanned<String>>,
 }
 
 /// The RGB-D camera on the mast: fitted by a `[camera]` section or by a suspension task.

@@ -67,8 +67,13 @@ pub struct Metrics {
     pub heading_error_max_deg: Option<f64>,
     /// Largest |q_U + q_Lo| (deg), where the twin is in-process.
     pub parallelogram_error_max_deg: Option<f64>,
-    /// Eq. (5.1): the electrical energy of all 16 actuators (J).
+    /// Eq. (5.1): the electrical energy of all 16 actuators (J), from the currents they report
+    /// (the servos' present current, the linear manager's motor current), as on the rover.
     pub energy_j_total: f64,
+    /// The energy the actuators drew from the 24 V bus through their drives (J), where the twin
+    /// is in-process: the PWM duty times the winding current plus the electronics, none for a
+    /// braking motor.
+    pub bus_energy_j_total: Option<f64>,
     /// Each actuator's energy (J).
     pub energy_j: BTreeMap<String, f64>,
     /// Whether the task finished.
@@ -127,6 +132,7 @@ impl Metrics {
             "heading_error_max_deg" => self.heading_error_max_deg?,
             "parallelogram_error_max_deg" => self.parallelogram_error_max_deg?,
             "energy_j_total" => self.energy_j_total,
+            "bus_energy_j_total" => self.bus_energy_j_total?,
             "task_done" => f64::from(u8::from(self.task_done)),
             "link_timeouts" => self.link_timeouts as f64,
             "stability_stops" => self.stability_stops as f64,
@@ -312,6 +318,7 @@ impl Meter {
         self,
         sim_time: f64,
         energy: Option<Vec<(String, f64)>>,
+        bus_energy: Option<f64>,
         link: LinkStats,
         source: &'static str,
     ) -> Metrics {
@@ -375,6 +382,7 @@ impl Meter {
             heading_error_max_deg: self.heading_max,
             parallelogram_error_max_deg: self.parallelogram_max,
             energy_j_total,
+            bus_energy_j_total: bus_energy,
             energy_j,
             task_done: self.done,
             link_timeouts: self.link_timeouts,

@@ -240,7 +240,7 @@ impl Scenario {
                 .parse()
                 .map_err(|m: String| fail(Some(l.span().start), "link", m))?,
         };
-        let rover = RoverBuild::default();
+        let rover = check::rover(file.rover.as_ref()).map_err(bad)?;
         let g = &rover.geometry;
         let start = check::start(&file.start, &world, g).map_err(bad)?;
         let controller = check::controller(file.controller.as_ref()).map_err(bad)?;

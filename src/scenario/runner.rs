@@ -173,7 +173,9 @@ pub fn run(
             let mut clock = Lockstep::new(cycle);
             let (meter, end) =
                 run_loop(&scenario, &mut link, &mut clock, &mut controller, observers)?;
-            let energy = link.twin().map(|t| t.energy_by_actuator());
+            let energy = link
+                .twin()
+                .map(|t| (t.energy_by_actuator(), t.total_bus_energy()));
             (meter, end, link.stats(), energy)
         }
         LinkSpec::Udp(addr) => {
@@ -197,7 +199,11 @@ pub fn run(
     } else {
         "estimate"
     };
-    let metrics = meter.finish(end, energy, link_stats, source);
+    let (energy, bus_energy) = match energy {
+        Some((e, bus)) => (Some(e), Some(bus)),
+        None => (None, None),
+    };
+    let metrics = meter.finish(end, energy, bus_energy, link_stats, source);
     let (pass, criteria) = judge(&scenario, &metrics);
     let wall_time_s = wall.elapsed().as_secs_f64();
     Ok(RunResult {

@@ -2,8 +2,10 @@
 //! driven by its model, powered by the 24 V bus behind the E-STOP.
 //!
 //! Every physics step (500 Hz) the twin reads the joints, runs the actuator models (the DXL-Pro
-//! servos give torques, applied as couples on their joints; each ballscrew moves its nut, which
-//! is the rest angle of a stiff implicit spring on the thigh joint), then steps rapier. The
+//! servos give torques, applied as couples on their joints; each ballscrew moves its nut, and the
+//! thigh's drive holds the joint through its dead zone and compliance
+//! ([`crate::twin::actuators::thigh_drive`]), an implicit spring on the joint towards the engaged
+//! side), then steps rapier. Each actuator is its own unit ([`crate::twin::actuators::units`]). The
 //! parallelogram's lower thigh joint is coupled to the thigh (q_Lo = -q_U) inside the multibody.
 //! The wheels meet the world's soil through [`crate::twin::terramechanics`]: deformable soil by
 //! its own model (the solver's tyre-ground contacts dropped), rigid ground and obstacles by the
@@ -23,6 +25,7 @@ use crate::twin::actuators::dxl_pro::{
 use crate::twin::actuators::linear_actuator::{
     LinearActuator, LinearActuatorSpec, LinearCommand, LinearReading,
 };
+use crate::twin::actuators::thigh_drive::Engagement;
 use crate::twin::physics_world::{PHYSICS_DT, PhysicsWorld};
 use crate::twin::rapier_rover::{RapierRover, RoverContact, from_vector, to_vector};
 use crate::twin::robot_description::RobotDescription;
@@ -35,19 +38,20 @@ use crate::twin::terramechanics::{
 use crate::twin::touches::{Touch, TouchLog};
 use mammoth_control::actuators::{ActuatorId, ActuatorRole};
 use mammoth_world::{ShapeRole, Soil};
-use rapier3d_f64::prelude::ColliderHandle;
+use rapier3d_f64::prelude::{ColliderHandle, SharedShape};
 
-/// Torsional stiffness of the thigh's actuator, screw and structure at the joint (N m/rad): a
-/// 6e7 N/m axial stiffness through the triangle's ~58 mm/rad lever. Under the standing load
-/// (about 60 N m) the thigh yields 0.3 mrad.
-pub const THIGH_STIFFNESS: f64 = 2.0e5;
 /// A wheel this close to the world (m) supports the rover: statically a stance on four wheels
 /// is over-determined, and the load settles on a diagonal pair with the other two wheels a
 /// fraction of a millimetre up, which catch the rover before it turns by a tenth of a degree. A
 /// lifted wheel is tens of centimetres up.
 pub const WHEEL_ON_GROUND: f64 = 0.01;
-/// Structural damping of the thigh joint (N m s/rad), near critical for the leg's inertia.
-pub const THIGH_DAMPING: f64 = 1.5e3;
+/// Structural damping of the thigh joint (N m s/rad): near critical for the leg's inertia about
+/// the joint (about 2.2 kg m^2) on the drive's stiffness at mid-stroke (2e7 N/m through the
+/// triangle's 58 mm/rad, 6.7e4 N m/rad).
+pub const THIGH_DAMPING: f64 = 800.0;
+/// Damping of a thigh joint inside its drive's dead zone (N m s/rad): the pins' friction alone,
+/// a fortieth of the engaged damping (assumed; a leg crosses the 0.4 mm gap in tens of ms).
+pub const THIGH_FREE_DAMPING: f64 = 20.0;
 
 /// Why a twin cannot be built.
 #[derive(Debug, thiserror::Error)]
@@ -96,7 +100,7 @@ pub struct Twin {
     terrain_soil: [WheelSoil; LEG_COUNT],
     soil_readings: [WheelSoilForce; LEG_COUNT],
     ruts: RutGrid,
-    tyre: Tyre,
+    tyres: [Tyre; LEG_COUNT],
     unpowered: Vec<ActuatorId>,
     bus: PowerBus,
     rng: ChaCha8Rng,
@@ -194,9 +198,17 @@ impl Twin {
         );
         let make =
             |spec: DxlProSpec, mode, role, q: f64| DxlPro::new(spec, mode, default_gains(role), q);
+        let units = &build.units;
+        let unit_spec = |nominal: DxlProSpec, id: ActuatorId| {
+            let u = units.rotary(id).expect("a rotary unit");
+            nominal.unit(
+                u.gear_friction,
+                u.torque_constant / nominal.torque_constant(),
+            )
+        };
         let hips = std::array::from_fn(|leg| {
             make(
-                DxlProSpec::h54(),
+                unit_spec(DxlProSpec::h54(), ActuatorId::new(leg, ActuatorRole::Hip)),
                 DxlMode::ExtendedPosition,
                 ActuatorRole::Hip,
                 start.hips[leg],
@@ -205,15 +217,15 @@ impl Twin {
         });
         let steers = std::array::from_fn(|leg| {
             make(
-                DxlProSpec::l54(),
+                unit_spec(DxlProSpec::l54(), ActuatorId::new(leg, ActuatorRole::Steer)),
                 DxlMode::ExtendedPosition,
                 ActuatorRole::Steer,
                 start.steer[leg],
             )
         });
-        let wheels = std::array::from_fn(|_| {
+        let wheels = std::array::from_fn(|leg| {
             make(
-                DxlProSpec::l54(),
+                unit_spec(DxlProSpec::l54(), ActuatorId::new(leg, ActuatorRole::Wheel)),
                 DxlMode::Velocity,
                 ActuatorRole::Wheel,
                 0.0,
@@ -221,9 +233,22 @@ impl Twin {
         });
         let t = &g.thigh_triangle;
         let (stroke_min, stroke_max) = g.thigh_stroke_range();
-        let spec = LinearActuatorSpec::thigh(stroke_min, stroke_max);
-        let thigh_actuators =
-            std::array::from_fn(|leg| LinearActuator::new(spec, t.stroke_from_angle(thighs[leg])));
+        let thigh_actuators = std::array::from_fn(|leg| {
+            let u = &units.thighs[leg];
+            let spec = LinearActuatorSpec {
+                pot_offset: u.pot_offset,
+                pot_gain: u.pot_gain,
+                ..LinearActuatorSpec::thigh_unit(stroke_min, stroke_max, u.loaded_speed_ratio)
+            };
+            // Standing, the wheel's load holds the joint against the compressed side of the
+            // dead zone: the nut half the backlash beyond the joint.
+            let nut = t.stroke_from_angle(thighs[leg]) + 0.5 * build.thigh_drive.backlash;
+            LinearActuator::new(spec, nut)
+        });
+        let tyres = std::array::from_fn(|leg| Tyre {
+            radius: build.units.tyre_radii[leg],
+            ..Tyre::mammoth()
+        });
         let mut twin = Self {
             physics,
             rover,
@@ -239,7 +264,7 @@ impl Twin {
             terrain_soil: std::array::from_fn(|leg| WheelSoil::new(leg as u8)),
             soil_readings: [WheelSoilForce::default(); LEG_COUNT],
             ruts: RutGrid::default(),
-            tyre: Tyre::mammoth(),
+            tyres,
             unpowered: Vec::new(),
             bus: PowerBus::default(),
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -300,8 +325,21 @@ impl Twin {
             }
             twin.rover
                 .set_joint_mechanics(mb, s.thigh, 0.0, THIGH_DAMPING, 0.0);
-            twin.rover
-                .set_joint_spring(mb, s.thigh, THIGH_STIFFNESS, *thigh);
+            let stiffness = twin
+                .build
+                .thigh_drive
+                .joint_stiffness(twin.build.geometry.thigh_triangle.stroke_per_radian(*thigh));
+            twin.rover.set_joint_spring(mb, s.thigh, stiffness, *thigh);
+            // Each wheel's tyre its own radius.
+            let wheel = twin.rover.joints[s.wheel].child;
+            let radius = twin.build.units.tyre_radii[leg];
+            for c in twin.physics.bodies[wheel].colliders().to_vec() {
+                let collider = &mut twin.physics.colliders[c];
+                if let Some(cylinder) = collider.shape().as_cylinder() {
+                    let half = cylinder.half_height;
+                    collider.set_shape(SharedShape::cylinder(half, radius));
+                }
+            }
         }
         Ok(twin)
     }
@@ -391,25 +429,41 @@ impl Twin {
             };
             let (q, qd) = (self.joint_position(id), self.joint_velocity(id));
             let actuator = &mut self.thighs[leg];
-            let nut_angle = t
-                .angle_from_stroke(actuator.stroke())
-                .expect("the nut stays inside the triangle's range");
-            let torque = THIGH_STIFFNESS * (nut_angle - q) - THIGH_DAMPING * qd;
-            let push = torque / t.stroke_per_radian(q);
+            let drive = self.build.thigh_drive;
+            let joint_stroke = t.stroke_from_angle(q);
+            let lever = t.stroke_per_radian(q);
+            // The load cell reads the drive's force less the structure's damping.
+            let push = match drive.engagement(actuator.stroke(), joint_stroke) {
+                Engagement::Free => 0.0,
+                Engagement::Engaged { .. } => {
+                    drive.force(actuator.stroke(), joint_stroke) - THIGH_DAMPING * qd / lever
+                }
+            };
             self.thigh_load[leg] = push;
             let noise: f64 = self.rng.sample(StandardNormal);
             let measured = actuator.measured_stroke(actuator.stroke(), noise);
             let nut = actuator.update(measured, push, dt, volts_of(id, &self.unpowered));
-            let rest = t
-                .angle_from_stroke(nut)
-                .expect("the nut stays inside the range");
+            // The joint's implicit spring: towards the engaged side of the dead zone, or none
+            // inside it.
+            let (stiffness, rest) = match drive.engagement(nut, joint_stroke) {
+                Engagement::Free => (0.0, q),
+                Engagement::Engaged { rest } => (
+                    drive.joint_stiffness(lever),
+                    // Within the triangle's range for any stroke the hard stops allow.
+                    t.angle_from_stroke(rest).unwrap_or(q),
+                ),
+            };
             let joint = self.slots[leg].thigh;
-            self.rover.set_joint_spring(
-                &mut self.physics.multibodies,
-                joint,
-                THIGH_STIFFNESS,
-                rest,
-            );
+            let mb = &mut self.physics.multibodies;
+            self.rover.set_joint_spring(mb, joint, stiffness, rest);
+            // The structure's damping acts through the engaged drive; in the dead zone only the
+            // pins' friction holds the joint.
+            let damping = if stiffness > 0.0 {
+                THIGH_DAMPING
+            } else {
+                THIGH_FREE_DAMPING
+            };
+            self.rover.set_joint_mechanics(mb, joint, 0.0, damping, 0.0);
         }
         self.apply_soil(dt);
         self.physics.step();
@@ -451,7 +505,7 @@ impl Twin {
                     };
                     self.terrain_soil[leg].step(
                         params,
-                        &self.tyre,
+                        &self.tyres[leg],
                         &motion,
                         &ground,
                         &mut self.ruts,
@@ -610,9 +664,29 @@ impl Twin {
     }
 
     /// Q of eq. (5.1): the rover's total electrical energy, the sum over all 16 actuators of
-    /// the integral of current times voltage (J).
+    /// the integral of their reported current times voltage (J).
     pub fn total_energy(&self) -> f64 {
         self.energy_by_actuator().iter().map(|(_, e)| e).sum()
+    }
+
+    /// The energy each actuator has drawn from the 24 V bus through its drive (J), by name.
+    pub fn bus_energy_by_actuator(&self) -> Vec<(String, f64)> {
+        ActuatorId::ALL
+            .into_iter()
+            .map(|id| {
+                let e = match id.role {
+                    ActuatorRole::Thigh => self.thighs[id.leg].bus_energy(),
+                    _ => self.servo(id).map_or(0.0, DxlPro::bus_energy),
+                };
+                (id.name(), e)
+            })
+            .collect()
+    }
+
+    /// The energy all 16 actuators have drawn from the bus (J): less than [`Twin::total_energy`]
+    /// wherever a drive's duty is below one or a motor brakes.
+    pub fn total_bus_energy(&self) -> f64 {
+        self.bus_energy_by_actuator().iter().map(|(_, e)| e).sum()
     }
 
     /// The rapier world, for queries (the RGB-D camera's rays).

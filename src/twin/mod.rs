@@ -22,9 +22,7 @@ pub mod terramechanics;
 pub mod touches;
 pub mod urdf_writer;
 
-pub use digital_twin::{
-    THIGH_DAMPING, THIGH_STIFFNESS, Twin, TwinError, WHEEL_ON_GROUND, default_gains,
-};
+pub use digital_twin::{THIGH_DAMPING, Twin, TwinError, WHEEL_ON_GROUND, default_gains};
 pub use mammoth_control::actuators::{ActuatorId, ActuatorRole};
 pub use robot_description::RobotDescription;
 pub use rover_build::RoverBuild;

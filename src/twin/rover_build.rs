@@ -3,6 +3,9 @@
 
 use mammoth_kinematics::RoverGeometry;
 
+use crate::twin::actuators::thigh_drive::ThighDrive;
+use crate::twin::actuators::units::{DEFAULT_UNITS_SEED, RoverUnits};
+
 pub use mammoth_control::{BALLSCREW_MAX_SPEED, DXL_NO_LOAD_SPEED};
 
 /// Maximum load of the thigh ballscrew (sec. 3.1.1), N.
@@ -64,20 +67,38 @@ pub struct RoverBuild {
     pub hip_bracket_mass: f64,
     /// The short link between the lower thigh joint and the steering axis, likewise.
     pub lower_thigh_mass: f64,
+    /// Each actuator's own unit and each wheel's tyre.
+    pub units: RoverUnits,
+    /// The thighs' backlash and compliance between nut and joint.
+    pub thigh_drive: ThighDrive,
 }
 
+/// MAMMOTH as built: its units drawn from [`DEFAULT_UNITS_SEED`] at the stated spreads, and its
+/// thighs' backlash.
 impl Default for RoverBuild {
     fn default() -> Self {
+        let geometry = RoverGeometry::mammoth();
+        let units = RoverUnits::drawn(DEFAULT_UNITS_SEED, 1.0, geometry.wheel_radius);
         Self {
-            geometry: RoverGeometry::mammoth(),
+            geometry,
             wheel_width: 0.08,
             hip_bracket_mass: 0.3,
             lower_thigh_mass: 0.3,
+            units,
+            thigh_drive: ThighDrive::default(),
         }
     }
 }
 
 impl RoverBuild {
+    /// The rover of the kinematic model: identical, nominal units and no backlash.
+    pub fn ideal() -> Self {
+        let mut b = Self::default();
+        b.units = RoverUnits::nominal(b.geometry.wheel_radius);
+        b.thigh_drive = b.thigh_drive.without_backlash();
+        b
+    }
+
     /// The body box at frame B (A.9).
     pub fn body(&self) -> LinkSolid {
         LinkSolid {

@@ -15,13 +15,21 @@ fn twin(start: &StartState) -> Twin {
     twin_on(start, None)
 }
 
-/// The twin in the Mars Lab, on another soil if given.
+/// The twin (MAMMOTH as built: its own units, its thighs' backlash) in the Mars Lab, on another
+/// soil if given.
 fn twin_on(start: &StartState, soil: Option<mammoth_world::Soil>) -> Twin {
+    twin_of(RoverBuild::default(), start, soil)
+}
+
+/// The twin of `build` in the Mars Lab, on another soil if given. The servos' own behaviour
+/// (profiles, programmed limits) is judged on datasheet units ([`RoverBuild::ideal`]): a unit of
+/// the spread has its own friction, and so its own overshoot and top speed.
+fn twin_of(build: RoverBuild, start: &StartState, soil: Option<mammoth_world::Soil>) -> Twin {
     let mut world = default_world();
     if let Some(soil) = soil {
         world.soil.default = soil;
     }
-    Twin::new(world, &default_robot(), RoverBuild::default(), start, 7).unwrap()
+    Twin::new(world, &default_robot(), build, start, 7).unwrap()
 }
 
 /// The wheels' mean sinkage now (m): the body stands that much below the kinematic model's
@@ -207,7 +215,7 @@ fn spot_turns_on_the_spot_at_the_kinematic_yaw_rate() {
 
 #[test]
 fn hip_limits_hold_when_commands_exceed_them() {
-    let mut t = twin(&StartState::table_7_1());
+    let mut t = twin_of(RoverBuild::ideal(), &StartState::table_7_1(), None);
     let g = RoverGeometry::mammoth();
     // Goals far past the programmed +-135 deg, at 0.3 rad/s. Each wheel rolls with its leg's
     // sweep (contact 0.427 m from the hip axis; at q_S = 0 a positive hip rate rolls it
@@ -308,8 +316,13 @@ fn thigh_hard_stops_hold_and_the_parallelogram_tracks_at_full_load() {
         range.1.to_degrees(),
         worst_parallelogram.to_degrees()
     );
+    // The hard stops hold the nut; the joint may pass it by half the dead zone, seen through
+    // the triangle's lever at each stop.
+    let t_ = &g.thigh_triangle;
+    let play = |q: f64| 0.5 * RoverBuild::default().thigh_drive.backlash / t_.stroke_per_radian(q);
     let small = 0.1f64.to_radians();
-    assert!(range.0 >= g.limits.thigh_min - small && range.1 <= g.limits.thigh_max + small);
+    assert!(range.0 >= g.limits.thigh_min - small - play(g.limits.thigh_min));
+    assert!(range.1 <= g.limits.thigh_max + small + play(g.limits.thigh_max));
     assert!(worst_parallelogram.to_degrees() < 0.1);
 }
 
@@ -452,13 +465,13 @@ fn ankles_and_hips_of_the_standing_rover_follow_their_profile_velocity() {
     let ankles = [-45f64, 45.0, 135.0, -135.0];
     let rigid = || Some(mammoth_world::Soil::Rigid);
     for v in [0.3, 1.0, 3.0] {
-        let mut t = twin_on(&start, rigid());
+        let mut t = twin_of(RoverBuild::ideal(), &start, rigid());
         t.advance(0.5);
         let goals: Vec<(ActuatorId, f64)> = (0..LEG_COUNT)
             .map(|leg| (id(leg, ActuatorRole::Steer), ankles[leg].to_radians()))
             .collect();
         let times = move_times(&mut t, &goals, v, 10.0);
-        let mut t = twin_on(&start, rigid());
+        let mut t = twin_of(RoverBuild::ideal(), &start, rigid());
         t.advance(0.5);
         t.set_powered(id(0, ActuatorRole::Wheel), false);
         let hip = move_times(&mut t, &[(id(0, ActuatorRole::Hip), 0.5)], v, 5.0);
@@ -477,8 +490,10 @@ fn ankles_and_hips_of_the_standing_rover_follow_their_profile_velocity() {
                     "{time} vs {profile}"
                 );
             } else {
+                // 3.2: the thigh's compliant drive (2e7 N/m) flexes as the H54 swings the leg
+                // up its torque line; 0.49 s here, 0.47 s with a drive three times as stiff.
                 assert!(
-                    time >= 0.98 * profile && time < 3.0 * profile,
+                    time >= 0.98 * profile && time < 3.2 * profile,
                     "{time} vs {profile}"
                 );
             }

@@ -363,7 +363,7 @@ impl Controller {
         // A mobility mode or the suspension gives rates; both reach the actuators alike.
         let rates = match &mut self.task {
             Task::Mode(mode) => {
-                let rates = mode.step(g, &estimate, self.config.teleop.lead);
+                let rates = mode.step(g, &estimate, &self.config.teleop);
                 self.status.mode = Some(mode.status());
                 Some(rates)
             }

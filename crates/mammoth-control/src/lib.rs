@@ -63,3 +63,8 @@ pub const LOCALISATION_SIGMA: f64 = 0.05;
 
 /// The thigh ballscrew's maximum speed (sec. 3.2.3), m/s.
 pub const BALLSCREW_MAX_SPEED: f64 = 0.0112;
+
+/// The linear manager's stop band (m of stroke): its position loop does not drive errors below
+/// this, so a screw sent to a goal stops up to this far from it (assumed: three of the 10-bit
+/// potentiometer's 0.11 mm steps, so the loop does not dither on the reading's noise).
+pub const THIGH_STOP_BAND: f64 = 3.0e-4;

@@ -80,6 +80,62 @@ impl TeleopInput {
     }
 }
 
+/// How the thighs' linear actuators are driven.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ThighControl {
+    /// As the rover drove them in sec. 5.2 and ch. 7: every screw sent to its goal at a
+    /// constant [`CONSTANT_THIGH_SPEED`] ("at a constant speed of 11 mm/s to make it easier to
+    /// synchronize all thighs", sec. 7.2.1) and stopped there by the linear manager's loop; a
+    /// loaded screw is slower, and nothing keeps the four in step.
+    #[default]
+    ConstantSpeed,
+    /// As the rover drove them in sec. 5.3: the PWM limit set from the rate asked for (sec.
+    /// 3.2.3, "a PWM limit is included within the proportional controller"), twice the stroke
+    /// rate with 3 mm/s at least, for headroom over the dead band.
+    PwmLimited,
+    /// The twin's own addition, which the rover did not have: PWM-limited, and in inchworming
+    /// one reference for the four thighs paced by the screw that lags most
+    /// ([`crate::mobility_modes::inchworming::ThighReference`]), the wheels driven from it.
+    Synchronised,
+}
+
+/// The rover's constant thigh speed of sec. 7.2.1 (m/s).
+pub const CONSTANT_THIGH_SPEED: f64 = 0.011;
+
+impl ThighControl {
+    /// Its name in files: `constant_speed`, `pwm_limited`, `synchronised`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ConstantSpeed => "constant_speed",
+            Self::PwmLimited => "pwm_limited",
+            Self::Synchronised => "synchronised",
+        }
+    }
+
+    /// The speed cap sent with a stroke goal for a thigh moving at `stroke_rate` (m/s).
+    pub fn speed(self, stroke_rate: f64) -> f64 {
+        match self {
+            Self::ConstantSpeed => CONSTANT_THIGH_SPEED,
+            Self::PwmLimited | Self::Synchronised => {
+                (2.0 * stroke_rate.abs()).clamp(0.003, crate::BALLSCREW_MAX_SPEED)
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for ThighControl {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        [Self::ConstantSpeed, Self::PwmLimited, Self::Synchronised]
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                format!("`{s}` is not a thigh control: constant_speed, pwm_limited or synchronised")
+            })
+    }
+}
+
 /// Tuning of the embedded kinematics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TeleopConfig {
@@ -110,6 +166,8 @@ pub struct TeleopConfig {
     pub load_gain: f64,
     /// The largest thigh rate load sharing adds (rad/s).
     pub max_load_rate: f64,
+    /// How the thighs are driven.
+    pub thigh_control: ThighControl,
 }
 
 impl Default for TeleopConfig {
@@ -124,6 +182,7 @@ impl Default for TeleopConfig {
             max_height_rate: 0.02,
             load_gain: 5e-6,
             max_load_rate: 0.02,
+            thigh_control: ThighControl::default(),
         }
     }
 }
@@ -297,13 +356,13 @@ pub fn commands_from_rates(
             position: hip_goal,
             velocity: rates[0].abs(),
         };
-        // Thigh: a stroke ahead on its path, at the stroke rate (with headroom for the dead band).
+        // Thigh: a stroke ahead on its path, at the speed its control sends.
         let q_goal =
             (joints.thigh + rates[1] * config.lead).clamp(g.limits.thigh_min, g.limits.thigh_max);
-        let stroke_rate = t.stroke_rate(joints.thigh, rates[1]).abs();
+        let stroke_rate = t.stroke_rate(joints.thigh, rates[1]);
         commands.linear[leg] = LinearActuatorCommand {
             stroke: t.stroke_from_angle(q_goal).clamp(stroke_min, stroke_max),
-            speed: (2.0 * stroke_rate).clamp(0.003, crate::BALLSCREW_MAX_SPEED),
+            speed: config.thigh_control.speed(stroke_rate),
         };
         // Steering (4.21) and drive (4.23) for a wheel on the ground.
         let mut steer_target = joints.steer;

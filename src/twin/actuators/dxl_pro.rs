@@ -9,10 +9,22 @@
 //! the DC motor's torque-speed line (stall torque at rest, zero at the no-load speed) and by the
 //! peak torque; the firmware's overheating protection turns the torque off above 80 degC.
 //!
-//! Electrical model: `I = I_idle + |tau| / K_t + k_w |w|` at the 24 V bus. K_t comes from the
-//! stall figure (65 Nm at 14 A, 24 Nm at 5.6 A) and the speed term from the wheel operating point
-//! (4.8 Nm and 1.9 A at 22.1 RPM). Holding a load costs current: the harmonic gear is
-//! back-drivable, so the servo must push back.
+//! Electrical model, two currents:
+//!
+//! - the winding current `I_w = tau / K_t + k_w w` (the torque it gives, plus the losses that grow
+//!   with speed), and what the servo reports as its present current, `I_idle + |I_w|`: what
+//!   eq. (5.1) integrated on the rover;
+//! - the current it draws from the 24 V bus through its PWM bridge: the duty `d = (R I_w + k_e w) /
+//!   V` times the winding current, plus the electronics' standby draw, `I_bus = I_idle + max(0,
+//!   (R I_w^2 + k_e w I_w) / V)`. A motor that brakes (`k_e w I_w < -R I_w^2`) pushes current back
+//!   into the bridge; the rover's 24 V bus is fed by a one-way regulator (sec. 3.2.1), so none of
+//!   it reaches the batteries: it is counted as no draw, and the energy is lost as heat in the
+//!   winding and the bridge.
+//!
+//! K_t and R come from the stall figure (65 Nm at 14 A, 24 Nm at 5.6 A; at stall the bridge is
+//! fully on, so R = V / (I_stall - I_idle)), k_e from the no-load speed, k_w from the datasheets'
+//! no-load current. Holding a load costs current: the harmonic gear is back-drivable, so the servo
+//! must push back.
 //!
 //! Sensing: the absolute encoder after the gear (4096 steps per output revolution), velocity in
 //! the control table's unit, current, voltage and temperature, each quantised as read.
@@ -35,10 +47,10 @@ pub struct DxlProSpec {
     pub stall_current: f64,
     /// No-load output speed (rad/s).
     pub no_load_speed: f64,
-    /// Current of the electronics with the motor idle (A).
+    /// Current of the electronics with the motor idle (A): the datasheets' standby current.
     pub idle_current: f64,
-    /// Current per unit of speed, for the losses that grow with speed (A per rad/s).
-    pub speed_current: f64,
+    /// Current at the no-load speed (A), from the datasheet.
+    pub no_load_current: f64,
     /// Rotor inertia reflected through the gear, rotor inertia x ratio^2 (kg m^2).
     pub armature: f64,
     /// Dry friction of the gear train at the output (N m), powered or not.
@@ -69,68 +81,80 @@ pub const CURRENT_STEP: f64 = 0.01;
 pub const VOLTAGE_STEP: f64 = 0.1;
 
 impl DxlProSpec {
-    /// H54 (hips): 25.3 Nm nominal, 65 Nm peak at 14 A, 100 W.
+    /// H54 (hips), H54-100-S500-R: 25.3 Nm nominal, 65 Nm peak at 14 A, 100 W (sec. 3.1.1,
+    /// 3.2.3); 33.3 rev/min and 1.13 A at no load, 80 mA standby (ROBOTIS e-Manual).
     pub fn h54() -> Self {
         Self::with_figures(
             "H54",
-            65.0,
-            25.3,
-            14.0,
-            0.15,
-            2.0 * L54_SPEED_CURRENT,
-            0.40,
-            1.5,
-            0.5,
+            Figures {
+                peak_torque: 65.0,
+                nominal_torque: 25.3,
+                stall_current: 14.0,
+                no_load_speed: 33.3 * TAU / 60.0,
+                no_load_current: 1.13,
+                armature: 0.40,
+                gear_friction: 1.5,
+                gear_damping: 0.5,
+            },
         )
     }
 
-    /// L54 (ankles, wheels): 11.8 Nm nominal, 24 Nm peak at 5.6 A, 50 W.
+    /// L54 (ankles, wheels): 11.8 Nm nominal, 24 Nm peak at 5.6 A, 50 W (sec. 3.1.1, 3.2.3);
+    /// 1.05 A at no load and 80 mA standby (L54-50-S290-R, whose continuous rating is the
+    /// wheels' operating point of sec. 3.2.3). Its no-load speed is taken as the H54's 33.1
+    /// rev/min (the twin's DXL_NO_LOAD_SPEED): the S290's 26.0 rev/min with the thesis's 24 Nm
+    /// stall could not give 4.8 Nm at 22.1 rev/min.
     pub fn l54() -> Self {
         Self::with_figures(
             "L54",
-            24.0,
-            11.8,
-            5.6,
-            0.10,
-            L54_SPEED_CURRENT,
-            0.15,
-            0.6,
-            0.1,
+            Figures {
+                peak_torque: 24.0,
+                nominal_torque: 11.8,
+                stall_current: 5.6,
+                no_load_speed: DXL_NO_LOAD_SPEED,
+                no_load_current: 1.05,
+                armature: 0.15,
+                gear_friction: 0.6,
+                gear_damping: 0.1,
+            },
         )
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn with_figures(
-        model: &'static str,
-        peak_torque: f64,
-        nominal_torque: f64,
-        stall_current: f64,
-        idle_current: f64,
-        speed_current: f64,
-        armature: f64,
-        gear_friction: f64,
-        gear_damping: f64,
-    ) -> Self {
+    fn with_figures(model: &'static str, f: Figures) -> Self {
         let mut spec = Self {
             model,
-            peak_torque,
-            nominal_torque,
-            stall_current,
-            no_load_speed: DXL_NO_LOAD_SPEED,
-            idle_current,
-            speed_current,
-            armature,
-            gear_friction,
-            gear_damping,
+            peak_torque: f.peak_torque,
+            nominal_torque: f.nominal_torque,
+            stall_current: f.stall_current,
+            no_load_speed: f.no_load_speed,
+            idle_current: STANDBY_CURRENT,
+            no_load_current: f.no_load_current,
+            armature: f.armature,
+            gear_friction: f.gear_friction,
+            gear_damping: f.gear_damping,
             thermal_resistance: 0.0,
             thermal_capacity: 0.0,
         };
-        // Steady state at the nominal torque reaches the limit; a 10 min time constant.
-        let i_nominal = spec.idle_current + nominal_torque / spec.torque_constant();
-        let heat = i_nominal * i_nominal * spec.winding_resistance();
-        spec.thermal_resistance = (TEMPERATURE_LIMIT - AMBIENT) / heat;
-        spec.thermal_capacity = 600.0 / spec.thermal_resistance;
+        spec.fit_thermal();
         spec
+    }
+
+    /// Steady state at the nominal torque reaches the limit; a 10 min time constant.
+    fn fit_thermal(&mut self) {
+        let i_nominal = self.nominal_torque / self.torque_constant();
+        let heat = i_nominal * i_nominal * self.winding_resistance();
+        self.thermal_resistance = (TEMPERATURE_LIMIT - AMBIENT) / heat;
+        self.thermal_capacity = 600.0 / self.thermal_resistance;
+    }
+
+    /// This unit: its gear friction (N m) and its torque constant scaled by `kt_scale` (the
+    /// stall current stays, so the peak and nominal torques scale with it).
+    pub fn unit(mut self, gear_friction: f64, kt_scale: f64) -> Self {
+        self.gear_friction = gear_friction;
+        self.peak_torque *= kt_scale;
+        self.nominal_torque *= kt_scale;
+        self.fit_thermal();
+        self
     }
 
     /// K_t (N m per A) from the stall figure: peak torque / (stall current - idle current).
@@ -138,34 +162,76 @@ impl DxlProSpec {
         self.peak_torque / (self.stall_current - self.idle_current)
     }
 
-    /// Winding resistance seen from the bus (ohm): the stall current is what 24 V drives.
+    /// Winding resistance (ohm): at stall the bridge is fully on and the winding carries the
+    /// stall current less the electronics' share.
     pub fn winding_resistance(&self) -> f64 {
-        BUS_VOLTAGE / self.stall_current
+        BUS_VOLTAGE / (self.stall_current - self.idle_current)
     }
 
-    /// The supply current (A) for output torque `torque` at speed `speed`.
+    /// Back-EMF constant at the output (V s/rad): at the no-load speed the full bus voltage
+    /// balances the back-EMF and the no-load winding current's drop.
+    pub fn back_emf(&self) -> f64 {
+        let i0 = self.no_load_current - self.idle_current;
+        (BUS_VOLTAGE - self.winding_resistance() * i0) / self.no_load_speed
+    }
+
+    /// Winding current per unit of speed for the losses that grow with speed (A per rad/s):
+    /// the datasheet's no-load current less the standby draw and the gear's dry friction.
+    pub fn speed_current(&self) -> f64 {
+        let friction = self.gear_friction / self.torque_constant();
+        (self.no_load_current - self.idle_current - friction).max(0.0) / self.no_load_speed
+    }
+
+    /// The winding current (A, signed) for output torque `torque` at speed `speed`.
+    pub fn winding_current(&self, torque: f64, speed: f64) -> f64 {
+        torque / self.torque_constant() + self.speed_current() * speed
+    }
+
+    /// The current the servo reports (A): electronics plus the winding current's magnitude.
     pub fn current(&self, torque: f64, speed: f64) -> f64 {
-        self.idle_current + torque.abs() / self.torque_constant() + self.speed_current * speed.abs()
+        self.idle_current + self.winding_current(torque, speed).abs()
     }
 
-    /// The largest torque the motor can give in the direction of `sign` at `speed`: the
-    /// torque-speed line when driving, the peak when braking.
+    /// The current drawn from a bus at `voltage` (A): the PWM bridge's duty times the winding
+    /// current, never negative (a braking motor does not feed the bus), plus the electronics.
+    pub fn bus_current(&self, torque: f64, speed: f64, voltage: f64) -> f64 {
+        if voltage <= 0.0 {
+            return 0.0;
+        }
+        let i = self.winding_current(torque, speed);
+        let power = self.winding_resistance() * i * i + self.back_emf() * speed * i;
+        self.idle_current + power.max(0.0) / voltage
+    }
+
+    /// The largest torque the motor can give in the direction of `sign` at `speed`: when
+    /// driving, the bridge fully on, K_t ((V - k_e w) / R - k_w w) (the peak at rest, the gear's
+    /// friction at the no-load speed); the peak when braking.
     pub fn torque_limit(&self, sign: f64, speed: f64) -> f64 {
         if sign * speed > 0.0 {
-            (self.peak_torque * (1.0 - speed.abs() / self.no_load_speed)).max(0.0)
+            let w = speed.abs();
+            let winding = (BUS_VOLTAGE - self.back_emf() * w) / self.winding_resistance();
+            (self.torque_constant() * (winding - self.speed_current() * w))
+                .clamp(0.0, self.peak_torque)
         } else {
             self.peak_torque
         }
     }
 }
 
-/// The speed term from the wheels' operating point: 1.9 A at 4.8 Nm and 22.1 RPM (sec. 3.2.3).
-const L54_SPEED_CURRENT: f64 = {
-    let idle = 0.10;
-    let kt = 24.0 / (5.6 - idle);
-    let speed = 22.1 * TAU / 60.0;
-    (1.9 - idle - 4.8 / kt) / speed
-};
+/// The datasheet figures of a model.
+struct Figures {
+    peak_torque: f64,
+    nominal_torque: f64,
+    stall_current: f64,
+    no_load_speed: f64,
+    no_load_current: f64,
+    armature: f64,
+    gear_friction: f64,
+    gear_damping: f64,
+}
+
+/// Standby current of every DXL-Pro (A): 80 mA (ROBOTIS e-Manual, H54 and L54 pages).
+pub const STANDBY_CURRENT: f64 = 0.08;
 
 /// The servo's operating mode (sec. 3.2.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -231,10 +297,12 @@ pub struct DxlPro {
     integral: f64,
     torque: f64,
     current: f64,
+    bus_current: f64,
     voltage: f64,
     temperature: f64,
     overheated: bool,
     energy: f64,
+    bus_energy: f64,
 }
 
 impl DxlPro {
@@ -253,10 +321,12 @@ impl DxlPro {
             integral: 0.0,
             torque: 0.0,
             current: 0.0,
+            bus_current: 0.0,
             voltage: BUS_VOLTAGE,
             temperature: AMBIENT,
             overheated: false,
             energy: 0.0,
+            bus_energy: 0.0,
         }
     }
 
@@ -326,14 +396,19 @@ impl DxlPro {
             }
             self.torque = torque;
         }
-        self.current = if voltage > 0.0 {
-            self.spec
-                .current(self.torque, if powered { qd } else { 0.0 })
+        let speed = if powered { qd } else { 0.0 };
+        (self.current, self.bus_current) = if voltage > 0.0 {
+            (
+                self.spec.current(self.torque, speed),
+                self.spec.bus_current(self.torque, speed, voltage),
+            )
         } else {
-            0.0
+            (0.0, 0.0)
         };
         self.energy += voltage * self.current * dt;
-        let heat = self.current * self.current * self.spec.winding_resistance();
+        self.bus_energy += voltage * self.bus_current * dt;
+        let winding = self.spec.winding_current(self.torque, speed);
+        let heat = winding * winding * self.spec.winding_resistance();
         let cooling = (self.temperature - AMBIENT) / self.spec.thermal_resistance;
         self.temperature += (heat - cooling) / self.spec.thermal_capacity * dt;
         if self.temperature > TEMPERATURE_LIMIT {
@@ -347,14 +422,24 @@ impl DxlPro {
         self.torque
     }
 
-    /// The supply current of the last update (A).
+    /// The current the servo reports for the last update (A).
     pub fn current(&self) -> f64 {
         self.current
     }
 
-    /// Electrical energy drawn so far (J), the servo's term of eq. (5.1).
+    /// The current drawn from the bus in the last update (A).
+    pub fn bus_current(&self) -> f64 {
+        self.bus_current
+    }
+
+    /// Eq. (5.1)'s term of this servo so far (J): its reported current times its voltage.
     pub fn energy(&self) -> f64 {
         self.energy
+    }
+
+    /// The energy drawn from the bus so far (J).
+    pub fn bus_energy(&self) -> f64 {
+        self.bus_energy
     }
 
     /// Winding temperature (degC).
@@ -391,10 +476,31 @@ mod tests {
     fn electrical_model_meets_the_stall_and_operating_figures() {
         let h = DxlProSpec::h54();
         let l = DxlProSpec::l54();
+        // At stall the bridge is fully on: reported and bus current are the stall current.
         assert!((h.current(65.0, 0.0) - 14.0).abs() < 1e-9);
         assert!((l.current(24.0, 0.0) - 5.6).abs() < 1e-9);
+        assert!((h.bus_current(65.0, 0.0, BUS_VOLTAGE) - 14.0).abs() < 1e-9);
+        assert!((l.bus_current(-24.0, 0.0, BUS_VOLTAGE) - 5.6).abs() < 1e-9);
+        // At no load, the datasheet's no-load current (the gear's friction is the load).
+        let free = l.current(l.gear_friction, l.no_load_speed);
+        assert!((free - 1.05).abs() < 1e-9, "{free}");
+        // The wheels' operating point of sec. 3.2.3, not fitted: 4.8 Nm delivered (plus the
+        // gear's friction) at 22.1 rev/min draws 1.9 A.
         let wheel = 22.1 * TAU / 60.0;
-        assert!((l.current(4.8, wheel) - 1.9).abs() < 1e-9);
+        let at_point = l.current(4.8 + l.gear_friction, wheel);
+        assert!((at_point - 1.9).abs() < 0.05, "{at_point}");
+        // The bus sees the bridge: mechanical power plus copper loss, over 24 V.
+        let bus = l.bus_current(4.8 + l.gear_friction, wheel, BUS_VOLTAGE);
+        let i = l.winding_current(4.8 + l.gear_friction, wheel);
+        let expected = STANDBY_CURRENT
+            + (l.winding_resistance() * i * i + l.back_emf() * wheel * i) / BUS_VOLTAGE;
+        assert!((bus - expected).abs() < 1e-12 && bus < at_point, "{bus}");
+        // A back-driven (braking) servo draws no more than its standby current.
+        assert_eq!(l.bus_current(-5.0, wheel, BUS_VOLTAGE), STANDBY_CURRENT);
+        assert!(
+            l.current(-5.0, wheel) > 0.5,
+            "though its winding carries current"
+        );
         // The torque-speed line leaves the 4.8 Nm of the operating point available.
         assert!(l.torque_limit(1.0, wheel) > 4.8);
         assert_eq!(
@@ -402,7 +508,10 @@ mod tests {
             24.0,
             "braking may use the peak"
         );
-        assert_eq!(l.torque_limit(1.0, 1.2 * l.no_load_speed), 0.0);
+        assert_eq!(l.torque_limit(1.0, 1.5 * l.no_load_speed), 0.0);
+        // At the no-load speed the motor gives just the gear's friction.
+        let at_no_load = l.torque_limit(1.0, l.no_load_speed);
+        assert!((at_no_load - l.gear_friction).abs() < 1e-9, "{at_no_load}");
     }
 
     /// A rigid inertia driven by the servo, integrated semi-implicitly.
@@ -435,7 +544,7 @@ mod tests {
             velocity: 100.0,
         });
         let (_, qd) = simulate(&mut wheel, 0.2, 0.0, 3.0);
-        assert!(qd <= wheel.spec.no_load_speed + 1e-9, "{qd}");
+        assert!(qd <= 1.01 * wheel.spec.no_load_speed, "{qd}");
     }
 
     #[test]

@@ -43,6 +43,10 @@ pub struct LinearActuatorSpec {
     pub idle_current: f64,
     /// Travel of the potentiometer, 0 V to 5 V (m).
     pub pot_travel: f64,
+    /// This unit's potentiometer: the stroke it reads is `pot_gain * stroke + pot_offset` (m).
+    pub pot_offset: f64,
+    /// This unit's potentiometer gain (1 for a perfect one).
+    pub pot_gain: f64,
     /// Potentiometer noise, standard deviation (V).
     pub pot_noise: f64,
     /// Range of the load cell (N).
@@ -53,6 +57,8 @@ pub struct LinearActuatorSpec {
 
 /// Screw friction to start moving (N).
 const STATIC_FRICTION: f64 = 120.0;
+/// The screw's speed under the rated 1500 N as a share of its no-load speed.
+pub const LOADED_SPEED_RATIO: f64 = 0.6;
 
 /// `value` as a 10-bit ADC spanning `lo..=hi` reads it: clipped, then on one of 1024 levels.
 pub fn adc(value: f64, lo: f64, hi: f64) -> f64 {
@@ -65,21 +71,28 @@ pub fn adc(value: f64, lo: f64, hi: f64) -> f64 {
 impl LinearActuatorSpec {
     /// The thigh actuator, its stroke range that of the thigh limits.
     pub fn thigh(stroke_min: f64, stroke_max: f64) -> Self {
+        Self::thigh_unit(stroke_min, stroke_max, LOADED_SPEED_RATIO)
+    }
+
+    /// A thigh actuator whose screw runs at `loaded_speed_ratio` of its no-load 11.2 mm/s under
+    /// the rated 1500 N.
+    pub fn thigh_unit(stroke_min: f64, stroke_max: f64, loaded_speed_ratio: f64) -> Self {
         let voltage = 24.0;
         let resistance = 2.0;
         let no_load_current = 0.2;
         let dynamic_friction = 50.0;
-        // At the rated 1500 N the speed falls to 60 % of the no-load 11.2 mm/s:
-        // V - R (I0 + (F + f)/K) = 0.6 (V - R (I0 + f/K))  =>  K = 0.4 V' / ...
+        // At the rated 1500 N the speed falls to `r` of the no-load 11.2 mm/s:
+        // V - R (I0 + (F + f)/K) = r (V - R (I0 + f/K))  =>  K = R ((F + f) - r f) / ((V - R I0) (1 - r)).
+        let r = loaded_speed_ratio;
         let k_f = {
-            let (v, r, i0, f, load) = (
+            let (v, res, i0, f, load) = (
                 voltage,
                 resistance,
                 no_load_current,
                 dynamic_friction,
                 BALLSCREW_MAX_FORCE,
             );
-            r * ((load + f) - 0.6 * f) / ((v - r * i0) * 0.4)
+            res * ((load + f) - r * f) / ((v - res * i0) * (1.0 - r))
         };
         let back_emf = (voltage - resistance * (no_load_current + dynamic_friction / k_f))
             / BALLSCREW_MAX_SPEED;
@@ -98,10 +111,25 @@ impl LinearActuatorSpec {
             current_limit: no_load_current + (BALLSCREW_MAX_FORCE + STATIC_FRICTION) / k_f,
             idle_current: 0.05,
             pot_travel: 0.115,
+            pot_offset: 0.0,
+            pot_gain: 1.0,
             pot_noise: 0.003,
             load_cell_range: 1000.0,
             load_cell_noise: 2.0,
         }
+    }
+
+    /// The current drawn from the supply (A) for motor current `motor_current` (A) at nut speed
+    /// `speed` (m/s): the H-bridge's duty times the motor current, the copper loss and the
+    /// back-EMF's power over the supply voltage, plus the electronics. The self-locking screw is
+    /// never back-driven, so the motor never feeds the supply.
+    pub fn bus_current(&self, motor_current: f64, speed: f64, voltage: f64) -> f64 {
+        if voltage <= 0.0 {
+            return 0.0;
+        }
+        let i = motor_current.abs();
+        let power = self.resistance * i * i + self.back_emf * speed.abs() * i;
+        self.idle_current + power / voltage
     }
 
     /// The nut speed (m/s, signed) at duty `duty` in [-1, 1] against the axial force `push` (N,
@@ -174,26 +202,37 @@ pub struct LinearActuator {
     integral: f64,
     duty: f64,
     current: f64,
+    bus_current: f64,
     voltage: f64,
     energy: f64,
+    bus_energy: f64,
 }
 
 impl LinearActuator {
-    /// An actuator whose nut stands at `stroke`.
+    /// An actuator whose nut stands at `stroke`, its loop holding the stroke its potentiometer
+    /// reads there.
     pub fn new(spec: LinearActuatorSpec, stroke: f64) -> Self {
         let stroke = stroke.clamp(spec.stroke_min, spec.stroke_max);
+        let mut a = Self::at(spec, stroke);
+        a.command.stroke = a.measured_stroke(stroke, 0.0);
+        a
+    }
+
+    fn at(spec: LinearActuatorSpec, stroke: f64) -> Self {
         Self {
             spec,
             gains: (600.0, 1500.0),
-            tolerance: 3.0e-4,
+            tolerance: mammoth_control::THIGH_STOP_BAND,
             command: LinearCommand { stroke, speed: 0.0 },
             nut: stroke,
             speed: 0.0,
             integral: 0.0,
             duty: 0.0,
             current: 0.0,
+            bus_current: 0.0,
             voltage: spec.voltage,
             energy: 0.0,
+            bus_energy: 0.0,
         }
     }
 
@@ -240,12 +279,16 @@ impl LinearActuator {
         let next = (self.nut + speed * dt).clamp(self.spec.stroke_min, self.spec.stroke_max);
         self.speed = (next - self.nut) / dt;
         self.nut = next;
-        self.current = if powered {
-            motor_current + self.spec.idle_current
+        (self.current, self.bus_current) = if powered {
+            (
+                motor_current + self.spec.idle_current,
+                self.spec.bus_current(motor_current, speed, voltage),
+            )
         } else {
-            0.0
+            (0.0, 0.0)
         };
         self.energy += voltage * self.current * dt;
+        self.bus_energy += voltage * self.bus_current * dt;
         self.nut
     }
 
@@ -264,19 +307,30 @@ impl LinearActuator {
         self.duty
     }
 
-    /// The current of the last update (A).
+    /// The current the microcontroller reads for the last update (A): motor and electronics.
     pub fn current(&self) -> f64 {
         self.current
     }
 
-    /// Electrical energy drawn so far (J), this actuator's term of eq. (5.1).
+    /// The current drawn from the supply in the last update (A).
+    pub fn bus_current(&self) -> f64 {
+        self.bus_current
+    }
+
+    /// Eq. (5.1)'s term of this actuator so far (J): its read current times its voltage.
     pub fn energy(&self) -> f64 {
         self.energy
     }
 
+    /// The energy drawn from the supply so far (J).
+    pub fn bus_energy(&self) -> f64 {
+        self.bus_energy
+    }
+
     /// The potentiometer voltage for a stroke, before the ADC.
     pub fn pot_voltage(&self, stroke: f64) -> f64 {
-        (5.0 * stroke / self.spec.pot_travel).clamp(0.0, 5.0)
+        let read = self.spec.pot_gain * stroke + self.spec.pot_offset;
+        (5.0 * read / self.spec.pot_travel).clamp(0.0, 5.0)
     }
 
     /// The stroke the microcontroller reads: potentiometer voltage plus `pot_noise` (a standard
@@ -320,6 +374,46 @@ mod tests {
         // Past the rated load the current limit stalls it; retracting under it still works.
         assert_eq!(s.motion(1.0, 1600.0, true).0, 0.0);
         assert!(s.motion(-1.0, 1600.0, true).0 < 0.0);
+    }
+
+    #[test]
+    fn supply_current_goes_through_the_bridge() {
+        let s = spec();
+        let mut a = LinearActuator::new(s, 0.05);
+        // Stalled against more than it can lift: the driver's current limit, chopped by the
+        // bridge, so the supply sees the copper loss alone.
+        a.command(LinearCommand {
+            stroke: 0.09,
+            speed: 0.0,
+        });
+        a.update(0.05, 1700.0, 0.002, 24.0);
+        assert_eq!(a.speed(), 0.0);
+        assert!((a.current() - (s.current_limit + s.idle_current)).abs() < 1e-12);
+        let stalled = s.idle_current + s.resistance * s.current_limit.powi(2) / 24.0;
+        assert!(
+            (a.bus_current() - stalled).abs() < 1e-12,
+            "{}",
+            a.bus_current()
+        );
+        // Running free at full duty the supply carries duty x motor current: all of it.
+        let (v, i) = s.motion(1.0, 0.0, false);
+        let free = s.bus_current(i, v, 24.0);
+        assert!((free - (s.idle_current + i)).abs() < 1e-9, "{free} {i}");
+        // Holding (no duty), only the electronics.
+        assert_eq!(s.bus_current(0.0, 0.0, 24.0), s.idle_current);
+    }
+
+    #[test]
+    fn a_unit_potentiometer_reads_with_its_offset_and_gain() {
+        let mut s = spec();
+        s.pot_offset = 0.001;
+        s.pot_gain = 1.01;
+        let a = LinearActuator::new(s, 0.05);
+        let read = a.measured_stroke(0.05, 0.0);
+        assert!((read - (1.01 * 0.05 + 0.001)).abs() < 0.12e-3, "{read}");
+        let slow = LinearActuatorSpec::thigh_unit(0.0022, 0.109, 0.5);
+        let (v, _) = slow.motion(1.0, 1500.0, false);
+        assert!((v - 0.5 * 0.0112).abs() < 1e-6, "{v}");
     }
 
     #[test]

@@ -2,10 +2,14 @@
 //!
 //! - [`dxl_pro`]: the DXL-Pro H54 and L54 servos (hips; ankles and wheels).
 //! - [`linear_actuator`]: the thighs' ballscrew linear actuators.
+//! - [`thigh_drive`]: the backlash and compliance between a thigh's nut and its joint.
+//! - [`units`]: each actuator its own unit, drawn from stated spreads and a rover seed.
 //! - [`PowerBus`]: the 24 V supply and the E-STOP that cuts it.
 
 pub mod dxl_pro;
 pub mod linear_actuator;
+pub mod thigh_drive;
+pub mod units;
 
 /// `value` rounded to the nearest multiple of `step`.
 pub fn quantise(value: f64, step: f64) -> f64 {

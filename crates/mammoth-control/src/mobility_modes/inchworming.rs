@@ -9,6 +9,7 @@ use super::{
     Course, Extent, ModePhase, ModeRates, ModeStatus, TravelDirection, hip_rates_towards, hips_at,
 };
 use crate::estimator::Estimate;
+use crate::teleop::{TeleopConfig, ThighControl};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -99,20 +100,24 @@ pub fn body_velocity(
 }
 
 /// The thigh rates of a primitive towards `goal` (rad): each leg's ballscrew at `stroke_rate`
-/// (m/s) through A.20, zero once within half the tolerance.
+/// (m/s) through A.20, zero once within half the tolerance or within the linear manager's stop
+/// band of it (where a screw sent to the goal stops: driving the wheels on for a thigh that no
+/// longer moves would drag the anchored ones).
 pub fn thigh_rates(
     geometry: &RoverGeometry,
     estimate: &Estimate,
     goal: f64,
     stroke_rate: f64,
 ) -> [f64; LEG_COUNT] {
+    let t = &geometry.thigh_triangle;
     std::array::from_fn(|leg| {
         let q = estimate.state.legs[leg].thigh;
         let remaining = goal - q;
-        if remaining.abs() <= THIGH_TOLERANCE / 2.0 {
+        let stroke_left = (t.stroke_from_angle(goal) - t.stroke_from_angle(q)).abs();
+        if remaining.abs() <= THIGH_TOLERANCE / 2.0 || stroke_left <= crate::THIGH_STOP_BAND {
             return 0.0;
         }
-        remaining.signum() * geometry.thigh_triangle.angle_rate(q, stroke_rate).abs()
+        remaining.signum() * t.angle_rate(q, stroke_rate).abs()
     })
 }
 
@@ -235,8 +240,9 @@ impl Inchworming {
         &mut self,
         geometry: &RoverGeometry,
         estimate: &Estimate,
-        lead: f64,
+        config: &TeleopConfig,
     ) -> Option<ModeRates> {
+        let lead = config.lead;
         let state = &estimate.state;
         let psi = self.psi;
         let direction = *self
@@ -287,13 +293,29 @@ impl Inchworming {
                     InchwormPhase::Raise => THIGH_HIGH,
                     _ => THIGH_LOW,
                 };
-                let reference = self
-                    .reference
-                    .get_or_insert_with(|| ThighReference::at(estimate));
                 let nominal = thigh_rates(geometry, estimate, goal, self.stroke_rate);
-                let thighs = reference.advance(geometry, estimate, goal, &nominal);
-                let v = body_velocity(geometry, estimate, &anchors(&direction, phase), &thighs);
-                (thighs, v, Some(reference.angles))
+                let anchors = anchors(&direction, phase);
+                match config.thigh_control {
+                    ThighControl::Synchronised => {
+                        let reference = self
+                            .reference
+                            .get_or_insert_with(|| ThighReference::at(estimate));
+                        let thighs = reference.advance(geometry, estimate, goal, &nominal);
+                        let v = body_velocity(geometry, estimate, &anchors, &thighs);
+                        (
+                            thighs,
+                            v,
+                            Some((reference.angles, crate::BALLSCREW_MAX_SPEED)),
+                        )
+                    }
+                    // As on the rover: each screw to the terminal at its own pace, the body and
+                    // wheels moved for the rate asked of them until the screw is there.
+                    ThighControl::ConstantSpeed | ThighControl::PwmLimited => {
+                        let v = body_velocity(geometry, estimate, &anchors, &nominal);
+                        let speed = config.thigh_control.speed(self.stroke_rate);
+                        (nominal, v, Some(([goal; LEG_COUNT], speed)))
+                    }
+                }
             }
         };
         // In the primitives the hips are fixed (eq. 4.37): held at eq. 4.35 by their servos,
@@ -443,29 +465,47 @@ mod tests {
     }
 
     /// In the primitives the hips are held at eq. 4.35 by goals, at zero rate in the
-    /// kinematics; the thighs are sent to the reference, which starts at the measured thighs.
+    /// kinematics. Synchronised, the thighs are sent to the reference, which starts at the
+    /// measured thighs, with the PWM limit open; at constant speed, as on the rover, to the
+    /// terminal at 11 mm/s.
     #[test]
-    fn primitives_hold_the_hips_by_goals_and_send_the_thighs_to_the_reference() {
+    fn primitives_hold_the_hips_by_goals_and_send_the_thighs_as_their_control_says() {
         let g = RoverGeometry::default();
         let d = TravelDirection::new(0.0, 0.0);
         let hips = Inchworming::hips(&d);
-        let mut e = standing_estimate(hips, THIGH_LOW);
-        let mut mode = Inchworming::new(0.0, 0.0112, Extent::Cycles(3));
-        // Posture (hips and thighs in place), then the raise begins.
-        let mut rates = mode.step(&g, &e, 0.5).unwrap();
-        while mode.phase() != InchwormPhase::Raise {
-            e.time += 0.02;
-            rates = mode.step(&g, &e, 0.5).unwrap();
+        let synchronised = TeleopConfig {
+            thigh_control: ThighControl::Synchronised,
+            ..TeleopConfig::default()
+        };
+        let rover = TeleopConfig::default();
+        for config in [synchronised, rover] {
+            let mut e = standing_estimate(hips, THIGH_LOW);
+            let mut mode = Inchworming::new(0.0, 0.0112, Extent::Cycles(3));
+            // Posture (hips and thighs in place), then the raise begins.
+            let mut rates = mode.step(&g, &e, &config).unwrap();
+            while mode.phase() != InchwormPhase::Raise {
+                e.time += 0.02;
+                rates = mode.step(&g, &e, &config).unwrap();
+            }
+            assert_eq!(rates.hip_goals, Some(hips));
+            assert!(rates.legs.iter().all(|l| l[0] == 0.0));
+            let (targets, speed) = rates.thigh_targets.expect("the raise sends the thighs");
+            assert!(rates.body.x > 0.0, "{}", rates.body);
+            e.time += 0.1;
+            let (moved, _) = mode.step(&g, &e, &config).unwrap().thigh_targets.unwrap();
+            match config.thigh_control {
+                ThighControl::Synchronised => {
+                    assert!(targets.iter().all(|&q| (q - THIGH_LOW).abs() < 1e-3));
+                    assert_eq!(speed, crate::BALLSCREW_MAX_SPEED);
+                    // The reference moves on from there with time.
+                    assert!(moved.iter().all(|&q| q > THIGH_LOW), "{moved:?}");
+                }
+                _ => {
+                    assert_eq!(targets, [THIGH_HIGH; LEG_COUNT]);
+                    assert_eq!(speed, crate::teleop::CONSTANT_THIGH_SPEED);
+                    assert_eq!(moved, targets);
+                }
+            }
         }
-        assert_eq!(rates.hip_goals, Some(hips));
-        assert!(rates.legs.iter().all(|l| l[0] == 0.0));
-        let targets = rates.thigh_targets.expect("the raise sends the thighs");
-        assert!(targets.iter().all(|&q| (q - THIGH_LOW).abs() < 1e-3));
-        assert!(rates.body.x > 0.0, "{}", rates.body);
-        // The reference moves on from there with time.
-        e.time += 0.1;
-        let rates = mode.step(&g, &e, 0.5).unwrap();
-        let moved = rates.thigh_targets.unwrap();
-        assert!(moved.iter().all(|&q| q > THIGH_LOW), "{moved:?}");
     }
 }

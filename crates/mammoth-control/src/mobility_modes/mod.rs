@@ -31,7 +31,7 @@ use nalgebra::{Vector4, Vector6};
 use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, wrap};
 use crate::messages::{ActuatorCommands, LinearActuatorCommand, RotaryCommand, rotary_index};
-use crate::teleop::{TeleopReport, hold_commands};
+use crate::teleop::{TeleopConfig, TeleopReport, hold_commands};
 
 pub use direction::TravelDirection;
 pub use inchworming::{InchwormPhase, Inchworming};
@@ -113,11 +113,12 @@ pub struct ModeRates {
     pub body: Vector6<f64>,
     /// Each leg's (q_H, q_U, q_S, delta) rates.
     pub legs: [Vector4<f64>; LEG_COUNT],
-    /// Thigh angles the ballscrews are sent to with their PWM limit open (rad), where the
-    /// primitive paces them itself (inchworming's [`inchworming::ThighReference`]): below about
-    /// 10 mm/s a PWM-limited, loaded screw moves in fits and starts (sec. 3.2.3), so the pace
-    /// comes from a goal that moves rather than from the limit.
-    pub thigh_targets: Option<[f64; LEG_COUNT]>,
+    /// Thigh angles the ballscrews are sent to (rad) and the speed they are sent at (m/s),
+    /// where the primitive sets them itself: inchworming's terminal at the rover's constant
+    /// speed, or its [`inchworming::ThighReference`] with the PWM limit open (below about
+    /// 10 mm/s a PWM-limited, loaded screw moves in fits and starts, sec. 3.2.3, so the pace
+    /// comes from a goal that moves rather than from the limit).
+    pub thigh_targets: Option<([f64; LEG_COUNT], f64)>,
     /// Hip angles the servos hold (rad), where the primitive fixes the hips (inchworming's
     /// eq. 4.37, q_H-dot = 0): the legs' hip rates then stay zero, so the wheels are steered and
     /// driven for the motion alone and not for the servos' small corrections (which, at a few
@@ -195,11 +196,11 @@ impl MobilityMode {
         &mut self,
         geometry: &RoverGeometry,
         estimate: &Estimate,
-        lead: f64,
+        config: &TeleopConfig,
     ) -> Option<ModeRates> {
         match self {
-            Self::Rowing(r) => r.step(geometry, estimate, lead),
-            Self::Inchworming(i) => i.step(geometry, estimate, lead),
+            Self::Rowing(r) => r.step(geometry, estimate, config.lead),
+            Self::Inchworming(i) => i.step(geometry, estimate, config),
         }
     }
 
@@ -255,19 +256,19 @@ pub fn aligned_first(
     held
 }
 
-/// `commands` with each thigh sent to its target with the PWM limit open (the full
-/// 11.2 mm/s) and each hip to its goal at up to [`HIP_HOLD_RATE`], where the rates carry them.
+/// `commands` with each thigh sent to its target at its speed and each hip to its goal at up to
+/// [`HIP_HOLD_RATE`], where the rates carry them.
 pub fn goals_to_actuators(
     geometry: &RoverGeometry,
     rates: &ModeRates,
     mut commands: ActuatorCommands,
 ) -> ActuatorCommands {
-    if let Some(targets) = rates.thigh_targets {
+    if let Some((targets, speed)) = rates.thigh_targets {
         let t = &geometry.thigh_triangle;
         for (leg, target) in targets.iter().enumerate() {
             commands.linear[leg] = LinearActuatorCommand {
                 stroke: t.stroke_from_angle(*target),
-                speed: crate::BALLSCREW_MAX_SPEED,
+                speed,
             };
         }
     }
