@@ -7,6 +7,7 @@
 mod common;
 
 mod file_fuzz;
+mod imperfect_rover;
 mod mobility_modes;
 mod plan_following;
 mod rgbd_camera;

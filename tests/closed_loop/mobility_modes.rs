@@ -111,7 +111,15 @@ fn two_cycles_of_each_mode_advance_the_body_along_the_commanded_direction() {
             mode.distance_along_m
         );
         assert!(across.abs() < 0.2, "{name}: {across} m across");
-        assert!(m.beta_min_deg > 20.0, "{name}: beta {}", m.beta_min_deg);
+        // Rowing keeps four wheels down. Inchworming with the rover's own thigh control may
+        // rock onto three in a lower (see `unsynchronised_thighs_rock_the_inchworm_onto_three_wheels`);
+        // it must not tip.
+        let floor = if name.starts_with("rowing") {
+            20.0
+        } else {
+            0.0
+        };
+        assert!(m.beta_min_deg > floor, "{name}: beta {}", m.beta_min_deg);
         assert_eq!(m.stability_stops, 0, "{name}");
         assert!(
             m.energy_per_distance_kj_m.is_some_and(|e| e > 10.0),
@@ -132,28 +140,75 @@ fn two_cycles_of_each_mode_advance_the_body_along_the_commanded_direction() {
     }
 }
 
-/// The kinematic model alone reproduces the geometry: rowing's reach at q_U = 55 deg and
-/// inchworming's 2 L4 (cos 10 deg - cos 50 deg) per cycle, within 4 %: rowing's hips stop
-/// within 1 deg of their terminals (3 % short), inchworming's thigh reference runs onto them.
+/// The rover's own thigh control beside the synchronising reference it did not have: two
+/// inchworm cycles of the rover as built (units seed 1). Driven at 11 mm/s each to its terminal,
+/// the unloaded thighs of the light diagonal outrun the loaded ones in a lower (the self-locking
+/// screws resist an aiding load), the potentiometers' offsets leave the diagonals unequal, and the
+/// rover rocks onto three wheels: the "incline due to thigh linear actuator positions having
+/// different stroke values" of sec. 7.2. Paced by the reference, the four stay in step and all
+/// four wheels stay down.
+#[test]
+fn unsynchronised_thighs_rock_the_inchworm_onto_three_wheels() {
+    let dir = temp_dir("sync");
+    let with = |name: &str, table: &str| {
+        let text = mode_scenario("inchworming", 0.0, "cycles = 2")
+            .replace("[start]", &format!("{table}\n[start]"));
+        load(&dir, &format!("{name}.toml"), &text)
+    };
+    let cases = [
+        ("rover", with("rover", "")),
+        (
+            "synchronised",
+            with(
+                "synchronised",
+                "[controller]\nthigh_control = \"synchronised\"\n",
+            ),
+        ),
+    ];
+    let results = common::two_at_a_time(&cases, |(name, s)| (*name, run_with(s, false)));
+    for (name, r) in &results {
+        let m = &r.metrics;
+        let mode = m.mobility.as_ref().unwrap();
+        println!(
+            "{name}: beta min {:.1} deg, {:.3} m per cycle",
+            m.beta_min_deg,
+            mode.distance_per_cycle_m.unwrap()
+        );
+        assert_eq!(mode.cycles, 2, "{name}");
+        match *name {
+            "rover" => assert!(m.beta_min_deg < 10.0, "{name}: beta {}", m.beta_min_deg),
+            _ => assert!(m.beta_min_deg > 20.0, "{name}: beta {}", m.beta_min_deg),
+        }
+    }
+}
+
+/// The kinematic model alone reproduces the geometry: rowing's reach at q_U = 55 deg and, with
+/// the synchronising reference, inchworming's 2 L4 (cos 10 deg - cos 50 deg) per cycle, within
+/// 4 %: rowing's hips stop within 1 deg of their terminals (3 % short), inchworming's thigh
+/// reference runs onto them. With the rover's own control the wheels follow the thighs' measured
+/// rates (the estimator's 0.3 s filter), which lag each start: 10-20 % short.
 #[test]
 fn kinematic_runs_move_by_the_geometry_and_report_no_energy() {
     let dir = temp_dir("kinematic");
     let g = mammoth_kinematics::RoverGeometry::default();
     let reach = g.hip_to_thigh + g.thigh_length * 55f64.to_radians().cos() + g.thigh_to_steering;
     let inch = inchworm_step(&g);
-    for (kind, expected) in [("rowing", reach), ("inchworming", inch)] {
-        let s = load(
-            &dir,
-            &format!("{kind}.toml"),
-            &mode_scenario(kind, 0.0, "cycles = 3"),
-        );
+    let synchronised = "[controller]\nthigh_control = \"synchronised\"\n[start]";
+    for (kind, control, expected, short) in [
+        ("rowing", "[start]", reach, (0.96, 1.04)),
+        ("inchworming", synchronised, inch, (0.96, 1.04)),
+        ("inchworming", "[start]", inch, (0.80, 0.90)),
+    ] {
+        let text = mode_scenario(kind, 0.0, "cycles = 3").replace("[start]", control);
+        let s = load(&dir, &format!("{kind}.toml"), &text);
         let r = run_with(&s, true);
         let m = &r.metrics;
         let per_cycle = m.mobility.as_ref().unwrap().distance_per_cycle_m.unwrap();
         println!("{kind}: {per_cycle:.4} m per cycle, geometry {expected:.4}");
         assert_eq!(m.source, "kinematic");
+        let ratio = per_cycle / expected;
         assert!(
-            (per_cycle / expected - 1.0).abs() < 0.04,
+            ratio > short.0 && ratio < short.1,
             "{kind}: {per_cycle} vs {expected}"
         );
         assert!(m.energy_per_distance_kj_m.is_none() && m.energy_j.is_empty());

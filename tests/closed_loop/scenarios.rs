@@ -83,8 +83,8 @@ fn every_shipped_scenario_meets_its_criteria() {
     // What the trial files state: with the thighs sharing the load, trials 3 and 4 keep all four
     // wheels down (without it they rode on a diagonal pair, beta -9.6 and -5.5 deg).
     for (name, beta, attitude) in [
-        ("kinematic_validation_trial3", 52.24, 0.13),
-        ("kinematic_validation_trial4", 41.90, 0.36),
+        ("kinematic_validation_trial3", 52.23, 0.16),
+        ("kinematic_validation_trial4", 41.48, 0.43),
     ] {
         let (_, r) = results
             .iter()

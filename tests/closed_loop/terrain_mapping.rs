@@ -71,7 +71,8 @@ fn drive(icp: bool) -> (f64, f64, f64, u64) {
 
 /// Odometry pulled to the localisation keeps the map's track within a few per cent per metre (on
 /// the Mars Lab's sand the tyres, 5 mm flattened on the base, roll about 5 % short of the 0.1 m
-/// radius the odometry takes);
+/// radius the odometry takes, and each tyre of the rover as built has its own radius, 1 mm
+/// apart: 7.2 % here);
 /// point-to-point ICP on whole
 /// depth clouds does not help on this ground: the floor fills most of each cloud, and a plane
 /// sampled by the same pixel grid frame after frame matches itself best with no motion along it,
@@ -93,7 +94,7 @@ fn the_sensor_track_drifts_little_per_metre_without_icp_and_icp_slides_on_the_fl
         clouds > 300,
         "{clouds} clouds in 20 s at 30 Hz, seen at the 20 Hz cycle"
     );
-    assert!(odometry < 0.07, "odometry drift {odometry}");
+    assert!(odometry < 0.08, "odometry drift {odometry}");
     assert!(floor < 0.01, "floor error {floor} m");
     assert!(floor_icp.is_finite());
     assert!(

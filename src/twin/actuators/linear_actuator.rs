@@ -57,6 +57,11 @@ pub struct LinearActuatorSpec {
 
 /// Screw friction to start moving (N).
 const STATIC_FRICTION: f64 = 120.0;
+/// The position loop's proportional gain (duty per metre): full duty until a third of a
+/// millimetre from the goal, just outside the stop band, so a screw runs at its PWM limit and
+/// stops at the goal, as the rover's thighs did ("driven at a constant speed of 11 mm/s",
+/// sec. 7.2.1). Assumed: the loop was "manually tuned" (sec. 3.2.3).
+pub const PROPORTIONAL_GAIN: f64 = 3000.0;
 /// The screw's speed under the rated 1500 N as a share of its no-load speed.
 pub const LOADED_SPEED_RATIO: f64 = 0.6;
 
@@ -221,7 +226,7 @@ impl LinearActuator {
     fn at(spec: LinearActuatorSpec, stroke: f64) -> Self {
         Self {
             spec,
-            gains: (600.0, 1500.0),
+            gains: (PROPORTIONAL_GAIN, 1500.0),
             tolerance: mammoth_control::THIGH_STOP_BAND,
             command: LinearCommand { stroke, speed: 0.0 },
             nut: stroke,
@@ -414,6 +419,35 @@ mod tests {
         let slow = LinearActuatorSpec::thigh_unit(0.0022, 0.109, 0.5);
         let (v, _) = slow.motion(1.0, 1500.0, false);
         assert!((v - 0.5 * 0.0112).abs() < 1e-6, "{v}");
+    }
+
+    /// The rover's control (sec. 7.2.1): a goal at a constant 11 mm/s, an unloaded screw there
+    /// within one control period (50 ms) of 11 mm/s's time, and stopped there.
+    #[test]
+    fn constant_speed_thighs_reach_their_goal_in_11_mm_per_s_time() {
+        use mammoth_control::teleop::ThighControl;
+        let speed = ThighControl::ConstantSpeed.speed(0.0);
+        assert_eq!(speed, 0.011);
+        let mut a = LinearActuator::new(spec(), 0.03);
+        let goal = a.measured_stroke(0.03, 0.0) + 0.02;
+        a.command(LinearCommand {
+            stroke: goal,
+            speed,
+        });
+        let dt = 0.002;
+        let mut reached = None;
+        for k in 0..5000 {
+            let measured = a.measured_stroke(a.stroke(), 0.0);
+            a.update(measured, 0.0, dt, 24.0);
+            if reached.is_none() && (a.measured_stroke(a.stroke(), 0.0) - goal).abs() < a.tolerance
+            {
+                reached = Some((k + 1) as f64 * dt);
+            }
+        }
+        let t = reached.expect("reached");
+        let expected = (0.02 - a.tolerance) / 0.011;
+        assert!((t - expected).abs() < 0.05, "{t} s against {expected} s");
+        assert_eq!(a.speed(), 0.0, "stopped at the goal");
     }
 
     #[test]

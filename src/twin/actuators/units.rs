@@ -13,8 +13,8 @@
 //! | gear friction (hips, ankles, wheels) | 20 % |
 //! | torque constant (hips, ankles, wheels) | 5 % |
 //! | thigh screw speed under 1500 N (share of no-load) | 0.03 |
-//! | thigh potentiometer offset | 0.5 mm |
-//! | thigh potentiometer gain | 1 % |
+//! | thigh potentiometer offset | 0.3 mm |
+//! | thigh potentiometer gain | 0.5 % |
 //! | tyre radius | 1 mm |
 
 use mammoth_control::actuators::{ActuatorId, ActuatorRole};
@@ -32,10 +32,12 @@ pub const GEAR_FRICTION_SPREAD: f64 = 0.20;
 pub const TORQUE_CONSTANT_SPREAD: f64 = 0.05;
 /// Spread of the screw's loaded speed ratio.
 pub const LOADED_SPEED_SPREAD: f64 = 0.03;
-/// Spread of a potentiometer's offset (m).
-pub const POT_OFFSET_SPREAD: f64 = 0.5e-3;
-/// Relative spread of a potentiometer's gain.
-pub const POT_GAIN_SPREAD: f64 = 0.01;
+/// Spread of a potentiometer's offset (m): what is left after zeroing each thigh at a hard stop,
+/// about three of the 10-bit reading's 0.11 mm steps (assumed).
+pub const POT_OFFSET_SPREAD: f64 = 0.3e-3;
+/// Relative spread of a potentiometer's gain: a conductive-plastic track's +-0.5 % linearity
+/// class (assumed).
+pub const POT_GAIN_SPREAD: f64 = 0.005;
 /// Spread of a tyre's radius (m).
 pub const TYRE_RADIUS_SPREAD: f64 = 1.0e-3;
 /// Draws are truncated at this many standard deviations.

@@ -308,12 +308,19 @@ impl Inchworming {
                             Some((reference.angles, crate::BALLSCREW_MAX_SPEED)),
                         )
                     }
-                    // As on the rover: each screw to the terminal at its own pace, the body and
-                    // wheels moved for the rate asked of them until the screw is there.
+                    // As on the rover: each screw to the terminal at its own pace, nothing to
+                    // keep the four in step. The body and wheels move for the thighs' measured
+                    // rates (the linear manager's broadcasts, filtered), each kept between zero
+                    // and the rate asked for, so the wheels roll as far as the thighs move them.
                     ThighControl::ConstantSpeed | ThighControl::PwmLimited => {
-                        let v = body_velocity(geometry, estimate, &anchors, &nominal);
+                        let measured: [f64; LEG_COUNT] = std::array::from_fn(|leg| {
+                            let asked = nominal[leg];
+                            let rate = estimate.leg_rates[leg][1];
+                            asked.signum() * (rate * asked.signum()).clamp(0.0, asked.abs())
+                        });
+                        let v = body_velocity(geometry, estimate, &anchors, &measured);
                         let speed = config.thigh_control.speed(self.stroke_rate);
-                        (nominal, v, Some(([goal; LEG_COUNT], speed)))
+                        (measured, v, Some(([goal; LEG_COUNT], speed)))
                     }
                 }
             }
