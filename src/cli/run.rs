@@ -267,7 +267,18 @@ pub fn summary(r: &RunResult) -> String {
             m.final_yaw_error_deg.unwrap_or(0.0)
         );
     }
-    let _ = writeln!(t, "  energy         {:.0} J (eq. 5.1)", m.energy_j_total);
+    match m.bus_energy_j_total {
+        Some(bus) => {
+            let _ = writeln!(
+                t,
+                "  energy         {:.0} J (eq. 5.1, reported currents); {bus:.0} J from the bus",
+                m.energy_j_total
+            );
+        }
+        None => {
+            let _ = writeln!(t, "  energy         {:.0} J (eq. 5.1)", m.energy_j_total);
+        }
+    }
     let counts: Vec<String> = m
         .link
         .named()
