@@ -1,7 +1,8 @@
 //! What a recording shows every logged cycle: the rover's links posed, its trajectory, the wheel
 //! contacts, the support polygon and the centre of mass on it, the ruts; time series of beta and
-//! each edge's eta, of every actuator's commanded and measured position and velocity, current and
-//! energy, of each wheel's sinkage and slip, and of the link's counters.
+//! each edge's eta, of every actuator's commanded and measured position and velocity, its current
+//! (as reported, and in-process the bus current through its drive) and energy, of each wheel's
+//! sinkage and slip, and of the link's counters.
 
 use mammoth_control::messages::{LINEAR_COUNT, ROTARY_COUNT, rotary_name};
 use mammoth_kinematics::LEG_COUNT;
@@ -170,6 +171,19 @@ impl Recorder {
             }
             let total = energy.iter().map(|(_, e)| e).sum();
             self.scalar("plots/energy/total", t, total)?;
+            // What the drives draw from the bus, beside the currents they report.
+            self.scalar("plots/energy/bus_total", t, twin.total_bus_energy())?;
+            for id in ActuatorId::ALL {
+                let bus = match id.role {
+                    ActuatorRole::Thigh => twin.thigh_actuator(id.leg).bus_current(),
+                    _ => twin.servo(id).map_or(0.0, |s| s.bus_current()),
+                };
+                self.scalar(
+                    &format!("plots/actuators/{}/bus_current", id.name()),
+                    t,
+                    bus,
+                )?;
+            }
             for leg in 0..LEG_COUNT {
                 let id = ActuatorId::new(leg, ActuatorRole::Thigh);
                 let q = twin.joint_position(id);

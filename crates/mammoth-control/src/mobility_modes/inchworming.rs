@@ -497,9 +497,19 @@ mod tests {
             assert_eq!(rates.hip_goals, Some(hips));
             assert!(rates.legs.iter().all(|l| l[0] == 0.0));
             let (targets, speed) = rates.thigh_targets.expect("the raise sends the thighs");
-            assert!(rates.body.x > 0.0, "{}", rates.body);
+            if config.thigh_control == ThighControl::Synchronised {
+                assert!(rates.body.x > 0.0, "{}", rates.body);
+            } else {
+                // The body moves for the thighs' measured rates: none yet, then some.
+                assert_eq!(rates.body.x, 0.0, "{}", rates.body);
+                for r in e.leg_rates.iter_mut() {
+                    r[1] = 0.1;
+                }
+            }
             e.time += 0.1;
-            let (moved, _) = mode.step(&g, &e, &config).unwrap().thigh_targets.unwrap();
+            let next = mode.step(&g, &e, &config).unwrap();
+            assert!(next.body.x > 0.0, "{}", next.body);
+            let (moved, _) = next.thigh_targets.unwrap();
             match config.thigh_control {
                 ThighControl::Synchronised => {
                     assert!(targets.iter().all(|&q| (q - THIGH_LOW).abs() < 1e-3));
