@@ -651,16 +651,7 @@ impl Twin {
 
     /// Electrical energy of each actuator so far (J), named `leg1_hip` ... `leg4_wheel`.
     pub fn energy_by_actuator(&self) -> Vec<(String, f64)> {
-        ActuatorId::ALL
-            .into_iter()
-            .map(|id| {
-                let e = match id.role {
-                    ActuatorRole::Thigh => self.thighs[id.leg].energy(),
-                    _ => self.servo(id).map_or(0.0, DxlPro::energy),
-                };
-                (id.name(), e)
-            })
-            .collect()
+        self.by_actuator(LinearActuator::energy, DxlPro::energy)
     }
 
     /// Q of eq. (5.1): the rover's total electrical energy, the sum over all 16 actuators of
@@ -671,12 +662,22 @@ impl Twin {
 
     /// The energy each actuator has drawn from the 24 V bus through its drive (J), by name.
     pub fn bus_energy_by_actuator(&self) -> Vec<(String, f64)> {
+        self.by_actuator(LinearActuator::bus_energy, DxlPro::bus_energy)
+    }
+
+    /// One value of each of the 16 actuators, by name: `thigh` of a thigh's, `servo` of a
+    /// servo's.
+    fn by_actuator(
+        &self,
+        thigh: impl Fn(&LinearActuator) -> f64,
+        servo: impl Fn(&DxlPro) -> f64,
+    ) -> Vec<(String, f64)> {
         ActuatorId::ALL
             .into_iter()
             .map(|id| {
                 let e = match id.role {
-                    ActuatorRole::Thigh => self.thighs[id.leg].bus_energy(),
-                    _ => self.servo(id).map_or(0.0, DxlPro::bus_energy),
+                    ActuatorRole::Thigh => thigh(&self.thighs[id.leg]),
+                    _ => self.servo(id).map_or(0.0, &servo),
                 };
                 (id.name(), e)
             })

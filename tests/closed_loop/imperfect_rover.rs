@@ -2,25 +2,11 @@
 //! thigh control): its units seeded, its thighs' dead zone seen in the twin, and the rover's
 //! control beside the synchronising reference it did not have.
 
-use std::path::PathBuf;
-
+use crate::common;
 use mammoth::scenario::{RunOptions, Scenario, run};
 use mammoth::twin::actuators::linear_actuator::LinearCommand;
 use mammoth::twin::{ActuatorId, ActuatorRole, RoverBuild, StartState, Twin};
 use mammoth::{default_robot, default_world};
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mammoth-rover-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn mammoth(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 /// A 12 s drive of the highway by the rover of `rover` (a `[rover]` table's lines).
 fn drive(dir: &std::path::Path, name: &str, rover: &str) -> Scenario {
@@ -37,7 +23,7 @@ fn drive(dir: &std::path::Path, name: &str, rover: &str) -> Scenario {
 /// where they drive to; and `spread = 0` is the rover of identical datasheet units.
 #[test]
 fn two_seeds_are_two_rovers_and_one_seed_is_one_rover_to_the_bit() {
-    let dir = temp_dir("seeds");
+    let dir = common::temp_dir("rover", "seeds");
     let a = drive(&dir, "a", "units_seed = 4");
     let b = drive(&dir, "b", "units_seed = 4");
     let c = drive(&dir, "c", "units_seed = 5");
@@ -131,7 +117,7 @@ fn a_reversing_thigh_goal_shows_the_dead_zone_in_the_joint_and_none_in_the_motor
 /// Bad `[rover]` values exit 2 naming the file and the field.
 #[test]
 fn a_units_value_out_of_range_exits_2_naming_the_field() {
-    let dir = temp_dir("bad");
+    let dir = common::temp_dir("rover", "bad");
     let cases = [
         (
             "[rover.units.leg2_hip]\ntorque_constant_nm_per_a = 9.9\n",
@@ -166,7 +152,7 @@ fn a_units_value_out_of_range_exits_2_naming_the_field() {
              [task]\nkind = \"hold\"\n"
         );
         std::fs::write(&path, &text).unwrap();
-        let out = mammoth(&["run", path.to_str().unwrap()]);
+        let out = common::mammoth(&["run", path.to_str().unwrap()]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{text}: {err}");
         assert!(

@@ -1,6 +1,7 @@
 //! The wheel in soil (issue 38): the single-wheel rig against a Wong-Reece rigid-wheel model
 //! written here, the memory of ruts, and the layer over the Mars Lab's hard base.
 
+use crate::common;
 use mammoth::twin::terramechanics::Tyre;
 use mammoth::twin::terramechanics::wheel_rig::{Carriage, RigTest, run_rig};
 use mammoth_world::{Soil, SoilParameters};
@@ -160,28 +161,15 @@ fn on_the_mars_lab_the_sand_ends_at_the_hard_base() {
     );
 }
 
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("mammoth-soil-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn mammoth(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 /// The shortened `mammoth report soft-soil`: driving up 20 deg of deep dry sand the rover is
 /// immobilised, and up 15 deg its wheels slip and it crawls; the same 15 deg drive from the
 /// report's own scenario file with the sand's give switched off (the same sand as a layer of no
 /// depth over the rigid base: its strength, no sinkage) climbs the metre.
 #[test]
 fn driving_up_deep_dry_sand_stalls_and_on_hard_ground_it_climbs() {
-    let dir = temp_dir("soft");
+    let dir = common::temp_dir("soil", "soft");
     let out = dir.to_str().unwrap();
-    let report = mammoth(&[
+    let report = common::mammoth(&[
         "report",
         "soft-soil",
         "--slopes",
@@ -221,7 +209,7 @@ fn driving_up_deep_dry_sand_stalls_and_on_hard_ground_it_climbs() {
     let path = dir.join("scenarios/drive_hard_15deg.toml");
     std::fs::write(&path, hard).unwrap();
     let json = dir.join("hard.json");
-    let run = mammoth(&[
+    let run = common::mammoth(&[
         "run",
         path.to_str().unwrap(),
         "--json",
@@ -279,7 +267,7 @@ fn the_same_run_leaves_the_same_ruts() {
 /// the file and the field.
 #[test]
 fn bad_soil_values_name_the_file_and_field() {
-    let dir = temp_dir("bad");
+    let dir = common::temp_dir("soil", "bad");
     let world = dir.join("bad_world.toml");
     std::fs::write(
         &world,
@@ -330,7 +318,7 @@ fn bad_soil_values_name_the_file_and_field() {
     for (i, (text, file, field)) in cases.iter().enumerate() {
         let path = dir.join(format!("s{}.toml", i + 1));
         std::fs::write(&path, text).unwrap();
-        let out = mammoth(&["run", path.to_str().unwrap()]);
+        let out = common::mammoth(&["run", path.to_str().unwrap()]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{text}: {err}");
         assert!(err.contains(file) && err.contains(field), "{text}: {err}");

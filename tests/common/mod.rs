@@ -13,6 +13,21 @@ pub fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
+/// A scratch directory of this test process, `mammoth-<area>-<name>-<pid>`.
+pub fn temp_dir(area: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("mammoth-{area}-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `mammoth ARGS...`, the built binary, run to its end.
+pub fn mammoth(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 /// Where `python3` finds `module`: `None` when it imports it as it is (`.ci/run` installs the
 /// tests' packages), else a directory under the build's test scratch into which `spec` (a pip
 /// requirement) is installed once, for `PYTHONPATH`.
