@@ -91,6 +91,16 @@ pub const SUSPENSION_METRICS: &[&str] = &[
     "roll_max_deg",
     "wheel_airborne_s",
     "wheel_airborne_s.total",
+    "line_offset_max_m",
+    "heading_change_max_deg",
+];
+
+/// The suspension's per-wheel scalars, `PREFIX.leg1` .. `PREFIX.leg4`.
+pub const SUSPENSION_WHEEL_METRICS: &[&str] = &[
+    "wheel_airborne_s.",
+    "contact_height_max_m.",
+    "wheel_on_top_s.",
+    "wheel_crossed.",
 ];
 
 /// The scalars a run on deformable soil adds ([`super::soil_metrics::SoilMetrics`]).
@@ -128,8 +138,9 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
         || per_wheel(metric, "slip_m.")
         || SUSPENSION_METRICS.contains(&metric)
         || SOIL_METRICS.contains(&metric)
-        || per_wheel(metric, "wheel_airborne_s.")
-        || per_wheel(metric, "contact_height_max_m.")
+        || SUSPENSION_WHEEL_METRICS
+            .iter()
+            .any(|prefix| per_wheel(metric, prefix))
         || subspace("nrmse.")
         || subspace("rmse_j.");
     if !known {
@@ -137,12 +148,16 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
             "unknown metric `{metric}`; known: {}, energy_j.leg1_hip .. energy_j.leg4_wheel; \
              for a plan task {}, nrmse.SUBSPACE and rmse_j.SUBSPACE (translation, z, yaw, \
              q_h1 .. q_u4); for rowing and inchworming {}, slip_m.leg1 .. slip_m.leg4; for \
-             the suspension {}, wheel_airborne_s.leg1 .. leg4, contact_height_max_m.leg1 .. leg4; \
-             on deformable soil {}",
+             the suspension {}, and per wheel .leg1 .. .leg4 of {}; on deformable soil {}",
             METRICS.join(", "),
             plan.join(", "),
             MODE_METRICS.join(", "),
             SUSPENSION_METRICS.join(", "),
+            SUSPENSION_WHEEL_METRICS
+                .iter()
+                .map(|p| p.trim_end_matches('.'))
+                .collect::<Vec<_>>()
+                .join(", "),
             SOIL_METRICS.join(", ")
         ));
     }

@@ -202,8 +202,13 @@ impl Meter {
         Self {
             follow,
             mode: matches!(scenario.task, TaskSpec::Mode(_)).then(ModeMeter::default),
-            suspension: matches!(scenario.task, TaskSpec::Suspension(_))
-                .then(SuspensionMeter::default),
+            suspension: match &scenario.task {
+                TaskSpec::Suspension(config) => Some(SuspensionMeter::new(
+                    super::suspension_metrics::Block::of_world(&scenario.world),
+                    config.velocity,
+                )),
+                _ => None,
+            },
             soil: SoilMeter::default(),
             targets,
             goal,

@@ -1,7 +1,12 @@
 //! What a suspension run measures (sec. 5.3), from the physics rather than the controller: how
 //! long each wheel had no contact with the world in rapier's contact graph (every leg is meant
-//! to stay down), the body's largest pitch and roll, each wheel's highest contact, and where the
-//! body ended relative to the block it was to cross.
+//! to stay down), the body's largest pitch and roll, each wheel's highest contact, and what
+//! "crossed" means: each wheel's time with its contact on a block's top face (within 1 cm of the
+//! top, inside its footprint), and whether it then came down beyond the far face. A wheel has
+//! crossed when it rolled on the top for at least the time the task's speed takes over the
+//! block's length, and came down; a wheel pressing the face, or rolling past beside the block,
+//! has not. The body's largest distance from its line (through the start, along x_I) and its
+//! largest heading change say whether the rover went over or around.
 
 use std::collections::BTreeMap;
 
@@ -23,24 +28,103 @@ pub struct SuspensionMetrics {
     pub contact_height_max_m: BTreeMap<String, f64>,
     /// Control cycles in which the suspension held at least one leg for want of map.
     pub unmapped_cycles: u64,
+    /// Seconds each wheel's contact was on a block's top face.
+    pub wheel_on_top_s: BTreeMap<String, f64>,
+    /// Whether each wheel crossed a block (1) or not (0): on its top for the time the task's speed
+    /// takes over its length, then down beyond its far face.
+    pub wheel_crossed: BTreeMap<String, f64>,
+    /// The body's largest distance from its line, through the start along x_I (m).
+    pub line_offset_max_m: f64,
+    /// The body's largest heading change from the start (deg).
+    pub heading_change_max_deg: f64,
 }
 
 impl SuspensionMetrics {
     /// A scalar by criterion name: `wheel_airborne_s.legN` / `.total`, `pitch_max_deg`,
-    /// `roll_max_deg`, `contact_height_max_m.legN`.
+    /// `roll_max_deg`, `contact_height_max_m.legN`, `wheel_on_top_s.legN`, `wheel_crossed.legN`,
+    /// `line_offset_max_m`, `heading_change_max_deg`.
     pub fn value(&self, name: &str) -> Option<Option<f64>> {
-        if let Some(k) = name.strip_prefix("wheel_airborne_s.") {
-            return Some(self.wheel_airborne_s.get(k).copied());
-        }
-        if let Some(k) = name.strip_prefix("contact_height_max_m.") {
-            return Some(self.contact_height_max_m.get(k).copied());
+        for (prefix, map) in [
+            ("wheel_airborne_s.", &self.wheel_airborne_s),
+            ("contact_height_max_m.", &self.contact_height_max_m),
+            ("wheel_on_top_s.", &self.wheel_on_top_s),
+            ("wheel_crossed.", &self.wheel_crossed),
+        ] {
+            if let Some(k) = name.strip_prefix(prefix) {
+                return Some(map.get(k).copied());
+            }
         }
         match name {
             "pitch_max_deg" => Some(Some(self.pitch_max_deg)),
             "roll_max_deg" => Some(Some(self.roll_max_deg)),
+            "line_offset_max_m" => Some(Some(self.line_offset_max_m)),
+            "heading_change_max_deg" => Some(Some(self.heading_change_max_deg)),
             "wheel_airborne_s" => Some(self.wheel_airborne_s.get("total").copied()),
             _ => None,
         }
+    }
+}
+
+/// A block a wheel may cross: a box obstacle's footprint in its own frame and its top.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Block {
+    /// Centre (x, y) (m).
+    pub center: [f64; 2],
+    /// Half extents along its own x and y (m).
+    pub half: [f64; 2],
+    /// Its yaw (rad).
+    pub yaw: f64,
+    /// Its top above z = 0 (m).
+    pub top: f64,
+}
+
+/// How near the top face (m) a contact counts as on it, and how far inside the footprint's edge
+/// it may lie.
+const ON_TOP: f64 = 0.01;
+
+impl Block {
+    /// The world's box obstacles as blocks.
+    pub fn of_world(world: &mammoth_world::World) -> Vec<Block> {
+        world
+            .obstacles
+            .iter()
+            .filter_map(|o| match o.shape {
+                mammoth_world::ObstacleShape::Box { size, yaw } => Some(Block {
+                    center: [o.center[0], o.center[1]],
+                    half: [0.5 * size[0], 0.5 * size[1]],
+                    yaw,
+                    top: o.top(),
+                }),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// A point in the block's frame (x, y).
+    fn local(&self, x: f64, y: f64) -> [f64; 2] {
+        let (dx, dy) = (x - self.center[0], y - self.center[1]);
+        let (s, c) = self.yaw.sin_cos();
+        [c * dx + s * dy, -s * dx + c * dy]
+    }
+
+    /// Whether a contact at `p` is on the top face.
+    pub fn on_top(&self, p: &nalgebra::Vector3<f64>) -> bool {
+        let [lx, ly] = self.local(p.x, p.y);
+        (p.z - self.top).abs() < ON_TOP
+            && lx.abs() <= self.half[0] + ON_TOP
+            && ly.abs() <= self.half[1] + ON_TOP
+    }
+
+    /// Whether a contact at `p` is below the top and beyond the far face along +x_I.
+    pub fn beyond(&self, p: &nalgebra::Vector3<f64>) -> bool {
+        let [lx, _] = self.local(p.x, p.y);
+        p.z < self.top - 0.05 && lx > self.half[0]
+    }
+
+    /// The block's length along x_I (m).
+    pub fn length_along_x(&self) -> f64 {
+        let (s, c) = self.yaw.sin_cos();
+        2.0 * (self.half[0] * c.abs() + self.half[1] * s.abs())
     }
 }
 
@@ -54,9 +138,26 @@ pub struct SuspensionMeter {
     ground: Option<f64>,
     highest: [f64; LEG_COUNT],
     unmapped: u64,
+    blocks: Vec<Block>,
+    speed: f64,
+    on_top: [Vec<f64>; LEG_COUNT],
+    crossed: [bool; LEG_COUNT],
+    start: Option<(f64, f64)>,
+    line_offset_max: f64,
+    heading_change_max: f64,
 }
 
 impl SuspensionMeter {
+    /// A meter for a drive at `speed` (m/s) over `blocks`.
+    pub fn new(blocks: Vec<Block>, speed: f64) -> Self {
+        Self {
+            on_top: std::array::from_fn(|_| vec![0.0; blocks.len()]),
+            blocks,
+            speed,
+            ..Self::default()
+        }
+    }
+
     /// Account for one cycle.
     pub fn observe(&mut self, view: &CycleView) {
         let dt = self.last_time.map_or(0.0, |t| (view.time - t).max(0.0));
@@ -64,6 +165,10 @@ impl SuspensionMeter {
         let pose = view.state.pose;
         self.pitch_max = self.pitch_max.max(pose.pitch.abs().to_degrees());
         self.roll_max = self.roll_max.max(pose.roll.abs().to_degrees());
+        let (y0, yaw0) = *self.start.get_or_insert((pose.position.y, pose.yaw));
+        self.line_offset_max = self.line_offset_max.max((pose.position.y - y0).abs());
+        let turned = mammoth_control::estimator::wrap(pose.yaw - yaw0).abs();
+        self.heading_change_max = self.heading_change_max.max(turned.to_degrees());
         if let Some(s) = view.controller.status().suspension
             && s.legs
                 .iter()
@@ -87,6 +192,15 @@ impl SuspensionMeter {
             let z = touching.iter().map(|(p, _)| p.z).fold(f64::MIN, f64::max);
             let ground = *self.ground.get_or_insert(z);
             self.highest[leg] = self.highest[leg].max(z - ground);
+            for (b, block) in self.blocks.iter().enumerate() {
+                if touching.iter().any(|(p, _)| block.on_top(p)) {
+                    self.on_top[leg][b] += dt;
+                }
+                let rolled_across = self.on_top[leg][b] * self.speed >= block.length_along_x();
+                if rolled_across && touching.iter().any(|(p, _)| block.beyond(p)) {
+                    self.crossed[leg] = true;
+                }
+            }
         }
     }
 
@@ -103,6 +217,14 @@ impl SuspensionMeter {
             roll_max_deg: self.roll_max,
             contact_height_max_m: (0..LEG_COUNT).map(|l| (name(l), self.highest[l])).collect(),
             unmapped_cycles: self.unmapped,
+            wheel_on_top_s: (0..LEG_COUNT)
+                .map(|l| (name(l), self.on_top[l].iter().sum()))
+                .collect(),
+            wheel_crossed: (0..LEG_COUNT)
+                .map(|l| (name(l), if self.crossed[l] { 1.0 } else { 0.0 }))
+                .collect(),
+            line_offset_max_m: self.line_offset_max,
+            heading_change_max_deg: self.heading_change_max,
         }
     }
 }

@@ -49,8 +49,8 @@ fn every_shipped_scenario_meets_its_criteria() {
     });
     assert_eq!(
         trials.len(),
-        19,
-        "Table 7.2's ten trials, Table 5.1's five, sec. 5.3's three and its baseline: {trials:?}"
+        20,
+        "Table 7.2's ten trials, Table 5.1's five, sec. 5.3's three and its two ablations: {trials:?}"
     );
     for t in &trials {
         Scenario::load(t).unwrap_or_else(|e| panic!("{e}"));

@@ -26,7 +26,7 @@ fn write(name: &str, text: &str) -> PathBuf {
 /// as in sec. 5.3) from 1.5 m nearer the block, switched on once the rear wheels are on mapped ground (1.5 m, the camera's near edge
 /// 0.87 m ahead of the body plus the legs' 0.61 m behind it).
 #[test]
-fn a_shortened_trial_2_crosses_the_block_with_its_left_wheels() {
+fn a_shortened_trial_2_crosses_the_block_with_wheel_1_and_meets_it_with_wheel_2() {
     let path = write(
         "trial2_short.toml",
         &format!(
@@ -61,6 +61,10 @@ fn a_shortened_trial_2_crosses_the_block_with_its_left_wheels() {
     // to 4 cm above the floor).
     let h = |leg: &str| s.contact_height_max_m[leg];
     assert!(h("leg1") > 0.14 && h("leg2") > 0.06, "{s:?}");
+    // Wheel 1 crossed: on the top for the 8 s the 0.05 m/s takes over the 0.4 m, then down
+    // beyond it.
+    assert_eq!(s.wheel_crossed["leg1"], 1.0, "{s:?}");
+    assert!(s.wheel_on_top_s["leg1"] > 8.0, "{s:?}");
     assert!(h("leg3") < 0.04 && h("leg4") < 0.04, "{s:?}");
     // No tip-over: pitch within 20 deg, roll within 20 deg. The peaks depend on how the wheels
     // land on the rocks, which rounding alone changes: on the ideal rover with the stiff thigh
@@ -70,6 +74,48 @@ fn a_shortened_trial_2_crosses_the_block_with_its_left_wheels() {
     // disagreement, which comes from the suspension's own thigh commands, is in the README.
     assert!(s.pitch_max_deg < 20.0 && s.roll_max_deg < 20.0, "{s:?}");
     assert_eq!(s.unmapped_cycles, 0);
+}
+
+/// The ablations of sec. 5.3's demonstration: the same drive with rigid legs
+/// (`suspension_off`) and without the camera (`suspension_no_camera`, the suspension holds the
+/// legs for want of a map) carry trial 2's crossing criteria and fail them. Neither wheel crosses
+/// (on the block's top for the time it takes to roll across, then down beyond it): the rover
+/// slides around the block instead, off its line.
+#[test]
+fn the_suspension_s_ablations_fail_the_crossing_criteria() {
+    let load = |name: &str| {
+        let path = common::repo(&format!("scenarios/{name}.toml"));
+        Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let trial = load("suspension_trial2");
+    let names = ["suspension_off", "suspension_no_camera"];
+    let ablations: Vec<Scenario> = names.iter().map(|n| load(n)).collect();
+    let results = common::two_at_a_time(&ablations, |s| {
+        run(s, &RunOptions::default(), &mut []).unwrap()
+    });
+    let texts = |s: &Scenario| s.criteria.iter().map(|c| c.name()).collect::<Vec<_>>();
+    for (s, r) in ablations.iter().zip(&results) {
+        assert_eq!(texts(s), texts(&trial), "{}: the trial's criteria", s.name);
+        let m = &r.metrics;
+        let sm = m.suspension.as_ref().unwrap();
+        println!(
+            "{}: crossed {:?}, on top {:?} s, line offset {:.2} m, heading change {:.1} deg",
+            s.name,
+            sm.wheel_crossed,
+            sm.wheel_on_top_s,
+            sm.line_offset_max_m,
+            sm.heading_change_max_deg
+        );
+        assert!(!r.pass, "{} passes without its feature", s.name);
+        for wheel in ["leg1", "leg2"] {
+            assert_eq!(sm.wheel_crossed[wheel], 0.0, "{}: {wheel} crossed", s.name);
+            let failed = r
+                .criteria
+                .iter()
+                .any(|c| c.name == format!("wheel_crossed.{wheel} >= 1") && !c.ok);
+            assert!(failed, "{}", s.name);
+        }
+    }
 }
 
 /// Counts the clouds the controller's mapper has taken.

@@ -212,7 +212,7 @@ fn the_shipped_sweeps_load_with_every_point_checked() {
             ("drive_speed_energy.toml".to_string(), 36),
             ("rover_units.toml".to_string(), 12),
             ("soil_sensitivity.toml".to_string(), 36),
-            ("suspension_seeds.toml".to_string(), 24),
+            ("suspension_seeds.toml".to_string(), 30),
             ("trial56_localisation.toml".to_string(), 60)
         ]
     );
