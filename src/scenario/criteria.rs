@@ -93,6 +93,9 @@ pub const SUSPENSION_METRICS: &[&str] = &[
     "wheel_airborne_s.total",
     "line_offset_max_m",
     "heading_change_max_deg",
+    "map_height_rmse_m",
+    "map_height_offset_m",
+    "map_coverage",
 ];
 
 /// The suspension's per-wheel scalars, `PREFIX.leg1` .. `PREFIX.leg4`.

@@ -203,10 +203,9 @@ impl Meter {
             follow,
             mode: matches!(scenario.task, TaskSpec::Mode(_)).then(ModeMeter::default),
             suspension: match &scenario.task {
-                TaskSpec::Suspension(config) => Some(SuspensionMeter::new(
-                    super::suspension_metrics::Block::of_world(&scenario.world),
-                    config.velocity,
-                )),
+                TaskSpec::Suspension(config) => {
+                    Some(SuspensionMeter::new(&scenario.world, config.velocity))
+                }
                 _ => None,
             },
             soil: SoilMeter::default(),

@@ -6,9 +6,13 @@
 //! crossed when it rolled on the top for at least the time the task's speed takes over the
 //! block's length, and came down; a wheel pressing the face, or rolling past beside the block,
 //! has not. The body's largest distance from its line (through the start, along x_I) and its
-//! largest heading change say whether the rover went over or around.
+//! largest heading change say whether the rover went over or around. The controller's terrain
+//! map is held against the world's true surface: each 5 cm column's highest voxel against
+//! [`mammoth_world::World::surface_at`] there (the median error is the map's datum, the RMSE about
+//! it over every column the map has held, each at its latest), and the share of the columns the
+//! wheels rolled over that it mapped.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap, HashSet};
 
 use mammoth_kinematics::LEG_COUNT;
 use serde::Serialize;
@@ -37,6 +41,16 @@ pub struct SuspensionMetrics {
     pub line_offset_max_m: f64,
     /// The body's largest heading change from the start (deg).
     pub heading_change_max_deg: f64,
+    /// The terrain map's vertical datum against the world's: the median of its 5 cm columns'
+    /// height errors (m). The map's frame is the controller's track, its height set by the legs,
+    /// so its zero need not be the world's.
+    pub map_height_offset_m: Option<f64>,
+    /// RMSE of the terrain map's height against the world's true surface, its datum aligned by
+    /// that offset, over the 5 cm columns it has held, each at its latest (m); absent when
+    /// nothing was mapped.
+    pub map_height_rmse_m: Option<f64>,
+    /// The share of the 5 cm columns the wheels touched the world in that the map held.
+    pub map_coverage: f64,
 }
 
 impl SuspensionMetrics {
@@ -58,6 +72,9 @@ impl SuspensionMetrics {
             "pitch_max_deg" => Some(Some(self.pitch_max_deg)),
             "roll_max_deg" => Some(Some(self.roll_max_deg)),
             "line_offset_max_m" => Some(Some(self.line_offset_max_m)),
+            "map_height_rmse_m" => Some(self.map_height_rmse_m),
+            "map_height_offset_m" => Some(self.map_height_offset_m),
+            "map_coverage" => Some(Some(self.map_coverage)),
             "heading_change_max_deg" => Some(Some(self.heading_change_max_deg)),
             "wheel_airborne_s" => Some(self.wheel_airborne_s.get("total").copied()),
             _ => None,
@@ -145,16 +162,57 @@ pub struct SuspensionMeter {
     start: Option<(f64, f64)>,
     line_offset_max: f64,
     heading_change_max: f64,
+    world: Option<mammoth_world::World>,
+    map_checked_at: Option<f64>,
+    map_errors: HashMap<Column, f64>,
+    wheel_columns: HashSet<Column>,
+}
+
+/// A 5 cm column of the ground, by its integer coordinates.
+type Column = (i64, i64);
+
+/// The columns' edge (m).
+const COLUMN: f64 = 0.05;
+/// How often the map is held against the world (s of simulated time).
+const MAP_CHECK_PERIOD: f64 = 1.0;
+
+fn column(x: f64, y: f64) -> Column {
+    ((x / COLUMN).floor() as i64, (y / COLUMN).floor() as i64)
 }
 
 impl SuspensionMeter {
-    /// A meter for a drive at `speed` (m/s) over `blocks`.
-    pub fn new(blocks: Vec<Block>, speed: f64) -> Self {
+    /// A meter for a drive at `speed` (m/s) in `world`.
+    pub fn new(world: &mammoth_world::World, speed: f64) -> Self {
+        let blocks = Block::of_world(world);
         Self {
             on_top: std::array::from_fn(|_| vec![0.0; blocks.len()]),
             blocks,
             speed,
+            world: Some(world.clone()),
             ..Self::default()
+        }
+    }
+
+    /// The map's vertical datum against the world's: the median of its columns' errors (m).
+    fn map_offset(&self) -> Option<f64> {
+        let mut v: Vec<f64> = self.map_errors.values().copied().collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied()
+    }
+
+    /// Hold the map, when there is one, against the world's surface: each column's highest voxel.
+    fn check_map(&mut self, view: &CycleView) {
+        let (Some(world), Some(mapper)) = (&self.world, view.controller.mapper()) else {
+            return;
+        };
+        let mut tops: HashMap<Column, f64> = HashMap::new();
+        for [x, y, z] in mapper.map().points() {
+            let top = tops.entry(column(x, y)).or_insert(f64::NEG_INFINITY);
+            *top = top.max(z);
+        }
+        for (c, z) in tops {
+            let (x, y) = ((c.0 as f64 + 0.5) * COLUMN, (c.1 as f64 + 0.5) * COLUMN);
+            self.map_errors.insert(c, z - world.surface_at(x, y));
         }
     }
 
@@ -177,6 +235,13 @@ impl SuspensionMeter {
         {
             self.unmapped += 1;
         }
+        if self
+            .map_checked_at
+            .is_none_or(|t| view.time - t >= MAP_CHECK_PERIOD)
+        {
+            self.map_checked_at = Some(view.time);
+            self.check_map(view);
+        }
         let Some(twin) = view.twin else {
             return;
         };
@@ -188,6 +253,9 @@ impl SuspensionMeter {
             if touching.is_empty() {
                 self.airborne[leg] += dt;
                 continue;
+            }
+            for (p, _) in &touching {
+                self.wheel_columns.insert(column(p.x, p.y));
             }
             let z = touching.iter().map(|(p, _)| p.z).fold(f64::MIN, f64::max);
             let ground = *self.ground.get_or_insert(z);
@@ -225,6 +293,22 @@ impl SuspensionMeter {
                 .collect(),
             line_offset_max_m: self.line_offset_max,
             heading_change_max_deg: self.heading_change_max,
+            map_height_offset_m: self.map_offset(),
+            map_height_rmse_m: self.map_offset().map(|offset| {
+                let n = self.map_errors.len() as f64;
+                let sq: f64 = self.map_errors.values().map(|e| (e - offset).powi(2)).sum();
+                (sq / n).sqrt()
+            }),
+            map_coverage: if self.wheel_columns.is_empty() {
+                0.0
+            } else {
+                let mapped = self
+                    .wheel_columns
+                    .iter()
+                    .filter(|c| self.map_errors.contains_key(c))
+                    .count();
+                mapped as f64 / self.wheel_columns.len() as f64
+            },
         }
     }
 }

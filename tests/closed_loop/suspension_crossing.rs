@@ -65,6 +65,16 @@ fn a_shortened_trial_2_crosses_the_block_with_wheel_1_and_meets_it_with_wheel_2(
     // beyond it.
     assert_eq!(s.wheel_crossed["leg1"], 1.0, "{s:?}");
     assert!(s.wheel_on_top_s["leg1"] > 8.0, "{s:?}");
+    // The map against the world's true surface: most of what the wheels rolled over was mapped;
+    // its datum sits about 10 cm above the world's, its heights scatter 9 cm about it (the
+    // block's and rocks' faces, and the far field, in the tail).
+    let (offset, rmse) = (s.map_height_offset_m.unwrap(), s.map_height_rmse_m.unwrap());
+    println!(
+        "map: offset {offset:.3} m, rmse {rmse:.3} m, coverage {:.2}",
+        s.map_coverage
+    );
+    assert!(s.map_coverage > 0.7, "{s:?}");
+    assert!(offset.abs() < 0.2 && rmse < 0.15, "{s:?}");
     assert!(h("leg3") < 0.04 && h("leg4") < 0.04, "{s:?}");
     // No tip-over: pitch within 20 deg, roll within 20 deg. The peaks depend on how the wheels
     // land on the rocks, which rounding alone changes: on the ideal rover with the stiff thigh
@@ -107,6 +117,10 @@ fn the_suspension_s_ablations_fail_the_crossing_criteria() {
             sm.heading_change_max_deg
         );
         assert!(!r.pass, "{} passes without its feature", s.name);
+        if s.name == "suspension_no_camera" {
+            assert_eq!(sm.map_height_rmse_m, None, "no camera, no map");
+            assert_eq!(sm.map_coverage, 0.0);
+        }
         for wheel in ["leg1", "leg2"] {
             assert_eq!(sm.wheel_crossed[wheel], 0.0, "{}: {wheel} crossed", s.name);
             let failed = r

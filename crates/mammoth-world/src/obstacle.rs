@@ -70,6 +70,24 @@ impl Obstacle {
         }
     }
 
+    /// The height of the obstacle's upper surface at (x, y), if (x, y) lies under it (m): a box's
+    /// or cylinder's top inside its footprint, a sphere's cap.
+    pub fn surface_at(&self, x: f64, y: f64) -> Option<f64> {
+        let (dx, dy) = (x - self.center[0], y - self.center[1]);
+        match self.shape {
+            ObstacleShape::Box { size, yaw } => {
+                let (s, c) = yaw.sin_cos();
+                let (lx, ly) = (c * dx + s * dy, -s * dx + c * dy);
+                (lx.abs() <= 0.5 * size[0] && ly.abs() <= 0.5 * size[1]).then(|| self.top())
+            }
+            ObstacleShape::Cylinder { radius, .. } => (dx.hypot(dy) <= radius).then(|| self.top()),
+            ObstacleShape::Sphere { radius } => {
+                let r2 = radius * radius - dx * dx - dy * dy;
+                (r2 >= 0.0).then(|| self.center[2] + r2.sqrt())
+            }
+        }
+    }
+
     /// Top of the obstacle above z = 0 (m).
     pub fn top(&self) -> f64 {
         self.center[2]

@@ -458,6 +458,15 @@ impl World {
         self.terrain.height_at(x, y)
     }
 
+    /// The world's true surface at (x, y): the terrain, or the top of an obstacle standing on it
+    /// there, whichever is higher (m).
+    pub fn surface_at(&self, x: f64, y: f64) -> f64 {
+        self.obstacles
+            .iter()
+            .filter_map(|o| o.surface_at(x, y))
+            .fold(self.height_at(x, y), f64::max)
+    }
+
     /// The region of the given name.
     pub fn region(&self, name: &str) -> Option<&Region> {
         self.regions.iter().find(|r| r.name == name)

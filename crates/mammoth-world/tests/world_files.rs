@@ -274,3 +274,26 @@ fn bad_soils_name_the_file_and_field() {
     let e = World::from_toml(&text, "bad.toml").unwrap_err().to_string();
     assert!(e.contains("soil.regions[0]"), "{e}");
 }
+
+/// `World::surface_at` (terrain or an obstacle's top, whichever is higher) is the height the
+/// world's collision shapes give a ray cast down, over the block, the rocks and the mounds of
+/// the sec. 5.3 world.
+#[test]
+fn the_true_surface_is_what_a_ray_cast_down_meets() {
+    let world = World::load(worlds_dir().join("block_on_rocks.toml")).unwrap();
+    let mut worst: f64 = 0.0;
+    let mut on_obstacles = 0;
+    for i in 0..180 {
+        for j in 0..60 {
+            // Off the 5 cm grid, so no sample lies exactly on an edge.
+            let (x, y) = (0.0123 + 0.05 * i as f64, 0.0171 + 0.05 * j as f64);
+            let surface = world.surface_at(x, y);
+            if surface > world.height_at(x, y) + 1e-9 {
+                on_obstacles += 1;
+            }
+            worst = worst.max((surface - cast_height(&world, x, y)).abs());
+        }
+    }
+    assert!(on_obstacles > 100, "{on_obstacles} samples on obstacles");
+    assert!(worst < 1e-6, "worst {worst} m");
+}
