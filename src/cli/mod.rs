@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 pub mod bench_progress;
 pub mod kin;
 pub mod list_arg;
+pub mod map_out;
 pub mod mobility_plots;
 pub mod mobility_report;
 pub mod ompl_log;

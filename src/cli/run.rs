@@ -31,6 +31,10 @@ pub struct RunArgs {
     /// Write a rerun recording to this file (open it with `rerun FILE`; `-`: standard output).
     #[arg(long, value_name = "FILE")]
     pub rrd: Option<PathBuf>,
+    /// Write the controller's terrain map at the end of the run as a point cloud: `.ply` (ASCII
+    /// PLY) or `.pcd` (ASCII PCD); the scenario must fit the RGB-D camera.
+    #[arg(long, value_name = "FILE")]
+    pub map_out: Option<PathBuf>,
     /// Stream the recording to a running rerun viewer at this address
     /// (default rerun+http://127.0.0.1:9876/proxy).
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
@@ -94,6 +98,9 @@ pub fn run_command(args: &RunArgs) -> Result<ExitCode> {
 fn run_several(args: &RunArgs, options: &RunOptions) -> Result<ExitCode> {
     if let Some(flag) = recording_flag(args) {
         anyhow::bail!("{flag} records one scenario: give one, or leave {flag} out");
+    }
+    if args.map_out.is_some() {
+        anyhow::bail!("--map-out writes one scenario's map: give one, or leave --map-out out");
     }
     let scenarios = args
         .scenarios
@@ -197,7 +204,27 @@ fn run_one(args: &RunArgs, options: &RunOptions, path: &std::path::Path) -> Resu
                 .context("cannot start the recording")?,
         ),
     };
+    let mut map = match &args.map_out {
+        None => None,
+        Some(path) => {
+            let format = super::map_out::CloudFormat::of(path).map_err(anyhow::Error::msg)?;
+            if scenario.camera.is_none() {
+                anyhow::bail!(
+                    "--map-out: {} fits no RGB-D camera, so its controller builds no map",
+                    scenario.source.display()
+                );
+            }
+            Some((
+                path,
+                format,
+                super::map_out::MapSnapshot::new(scenario.duration),
+            ))
+        }
+    };
     let mut observers: Vec<&mut dyn Observer> = Vec::new();
+    if let Some((_, _, snapshot)) = map.as_mut() {
+        observers.push(snapshot);
+    }
     let mut bar = bar;
     if let Some(b) = bar.as_mut() {
         observers.push(b);
@@ -214,6 +241,13 @@ fn run_one(args: &RunArgs, options: &RunOptions, path: &std::path::Path) -> Resu
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&result)? + "\n";
         super::write_file(path, &text)?;
+    }
+    if let Some((path, format, snapshot)) = &map {
+        let comment = format!(
+            "mammoth terrain map of {} (seed {}) at {:.2} s: voxel means in the map's frame (m)",
+            scenario.name, scenario.seed, result.sim_time_s
+        );
+        super::write_file(path, &format.encode(&snapshot.points, &comment))?;
     }
     if !args.quiet {
         // Standard output may be carrying the JSON or the recording.

@@ -172,3 +172,80 @@ fn depth_clouds_cross_udp_from_mammoth_serve_and_build_the_map() {
     assert!(clouds.1 > 1000, "{} voxels", clouds.1);
     assert_eq!(r.metrics.link.corrupt, 0);
 }
+
+/// `mammoth run --map-out` writes the controller's terrain map as PLY or PCD: read back here by
+/// a reader of each format's header and body, the block stands out of the floor by its 0.15 m.
+#[test]
+fn the_terrain_map_is_written_as_ply_and_pcd_that_read_back() {
+    let scenario = write(
+        "map_out.toml",
+        &format!(
+            "name = \"map_out\"\nworld = {:?}\nduration_s = 40.0\n\
+             [start]\nposition = [3.5, 1.5]\nheight_m = 0.7\n\
+             [task]\nkind = \"suspension\"\nvelocity_mps = 0.05\ndistance_m = 1.5\n\
+             lookahead_m = 0.1\nstart_after_m = 0.0\narticulated = false\n",
+            world()
+        ),
+    );
+    let read_back = |ext: &str| -> Vec<[f64; 3]> {
+        let out = scenario.with_extension(ext);
+        let run = common::mammoth(&[
+            "run",
+            scenario.to_str().unwrap(),
+            "--map-out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(run.status.code().is_some_and(|c| c < 2), "{run:?}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        let (header, body) = match ext {
+            "ply" => text.split_once("end_header\n").unwrap(),
+            _ => text.split_once("DATA ascii\n").unwrap(),
+        };
+        let count_key = if ext == "ply" {
+            "element vertex "
+        } else {
+            "POINTS "
+        };
+        let count: usize = header
+            .lines()
+            .find_map(|l| l.strip_prefix(count_key))
+            .unwrap()
+            .parse()
+            .unwrap();
+        let points: Vec<[f64; 3]> = body
+            .lines()
+            .map(|l| {
+                let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                [v[0], v[1], v[2]]
+            })
+            .collect();
+        assert_eq!(points.len(), count, "{ext}: the header counts the points");
+        points
+    };
+    let ply = read_back("ply");
+    let pcd = read_back("pcd");
+    assert_eq!(ply, pcd, "one map in both formats");
+    assert!(ply.len() > 10_000, "{} points", ply.len());
+    // The block (x 5.8-6.2, y 1.85-2.35) stands 0.15 m out of the floor around it.
+    let mut floor: Vec<f64> = ply
+        .iter()
+        .filter(|p| (4.5..5.5).contains(&p[0]) && (1.5..2.5).contains(&p[1]))
+        .map(|p| p[2])
+        .collect();
+    floor.sort_by(f64::total_cmp);
+    let top: Vec<f64> = ply
+        .iter()
+        .filter(|p| (5.85..6.15).contains(&p[0]) && (1.9..2.3).contains(&p[1]))
+        .map(|p| p[2])
+        .collect();
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let step = median(&mut top.clone()) - median(&mut floor);
+    assert!(
+        (step - 0.15).abs() < 0.04,
+        "the block stands {step} m out of the floor"
+    );
+}
