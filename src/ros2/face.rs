@@ -37,6 +37,8 @@ pub const CLOCK_PERIOD: f64 = 0.01;
 /// Simulated time between samples of `/actuator_power` and `/battery_state` (s): the DXL-Pro
 /// manager's status period.
 pub const POWER_PERIOD: f64 = 0.25;
+/// Period of the controller's terrain map on `/terrain_map` (s): 2 Hz.
+pub const MAP_PERIOD: f64 = 0.5;
 
 /// How the face runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -183,6 +185,7 @@ struct Outputs {
     power: Publisher<Float64MultiArray>,
     battery: Publisher<BatteryState>,
     cloud: Publisher<PointCloud2>,
+    terrain_map: Publisher<PointCloud2>,
 }
 
 /// The subscriptions.
@@ -241,6 +244,7 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
             ("sensor_msgs", "PointCloud2"),
             reliable(2),
         )?,
+        terrain_map: n.publisher("/terrain_map", ("sensor_msgs", "PointCloud2"), reliable(1))?,
     };
     let mut goals = Vec::new();
     for group in JointGroup::ALL {
@@ -275,6 +279,8 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
 
     let cycle_ticks = (controller.config().cycle / CLOCK_PERIOD).round().max(1.0) as u64;
     let power_ticks = (POWER_PERIOD / CLOCK_PERIOD).round() as u64;
+    let map_ticks = (MAP_PERIOD / CLOCK_PERIOD).round() as u64;
+    let mut bus_energy_before = link.bus().twin().total_bus_energy();
     let mut arbiter = CommandArbiter::default();
     let mut energy_before: Vec<f64> = link
         .bus()
@@ -392,13 +398,28 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
         }
 
         if k.is_multiple_of(power_ticks) {
-            let energy = link.bus().twin().energy_by_actuator();
+            let twin = link.bus().twin();
+            let energy = twin.energy_by_actuator();
             let power = rm::actuator_power(&energy, &energy_before, POWER_PERIOD);
-            let watts: f64 = power.data.iter().step_by(2).sum();
             energy_before = energy.iter().map(|(_, e)| *e).collect();
-            let voltage = link.bus().twin().bus_voltage();
+            // The battery gives what the drives draw from the bus, not what they report.
+            let bus_energy = twin.total_bus_energy();
+            let watts = (bus_energy - bus_energy_before) / POWER_PERIOD;
+            bus_energy_before = bus_energy;
+            let voltage = twin.bus_voltage();
             n.publish(&out.power, power);
             n.publish(&out.battery, battery(t, voltage, watts));
+        }
+        if k.is_multiple_of(map_ticks)
+            && let Some(mapper) = controller.mapper()
+        {
+            // The map's frame is the controller's track: the estimate's odom.
+            let points: Vec<[f32; 3]> =
+                mapper.map().points().map(|p| p.map(|v| v as f32)).collect();
+            n.publish(
+                &out.terrain_map,
+                PointCloud2::xyz(t, rm::ODOM_FRAME, &points),
+            );
         }
     }
     let twin = link.bus().twin();

@@ -131,6 +131,13 @@ fn a_cyclone_dds_client_reads_the_twin_and_drives_it_at_the_commanded_speed() {
         seen["cloud"]
     );
     assert_eq!(seen["cloud"][2], 12);
+    // The controller's terrain map from those clouds, in its track's frame.
+    assert_eq!(seen["terrain_map"][0], "odom", "{}", seen["terrain_map"]);
+    assert!(
+        seen["terrain_map"][1].as_u64().unwrap() > 1000,
+        "{}",
+        seen["terrain_map"]
+    );
 
     // The malformed and the non-finite twists did nothing, and were counted.
     let moved = seen["moved_after_bad_m"].as_f64().unwrap();

@@ -79,6 +79,7 @@ def main():
     power = reader("/actuator_power", m.Float64MultiArray)
     battery = reader("/battery_state", m.BatteryState)
     cloud = reader("/camera/depth/points", m.PointCloud2)
+    terrain_map = reader("/terrain_map", m.PointCloud2)
     cmd_vel = DataWriter(dp, Topic(dp, "rt/cmd_vel", m.Twist), qos=RELIABLE)
     hips = DataWriter(
         dp, Topic(dp, "rt/hip_position_controller/commands", m.Float64MultiArray), qos=RELIABLE
@@ -130,6 +131,8 @@ def main():
     out["battery_voltage"] = b.voltage if b else None
     pc = wait_for(cloud, 5.0)
     out["cloud"] = [pc.header.frame_id, pc.width, pc.point_step, len(pc.data)] if pc else None
+    tm = wait_for(terrain_map, 5.0, lambda c: c.width > 0)
+    out["terrain_map"] = [tm.header.frame_id, tm.width] if tm else None
 
     # Let the rover settle on its wheels after the start.
     wait_for(clock, 10.0, lambda c: sim(c) >= 4.0)
