@@ -173,8 +173,9 @@ type Column = (i64, i64);
 
 /// The columns' edge (m).
 const COLUMN: f64 = 0.05;
-/// How often the map is held against the world (s of simulated time).
-const MAP_CHECK_PERIOD: f64 = 1.0;
+/// How often the map is held against the world (s of simulated time): every 5 s, a check of
+/// its 200,000 voxels each second took 7 % of a suspension run (perf).
+const MAP_CHECK_PERIOD: f64 = 5.0;
 
 fn column(x: f64, y: f64) -> Column {
     ((x / COLUMN).floor() as i64, (y / COLUMN).floor() as i64)
