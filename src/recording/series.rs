@@ -173,16 +173,8 @@ impl Recorder {
             self.scalar("plots/energy/total", t, total)?;
             // What the drives draw from the bus, beside the currents they report.
             self.scalar("plots/energy/bus_total", t, twin.total_bus_energy())?;
-            for id in ActuatorId::ALL {
-                let bus = match id.role {
-                    ActuatorRole::Thigh => twin.thigh_actuator(id.leg).bus_current(),
-                    _ => twin.servo(id).map_or(0.0, |s| s.bus_current()),
-                };
-                self.scalar(
-                    &format!("plots/actuators/{}/bus_current", id.name()),
-                    t,
-                    bus,
-                )?;
+            for (name, bus) in twin.bus_current_by_actuator() {
+                self.scalar(&format!("plots/actuators/{name}/bus_current"), t, bus)?;
             }
             for leg in 0..LEG_COUNT {
                 let id = ActuatorId::new(leg, ActuatorRole::Thigh);

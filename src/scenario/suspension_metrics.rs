@@ -82,11 +82,11 @@ impl SuspensionMetrics {
     }
 }
 
-/// A block a wheel may cross: a box obstacle's footprint in its own frame and its top.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A block a wheel may cross: a box obstacle, its half extents and its top.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Block {
-    /// Centre (x, y) (m).
-    pub center: [f64; 2],
+    /// The box.
+    pub obstacle: mammoth_world::Obstacle,
     /// Half extents along its own x and y (m).
     pub half: [f64; 2],
     /// Its yaw (rad).
@@ -107,7 +107,7 @@ impl Block {
             .iter()
             .filter_map(|o| match o.shape {
                 mammoth_world::ObstacleShape::Box { size, yaw } => Some(Block {
-                    center: [o.center[0], o.center[1]],
+                    obstacle: o.clone(),
                     half: [0.5 * size[0], 0.5 * size[1]],
                     yaw,
                     top: o.top(),
@@ -119,9 +119,7 @@ impl Block {
 
     /// A point in the block's frame (x, y).
     fn local(&self, x: f64, y: f64) -> [f64; 2] {
-        let (dx, dy) = (x - self.center[0], y - self.center[1]);
-        let (s, c) = self.yaw.sin_cos();
-        [c * dx + s * dy, -s * dx + c * dy]
+        self.obstacle.local_xy(x, y)
     }
 
     /// Whether a contact at `p` is on the top face.

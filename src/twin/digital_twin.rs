@@ -435,8 +435,8 @@ impl Twin {
             // The load cell reads the drive's force less the structure's damping.
             let push = match drive.engagement(actuator.stroke(), joint_stroke) {
                 Engagement::Free => 0.0,
-                Engagement::Engaged { .. } => {
-                    drive.force(actuator.stroke(), joint_stroke) - THIGH_DAMPING * qd / lever
+                Engagement::Engaged { rest } => {
+                    drive.axial_stiffness * (rest - joint_stroke) - THIGH_DAMPING * qd / lever
                 }
             };
             self.thigh_load[leg] = push;
@@ -682,6 +682,11 @@ impl Twin {
                 (id.name(), e)
             })
             .collect()
+    }
+
+    /// The current each actuator drew from the 24 V bus in the last step (A), by name.
+    pub fn bus_current_by_actuator(&self) -> Vec<(String, f64)> {
+        self.by_actuator(LinearActuator::bus_current, DxlPro::bus_current)
     }
 
     /// The energy all 16 actuators have drawn from the bus (J): less than [`Twin::total_energy`]

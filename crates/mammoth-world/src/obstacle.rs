@@ -75,9 +75,8 @@ impl Obstacle {
     pub fn surface_at(&self, x: f64, y: f64) -> Option<f64> {
         let (dx, dy) = (x - self.center[0], y - self.center[1]);
         match self.shape {
-            ObstacleShape::Box { size, yaw } => {
-                let (s, c) = yaw.sin_cos();
-                let (lx, ly) = (c * dx + s * dy, -s * dx + c * dy);
+            ObstacleShape::Box { size, .. } => {
+                let [lx, ly] = self.local_xy(x, y);
                 (lx.abs() <= 0.5 * size[0] && ly.abs() <= 0.5 * size[1]).then(|| self.top())
             }
             ObstacleShape::Cylinder { radius, .. } => (dx.hypot(dy) <= radius).then(|| self.top()),
@@ -86,6 +85,17 @@ impl Obstacle {
                 (r2 >= 0.0).then(|| self.center[2] + r2.sqrt())
             }
         }
+    }
+
+    /// (x, y) in the obstacle's own horizontal frame: from its centre, turned by a box's yaw.
+    pub fn local_xy(&self, x: f64, y: f64) -> [f64; 2] {
+        let (dx, dy) = (x - self.center[0], y - self.center[1]);
+        let yaw = match self.shape {
+            ObstacleShape::Box { yaw, .. } => yaw,
+            _ => 0.0,
+        };
+        let (s, c) = yaw.sin_cos();
+        [c * dx + s * dy, -s * dx + c * dy]
     }
 
     /// Top of the obstacle above z = 0 (m).

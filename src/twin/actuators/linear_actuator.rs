@@ -218,13 +218,7 @@ impl LinearActuator {
     /// reads there.
     pub fn new(spec: LinearActuatorSpec, stroke: f64) -> Self {
         let stroke = stroke.clamp(spec.stroke_min, spec.stroke_max);
-        let mut a = Self::at(spec, stroke);
-        a.command.stroke = a.measured_stroke(stroke, 0.0);
-        a
-    }
-
-    fn at(spec: LinearActuatorSpec, stroke: f64) -> Self {
-        Self {
+        let mut a = Self {
             spec,
             gains: (PROPORTIONAL_GAIN, 1500.0),
             tolerance: mammoth_control::THIGH_STOP_BAND,
@@ -238,7 +232,9 @@ impl LinearActuator {
             voltage: spec.voltage,
             energy: 0.0,
             bus_energy: 0.0,
-        }
+        };
+        a.command.stroke = a.measured_stroke(stroke, 0.0);
+        a
     }
 
     /// Write a goal.
