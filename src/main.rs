@@ -49,6 +49,7 @@ fn dispatch(cli: cli::Cli) -> anyhow::Result<ExitCode> {
         cli::Command::Run(args) => cli::run::run_command(&args),
         cli::Command::Scenarios(args) => cli::scenarios::run(&args),
         cli::Command::Plan(args) => cli::plan::run(&args),
+        cli::Command::Problem(args) => cli::problem::run(&args),
         cli::Command::Bench(args) => cli::planner_bench::run(&args),
         cli::Command::Sweep(args) => cli::sweep::run(&args),
         cli::Command::Rig(args) => cli::rig::run(&args),

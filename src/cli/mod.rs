@@ -16,6 +16,7 @@ pub mod plan_following_plots;
 pub mod plan_following_report;
 pub mod planner_bench;
 pub mod planner_plots;
+pub mod problem;
 pub mod rig;
 pub mod run;
 pub mod scenarios;
@@ -51,9 +52,12 @@ pub enum Command {
     Scenarios(scenarios::ScenariosArgs),
     /// Run the twin as stand-in hardware answering the UDP protocol of docs/protocol.md.
     Serve(serve::ServeArgs),
-    /// Plan a path with HBFMT*, BFMT*, FMT* or a baseline in a world's planning problem;
-    /// exit 0 with a path, 1 without, 2 on bad input.
+    /// Plan a path with HBFMT*, BFMT*, FMT* or a baseline in a world's planning problem or an
+    /// abstract problem file; exit 0 with a path, 1 without, 2 on bad input.
     Plan(plan::PlanArgs),
+    /// Write an abstract planning problem (docs/planning-problems.md) generated from a seed:
+    /// `mammoth problem maze` or `mammoth problem cluttered --dim N`.
+    Problem(problem::ProblemCmdArgs),
     /// Benchmarks: `mammoth bench planners` runs the thesis's planner experiment (Table 6.1),
     /// `mammoth bench soak` soaks `mammoth serve` over a lossy link.
     Bench(planner_bench::BenchArgs),

@@ -61,7 +61,7 @@ pub(super) fn ompl_log(
     s += &format!("Running on {}\n", hostname());
     s += &format!("Starting at {}\n", now_utc());
     s += &format!(
-        "<<<|\nworld {}\nsub-space samples n# = {}\nr_singe = {} m\nr_tunnel = {} kJ\nl = {}\n|>>>\n",
+        "<<<|\nproblem {}\nsub-space samples n# = {}\nr_singe = {} m\nr_tunnel = {} kJ\nl = {}\n|>>>\n",
         path.display(),
         base.sub_samples,
         base.r_singe,

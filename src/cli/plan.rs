@@ -1,19 +1,28 @@
-//! `mammoth plan`: plan a path for MAMMOTH in a world file's planning problem (thesis ch. 6).
+//! `mammoth plan`: plan a path for MAMMOTH in a world file's planning problem (thesis ch. 6),
+//! or for a point in an abstract problem file (`--problem`, docs/planning-problems.md).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use mammoth::plan_following::{PlanFile, PlanRequest};
-use mammoth_planner::{PlannerConfig, PlannerKind, RoverProblem, plan};
+use mammoth_planner::{PlanOutcome, PlannerConfig, PlannerKind, Problem, RoverProblem, plan};
 use mammoth_world::{MAX_SAMPLES, MAX_TIME_LIMIT_S, World};
 
 /// Arguments of `mammoth plan`. Every default comes from the world file's `[planning]`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlanArgs {
     /// The world file, with a `[planning]` section.
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "problem",
+        conflicts_with = "problem"
+    )]
+    pub world: Option<PathBuf>,
+    /// An abstract problem file (JSON, docs/planning-problems.md) instead of a world.
     #[arg(long, value_name = "FILE")]
-    pub world: PathBuf,
+    pub problem: Option<PathBuf>,
     /// The planner: hbfmt, bfmt, fmt, rrtstar, informed-rrtstar or bitstar.
     #[arg(long, default_value = "hbfmt")]
     pub planner: PlannerKind,
@@ -21,7 +30,7 @@ pub struct PlanArgs {
     #[arg(long, value_parser = clap::value_parser!(u64).range(2..=MAX_SAMPLES as u64))]
     pub samples: Option<u64>,
     #[command(flatten)]
-    pub problem: ProblemArgs,
+    pub problem_args: ProblemArgs,
     /// Seed of the planner's random numbers.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -172,7 +181,14 @@ pub fn request(args: &ProblemArgs) -> PlanRequest {
 
 /// Run `mammoth plan`: exit 0 with a path, 1 without, 2 on bad input.
 pub fn run(args: &PlanArgs) -> Result<ExitCode> {
-    let (world, problem, mut config) = problem_and_config(&args.world, &args.problem)?;
+    let Some(world_path) = &args.world else {
+        let path = args
+            .problem
+            .as_deref()
+            .expect("clap requires --world or --problem");
+        return run_abstract(args, path);
+    };
+    let (world, problem, mut config) = problem_and_config(world_path, &args.problem_args)?;
     config.seed = args.seed;
     if let Some(n) = args.samples {
         config.samples = n as usize;
@@ -180,6 +196,13 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
     let outcome = plan(&problem, args.planner, &config);
     let json = PlanFile::from_outcome(&world.name, &problem, args.planner, &config, &outcome);
     let summary = summary(&world, args.planner, &config, &json);
+    report(args, &summary, &json)?;
+    Ok(exit(&outcome))
+}
+
+/// The summary on standard output (on standard error when the JSON goes to standard output),
+/// and the JSON where `--json` says.
+fn report(args: &PlanArgs, summary: &str, json: &impl serde::Serialize) -> Result<()> {
     let to_stdout = args.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
     if to_stdout {
         eprint!("{summary}");
@@ -187,18 +210,87 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
         print!("{summary}");
     }
     if let Some(path) = &args.json {
-        let text = serde_json::to_string_pretty(&json)? + "\n";
+        let text = serde_json::to_string_pretty(json)? + "\n";
         if to_stdout {
             print!("{text}");
         } else {
             super::write_file(path, &text)?;
         }
     }
-    Ok(if outcome.success {
+    Ok(())
+}
+
+fn exit(outcome: &PlanOutcome) -> ExitCode {
+    if outcome.success {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
-    })
+    }
+}
+
+/// The result of `mammoth plan --problem` as JSON.
+#[derive(Debug, serde::Serialize)]
+struct AbstractPlan<'a> {
+    problem: &'a str,
+    planner: &'a str,
+    samples: usize,
+    seed: u64,
+    success: bool,
+    /// Euclidean path length (`null` without a path).
+    cost: Option<f64>,
+    time_s: f64,
+    graph_states: usize,
+    collision_checks: u64,
+    nearest_neighbour_queries: u64,
+    /// The path's states, start to goal.
+    path: &'a [Vec<f64>],
+}
+
+fn run_abstract(args: &PlanArgs, path: &std::path::Path) -> Result<ExitCode> {
+    let problem = super::problem::load(path)?;
+    let mut config = super::problem::config(&args.problem_args)?;
+    config.seed = args.seed;
+    if let Some(n) = args.samples {
+        config.samples = n as usize;
+    }
+    let o = plan(&problem, args.planner, &config);
+    let mut summary = format!(
+        "{} in {} ({}-D, {} obstacles): n = {}, seed {}\n",
+        args.planner.label(),
+        problem.name(),
+        problem.space().dim(),
+        problem.obstacle_count(),
+        config.samples,
+        config.seed
+    );
+    summary += &if o.success {
+        format!(
+            "  path found: length {:.4}, {} waypoints\n",
+            o.cost,
+            o.path.len()
+        )
+    } else {
+        "  no path found\n".to_string()
+    };
+    summary += &format!(
+        "  {:.3} s, {} samples, {} collision checks, {} nearest-neighbour queries\n",
+        o.time_s, o.samples, o.counters.collision_checks, o.counters.nearest_queries
+    );
+    let json = AbstractPlan {
+        problem: problem.name(),
+        planner: args.planner.name(),
+        samples: config.samples,
+        seed: config.seed,
+        success: o.success,
+        cost: o.success.then_some(o.cost),
+        time_s: o.time_s,
+        graph_states: o.samples,
+        collision_checks: o.counters.collision_checks,
+        nearest_neighbour_queries: o.counters.nearest_queries,
+        path: &o.path,
+    };
+    report(args, &summary, &json)?;
+    Ok(exit(&o))
 }
 
 fn summary(world: &World, kind: PlannerKind, c: &PlannerConfig, j: &PlanFile) -> String {

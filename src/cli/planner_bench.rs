@@ -12,7 +12,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result};
-use mammoth_planner::{PlanOutcome, PlannerConfig, PlannerKind, plan};
+use mammoth_planner::{PlanOutcome, PlannerConfig, PlannerKind, Problem, plan};
 
 use super::bench_progress::Progress;
 use super::ompl_log::ompl_log;
@@ -41,20 +41,31 @@ pub enum BenchWhat {
 #[derive(Debug, clap::Args)]
 pub struct PlannersArgs {
     /// The world file, with a `[planning]` section.
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "problem",
+        conflicts_with = "problem"
+    )]
+    pub world: Option<PathBuf>,
+    /// An abstract problem file (JSON, docs/planning-problems.md) instead of a world.
     #[arg(long, value_name = "FILE")]
-    pub world: PathBuf,
+    pub problem: Option<PathBuf>,
     /// Planners, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "hbfmt,bfmt,fmt")]
     pub planners: Vec<PlannerKind>,
     /// Trials per batch, 1 to 100,000.
     #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub trials: u64,
+    /// Seed of the first trial (trial i has seed first + i).
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
     /// Sample counts of the FMT* family's batches, as MATLAB ranges `start:step:end`,
     /// comma-separated (Table 6.1). The anytime planners run one batch to the time limit.
     #[arg(long, default_value = "1000:1000:4000,5000:5000:25000", value_parser = sample_ranges)]
     pub samples: SampleCounts,
     #[command(flatten)]
-    pub problem: ProblemArgs,
+    pub problem_args: ProblemArgs,
     /// Run only slice K of N (`K/N`, 1-based) of the runs, for spreading a sweep over machines;
     /// each shard writes its own log, and OMPL's tools merge logs.
     #[arg(long, value_parser = shard)]
@@ -62,6 +73,10 @@ pub struct PlannersArgs {
     /// Trials run at once, 1 to 1,024 (default: the number of cores).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub jobs: Option<u64>,
+    /// Threads of one trial's neighbourhood search, 1 to 1,024 (default: the number of cores
+    /// when one trial runs at a time, else 1). Results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
     /// Directory for the log, the CSV and the plots (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -155,7 +170,23 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
 }
 
 fn planners(args: &PlannersArgs) -> Result<ExitCode> {
-    let (world, problem, base) = problem_and_config(&args.world, &args.problem)?;
+    // A world's rover problem or an abstract problem, and what its costs are.
+    let (name, path, problem, base, unit): (String, _, Box<dyn Problem>, _, _) =
+        match (&args.world, &args.problem) {
+            (Some(world_path), _) => {
+                let (world, problem, base) = problem_and_config(world_path, &args.problem_args)?;
+                let problem = Box::new(problem);
+                (world.name, world_path, problem, base, CostUnit::KiloJoule)
+            }
+            (None, Some(path)) => {
+                let problem = super::problem::load(path)?;
+                let base = super::problem::config(&args.problem_args)?;
+                let name = problem.name().to_string();
+                (name, path, Box::new(problem), base, CostUnit::Length)
+            }
+            (None, None) => unreachable!("clap requires --world or --problem"),
+        };
+    let problem = &*problem;
     let mut runs = Vec::new();
     for &planner in &args.planners {
         let batches: Vec<Option<usize>> = if planner.is_batch() {
@@ -164,7 +195,8 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
             vec![None]
         };
         for samples in batches {
-            runs.extend((0..args.trials).map(|seed| Run {
+            let seeds = args.first_seed..args.first_seed.saturating_add(args.trials);
+            runs.extend(seeds.map(|seed| Run {
                 planner,
                 samples,
                 seed,
@@ -193,7 +225,7 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
         .map_or(String::new(), |(k, n)| format!("-shard-{k}-of-{n}"));
     let partial = PartialCsv::create(
         &args.out.join(format!("runs{suffix}.partial.csv")),
-        CSV_HEADER,
+        &csv_header(unit),
     )?;
     let progress = Progress::new(runs.len());
     let started = std::time::Instant::now();
@@ -211,10 +243,12 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
                     let config = PlannerConfig {
                         samples: r.samples.unwrap_or(usize::MAX),
                         seed: r.seed,
-                        threads: if jobs > 1 { 1 } else { base.threads },
+                        threads: args
+                            .threads
+                            .map_or(if jobs > 1 { 1 } else { base.threads }, |t| t as usize),
                         ..base.clone()
                     };
-                    let o = plan(&problem, r.planner, &config);
+                    let o = plan(problem, r.planner, &config);
                     partial.append(&csv_row(r, &o));
                     *results[i].lock().expect("no panic holding it") = Some(o);
                     progress.finished_one();
@@ -231,8 +265,8 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
         .collect();
     let time_limit = base.time_limit_s.unwrap_or(f64::INFINITY);
     let log = ompl_log(
-        &world.name,
-        &args.world,
+        &name,
+        path,
         &runs,
         &outcomes,
         &base,
@@ -243,24 +277,25 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
     write(&args.out.join(format!("benchmark{suffix}.log")), &log)?;
     write(
         &args.out.join(format!("runs{suffix}.csv")),
-        &csv(&runs, &outcomes),
+        &csv(unit, &runs, &outcomes),
     )?;
     partial.remove()?;
     let batches = summarise(&runs, &outcomes);
     let by_planner = runs_by_planner(&runs, &outcomes);
     super::planner_plots::cost_vs_time(
         &args.out.join(format!("cost_vs_time{suffix}.png")),
-        &world.name,
+        &name,
+        unit.label(),
         &by_planner,
     )?;
     super::planner_plots::success_vs_time(
         &args.out.join(format!("success_vs_time{suffix}.png")),
-        &world.name,
+        &name,
         &batches,
         &by_planner,
         time_limit,
     )?;
-    print!("{}", table(&world.name, &batches, total_s));
+    print!("{}", table(&name, unit, &batches, total_s));
     println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)
 }
@@ -350,9 +385,37 @@ fn runs_by_planner<'a>(runs: &[Run], outcomes: &'a [PlanOutcome]) -> PlannerRuns
     out
 }
 
-fn table(world: &str, batches: &[Batch], total_s: f64) -> String {
+/// What a benchmark's costs are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum CostUnit {
+    /// The rover's work (eq. 6.2).
+    KiloJoule,
+    /// An abstract problem's path length.
+    Length,
+}
+
+impl CostUnit {
+    /// The unit in a column heading or axis label.
+    fn label(self) -> &'static str {
+        match self {
+            CostUnit::KiloJoule => "kJ",
+            CostUnit::Length => "length",
+        }
+    }
+
+    /// The CSV's cost column.
+    fn column(self) -> &'static str {
+        match self {
+            CostUnit::KiloJoule => "cost_kj",
+            CostUnit::Length => "cost",
+        }
+    }
+}
+
+fn table(world: &str, unit: CostUnit, batches: &[Batch], total_s: f64) -> String {
     let mut s = format!("{world}: planner benchmark ({total_s:.1} s)\n");
-    s += "planner          samples  trials  success  median cost kJ  median time s\n";
+    let cost = format!("median cost {}", unit.label());
+    s += &format!("planner          samples  trials  success  {cost:>14}  median time s\n");
     for b in batches {
         let mut costs = b.costs.clone();
         let n = b.samples.map_or("-".to_string(), |n| n.to_string());
@@ -369,23 +432,34 @@ fn table(world: &str, batches: &[Batch], total_s: f64) -> String {
     s
 }
 
-/// The CSV's header; [`csv_row`] gives its rows.
-const CSV_HEADER: &str = "planner,samples,seed,success,cost_kj,time_s,graph_states,collision_checks,nearest_queries,subspace_paths\n";
+/// The CSV's header; [`csv_row`] gives its rows. `first_solution_s` is the time of the first
+/// path (the anytime planners improve it until `time_s`).
+fn csv_header(unit: CostUnit) -> String {
+    format!(
+        "planner,samples,seed,success,{},time_s,first_solution_s,graph_states,collision_checks,nearest_queries,subspace_paths\n",
+        unit.column()
+    )
+}
 
 /// One run as a row of the CSV.
 fn csv_row(r: &Run, o: &PlanOutcome) -> String {
+    let if_solved = |v: f64| {
+        if o.success {
+            v.to_string()
+        } else {
+            String::new()
+        }
+    };
+    let first = o.cost_history.first().map_or(o.time_s, |&(t, _)| t);
     format!(
-        "{},{},{},{},{},{},{},{},{},{}\n",
+        "{},{},{},{},{},{},{},{},{},{},{}\n",
         r.planner.name(),
         r.samples.map_or(String::new(), |n| n.to_string()),
         r.seed,
         o.success,
-        if o.success {
-            o.cost.to_string()
-        } else {
-            String::new()
-        },
+        if_solved(o.cost),
         o.time_s,
+        if_solved(first),
         o.samples,
         o.counters.collision_checks,
         o.counters.nearest_queries,
@@ -394,8 +468,8 @@ fn csv_row(r: &Run, o: &PlanOutcome) -> String {
 }
 
 /// Every run, in the order of `runs`.
-fn csv(runs: &[Run], outcomes: &[PlanOutcome]) -> String {
-    let mut s = String::from(CSV_HEADER);
+fn csv(unit: CostUnit, runs: &[Run], outcomes: &[PlanOutcome]) -> String {
+    let mut s = csv_header(unit);
     for (r, o) in runs.iter().zip(outcomes) {
         s += &csv_row(r, o);
     }

@@ -80,7 +80,7 @@ where
 
 /// Every successful run's (time, cost), coloured by planner; for the anytime planners the best
 /// cost over time.
-pub fn cost_vs_time(path: &Path, world: &str, runs: &PlannerRuns<'_>) -> Result<()> {
+pub fn cost_vs_time(path: &Path, world: &str, unit: &str, runs: &PlannerRuns<'_>) -> Result<()> {
     register_font();
     let points: Vec<(PlannerKind, f64, f64)> = runs
         .iter()
@@ -110,7 +110,7 @@ pub fn cost_vs_time(path: &Path, world: &str, runs: &PlannerRuns<'_>) -> Result<
     chart
         .configure_mesh()
         .x_desc("computation time [s]")
-        .y_desc("path cost [kJ]")
+        .y_desc(format!("path cost [{unit}]"))
         .draw()
         .map_err(plot_error(path))?;
     for (kind, _) in runs {

@@ -1,4 +1,4 @@
-//! The `mammoth` command end to end: every flag at its extremes, `kin`, `plan`, `sweep`, and the
+//! The `mammoth` command end to end: every flag at its extremes, `kin`, `plan`, `problem`, `sweep`, and the
 //! on-board crates' dependency boundary.
 //!
 //! One of three test binaries (each links the whole twin), with a module per area.
@@ -10,4 +10,5 @@ mod cli_extremes;
 mod dependency_boundary;
 mod kin_cli;
 mod plan_cli;
+mod problem_cli;
 mod sweeps;

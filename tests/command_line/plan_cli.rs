@@ -230,7 +230,7 @@ fn an_interrupted_bench_keeps_every_run_it_finished() {
     // Whole rows, one per finished run (seeds in order with one job).
     for (i, line) in text.lines().skip(1).enumerate() {
         let fields: Vec<&str> = line.split(',').collect();
-        assert_eq!(fields.len(), 10, "{line}");
+        assert_eq!(fields.len(), 11, "{line}");
         assert_eq!(&fields[..3], ["fmt", "200", &i.to_string()], "{line}");
     }
     std::fs::remove_dir_all(&dir).ok();

@@ -1,9 +1,24 @@
-//! BIT* (Gammell, Srinivasa and Barfoot 2015): batches of samples searched in order of
-//! estimated solution cost through an edge queue, with k-nearest neighbourhoods, lazy
-//! collision checks, and informed sampling and sample pruning once a solution exists.
+//! BIT* (Gammell, Srinivasa and Barfoot 2015, Algs 1-3), k-nearest version.
 //!
-//! Simplifications, stated: tree vertices are not pruned (only samples), and queue entries keep
-//! the key they were pushed with; a popped entry is re-checked against the current costs.
+//! - Batches: each adds `batch_size` samples, drawn from the informed set of the best cost so
+//!   far ([`crate::informed`]), after pruning (Alg. 2): samples that cannot beat it go, tree
+//!   vertices whose estimate f^(v) = g^(v) + h^(v) exceeds it go with their edges, and the
+//!   vertices this cuts off that could still help come back as samples.
+//! - Two queues ordered by the heuristic estimate with the tree's current costs: vertices by
+//!   g_T(v) + h^(v), edges by g_T(v) + c^(v, x) + h^(x). A vertex is expanded (Alg. 3) while
+//!   its key is no worse than the best edge's: edges to its k nearest samples, and, for a
+//!   vertex new to the batch, rewiring edges to its k nearest vertices.
+//! - Lazy edge evaluation: an edge's true cost and collision check come only when it is popped
+//!   and its estimate can still improve both the solution and its target's cost-to-come; a
+//!   batch ends when the best edge's key cannot beat the solution.
+//! - k = e (1 + 1/d) log q over the q samples and vertices left (the paper's k-nearest form).
+//!
+//! Where this differs from the paper: when a rewire lowers the cost of a branch, the queue
+//! entries of its vertices are pushed again with their new keys and the old ones skipped when
+//! they come up (the paper's queues are ordered by current costs; this is that order, kept by
+//! re-insertion instead of re-sorting). Edges found in collision are remembered and never
+//! tried again (as OMPL's BIT* does). The number of samples `samples` bounds the samples drawn
+//! in all.
 
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
@@ -14,11 +29,167 @@ use crate::informed::{DrawCount, InformedSet};
 use crate::ranked::Ranked;
 use crate::{PlanOutcome, PlannerConfig, Problem, k_rrt};
 
-#[derive(Clone, Copy, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Role {
     Sample,
     Vertex,
     Pruned,
+}
+
+type Queue<T> = BinaryHeap<Reverse<Ranked<T>>>;
+
+/// The search's state between batches.
+struct Search<'p> {
+    problem: &'p dyn Problem,
+    tree: GrowingTree<'p>,
+    role: Vec<Role>,
+    /// In the tree when the batch began (V_old): no rewiring edges from these.
+    old: Vec<bool>,
+    /// Expanded in this batch.
+    expanded: Vec<bool>,
+    /// The targets of the edges each vertex queued in this batch (re-queued when its cost
+    /// falls).
+    queued: Vec<Vec<u32>>,
+    vertex_queue: Queue<u32>,
+    edge_queue: Queue<(u32, u32)>,
+    /// Edges found in collision.
+    failed: HashSet<(u32, u32)>,
+    goal: usize,
+    best: f64,
+}
+
+impl<'p> Search<'p> {
+    /// h^(x): the metric to the goal.
+    fn h(&self, i: usize) -> f64 {
+        self.problem
+            .space()
+            .distance(self.tree.state(i), self.problem.goal())
+    }
+
+    /// g^(x): the metric from the start.
+    fn g_hat(&self, i: usize) -> f64 {
+        self.problem
+            .space()
+            .distance(self.problem.start(), self.tree.state(i))
+    }
+
+    fn vertex_key(&self, v: usize) -> f64 {
+        self.tree.cost[v] + self.h(v)
+    }
+
+    fn edge_key(&self, v: usize, x: usize) -> f64 {
+        self.tree.cost[v] + self.tree.arc_bound(v, x) + self.h(x)
+    }
+
+    fn push_edge(&mut self, v: usize, x: usize) {
+        let key = self.edge_key(v, x);
+        self.edge_queue
+            .push(Reverse(Ranked(key, (v as u32, x as u32))));
+        self.queued[v].push(x as u32);
+    }
+
+    /// Alg. 2: drop what cannot beat `best`; vertices cut off come back as samples if they
+    /// still could.
+    fn prune(&mut self) {
+        let best = self.best;
+        let n = self.role.len();
+        for i in 0..n {
+            if self.role[i] == Role::Sample && self.g_hat(i) + self.h(i) >= best {
+                self.role[i] = Role::Pruned;
+                self.tree.index.remove(i);
+            }
+        }
+        // The solution's own vertices stay (their estimates are at most its cost, but rounding
+        // could put one a bit above).
+        let mut on_path = vec![false; n];
+        let mut u = self.goal;
+        while self.tree.connected(u) && u != 0 {
+            on_path[u] = true;
+            u = self.tree.parent[u] as usize;
+        }
+        for (v, &kept) in on_path.iter().enumerate().skip(1) {
+            if kept || self.role[v] != Role::Vertex || self.g_hat(v) + self.h(v) <= best {
+                continue;
+            }
+            for u in self.tree.detach(v) {
+                if u != v && self.g_hat(u) + self.h(u) < best {
+                    self.role[u] = Role::Sample;
+                } else {
+                    self.role[u] = Role::Pruned;
+                    self.tree.index.remove(u);
+                }
+            }
+        }
+    }
+
+    /// Alg. 3.
+    fn expand(&mut self, v: usize, k: usize) {
+        self.expanded[v] = true;
+        let space = self.problem.space();
+        let near = self
+            .tree
+            .index
+            .nearest(space, space.metric(), self.tree.state(v), k, Some(v));
+        let g_hat_v = self.g_hat(v);
+        for (bound, w) in near {
+            let promising = g_hat_v + bound + self.h(w) < self.best;
+            let wanted = match self.role[w] {
+                Role::Sample => promising,
+                Role::Vertex => {
+                    !self.old[v]
+                        && promising
+                        && self.tree.parent[w] as usize != v
+                        && self.tree.parent[v] as usize != w
+                        && self.tree.cost[v] + bound < self.tree.cost[w]
+                }
+                Role::Pruned => false,
+            };
+            if wanted {
+                self.push_edge(v, w);
+            }
+        }
+    }
+
+    /// `w`'s branch got cheaper: queue its vertices and their edges again at their new keys.
+    fn requeue_branch(&mut self, w: usize) {
+        for u in self.tree.branch(w) {
+            if self.expanded[u] {
+                let targets = std::mem::take(&mut self.queued[u]);
+                for &x in &targets {
+                    let key = self.edge_key(u, x as usize);
+                    self.edge_queue.push(Reverse(Ranked(key, (u as u32, x))));
+                }
+                self.queued[u] = targets;
+            } else {
+                let key = self.vertex_key(u);
+                self.vertex_queue.push(Reverse(Ranked(key, u as u32)));
+            }
+        }
+    }
+
+    /// The best vertex key still current (stale entries dropped).
+    fn best_vertex(&mut self) -> Option<(f64, usize)> {
+        while let Some(&Reverse(Ranked(key, v))) = self.vertex_queue.peek() {
+            let v = v as usize;
+            if self.role[v] == Role::Vertex && !self.expanded[v] && key == self.vertex_key(v) {
+                return Some((key, v));
+            }
+            self.vertex_queue.pop();
+        }
+        None
+    }
+
+    /// The best edge key still current (stale entries dropped).
+    fn best_edge(&mut self) -> Option<(f64, usize, usize)> {
+        while let Some(&Reverse(Ranked(key, (v, x)))) = self.edge_queue.peek() {
+            let (v, x) = (v as usize, x as usize);
+            if self.role[v] == Role::Vertex && key == self.edge_key(v, x) {
+                return Some((key, v, x));
+            }
+            self.edge_queue.pop();
+        }
+        None
+    }
 }
 
 /// BIT*, until the time limit or `c.samples` samples.
@@ -32,136 +203,134 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
     let space = problem.space();
     let d = space.dim();
     let stride = problem.state_len();
-    let mut tree = GrowingTree::new(problem, problem.start());
-    let mut role = vec![Role::Vertex];
-    let goal = tree.add(problem.goal());
-    role.push(Role::Sample);
-    let h = |t: &GrowingTree<'_>, i: usize| space.distance(t.state(i), problem.goal());
-    let g_hat = |t: &GrowingTree<'_>, i: usize| space.distance(problem.start(), t.state(i));
-    let mut best = f64::INFINITY;
+    let mut s = Search {
+        problem,
+        tree: GrowingTree::new(problem, problem.start()),
+        role: vec![Role::Vertex],
+        old: vec![false],
+        expanded: vec![false],
+        queued: vec![Vec::new()],
+        vertex_queue: BinaryHeap::new(),
+        edge_queue: BinaryHeap::new(),
+        failed: HashSet::new(),
+        goal: 1,
+        best: f64::INFINITY,
+    };
+    s.goal = s.tree.add(problem.goal());
+    s.role.push(Role::Sample);
+    s.old.push(false);
+    s.expanded.push(false);
+    s.queued.push(Vec::new());
     let mut history = Vec::new();
-    let mut failed: HashSet<(u32, u32)> = HashSet::new();
-    let mut old = vec![false; 2];
     let mut drawn = 0usize;
     let mut x = vec![0.0; stride];
     let set = InformedSet::new(problem);
     let mut draws = DrawCount::default();
-    'batches: while !deadline.expired() && drawn < c.samples.max(1) {
-        // New batch: prune samples that cannot help, add informed samples.
-        if best.is_finite() {
-            for (i, r) in role.iter_mut().enumerate() {
-                if *r == Role::Sample && g_hat(&tree, i) + h(&tree, i) >= best {
-                    *r = Role::Pruned;
-                }
-            }
-        }
-        let mut added = 0;
-        while added < c.batch_size && drawn < c.samples.max(1) {
-            if deadline.expired() {
-                break 'batches;
-            }
-            drawn += 1;
-            if !set.sample(problem, &mut rng, best, &mut x, &deadline, &mut draws) {
-                break 'batches;
-            }
-            if problem.complete(&mut x, &mut counters) {
-                tree.add(&x);
-                role.push(Role::Sample);
-                old.push(false);
-                added += 1;
-            }
-        }
-        let n = role.iter().filter(|r| **r != Role::Pruned).count();
-        let k = k_rrt(d, n as f64);
-        let mut vertex_queue: BinaryHeap<Reverse<Ranked<(u32, u32)>>> = BinaryHeap::new();
-        for (v, r) in role.iter().enumerate() {
-            if *r == Role::Vertex {
-                vertex_queue.push(Reverse(Ranked(tree.cost[v] + h(&tree, v), (v as u32, 0))));
-            }
-        }
-        let mut edge_queue: BinaryHeap<Reverse<Ranked<(u32, u32)>>> = BinaryHeap::new();
-        loop {
-            if deadline.expired() {
-                break 'batches;
-            }
-            // Expand vertices while the best vertex could still give a better edge.
-            while let Some(Reverse(Ranked(vk, (v, _)))) = vertex_queue.peek().copied() {
-                let edge_best = edge_queue.peek().map_or(f64::INFINITY, |Reverse(k)| k.0);
-                if vk > edge_best {
-                    break;
-                }
-                vertex_queue.pop();
-                let v = v as usize;
-                counters.nearest_queries += 1;
-                let near = tree
-                    .index
-                    .nearest(space, space.metric(), tree.state(v), k, Some(v));
-                for (bound, w) in near {
-                    let key = tree.cost[v] + bound + h(&tree, w);
-                    let promising = g_hat(&tree, v) + bound + h(&tree, w) < best;
-                    let wanted = match role[w] {
-                        Role::Sample => promising,
-                        // Rewiring candidates only from vertices new to this batch.
-                        Role::Vertex => {
-                            !old[v]
-                                && promising
-                                && tree.parent[w] as usize != v
-                                && tree.parent[v] as usize != w
-                                && tree.cost[v] + bound < tree.cost[w]
-                        }
-                        Role::Pruned => false,
-                    };
-                    if wanted {
-                        edge_queue.push(Reverse(Ranked(key, (v as u32, w as u32))));
-                    }
-                }
-                old[v] = true;
-            }
-            let Some(Reverse(Ranked(_, (v, w)))) = edge_queue.pop() else {
-                break;
-            };
-            let (v, w) = (v as usize, w as usize);
-            let key = tree.cost[v] + tree.arc_bound(v, w) + h(&tree, w);
-            if key >= best {
-                // Nothing left in this batch can improve the solution.
+    let mut k = 1;
+    'search: while !deadline.expired() {
+        if s.best_vertex().is_none() && s.best_edge().is_none() {
+            // A new batch (Alg. 1, lines 3-7).
+            if drawn >= c.samples.max(1) {
                 break;
             }
-            if tree.cost[v] + tree.arc_bound(v, w) >= tree.cost[w]
-                || failed.contains(&(v as u32, w as u32))
-            {
-                continue;
+            if s.best.is_finite() {
+                s.prune();
             }
-            let arc = tree.arc(v, w);
-            if g_hat(&tree, v) + arc + h(&tree, w) >= best || tree.cost[v] + arc >= tree.cost[w] {
-                continue;
+            let mut added = 0;
+            while added < c.batch_size && drawn < c.samples.max(1) {
+                if deadline.expired() {
+                    break 'search;
+                }
+                drawn += 1;
+                if !set.sample(problem, &mut rng, s.best, &mut x, &deadline, &mut draws) {
+                    break 'search; // out of time, or nothing can beat the path found
+                }
+                if problem.complete(&mut x, &mut counters) {
+                    s.tree.add(&x);
+                    s.role.push(Role::Sample);
+                    s.old.push(false);
+                    s.expanded.push(false);
+                    s.queued.push(Vec::new());
+                    added += 1;
+                }
             }
-            let valid = problem.motion_valid(tree.state(v), tree.state(w), &mut counters);
-            if !valid {
-                failed.insert((v as u32, w as u32));
-                continue;
+            let mut live = 0;
+            for v in 0..s.role.len() {
+                s.expanded[v] = false;
+                s.queued[v].clear();
+                s.old[v] = s.role[v] == Role::Vertex;
+                live += usize::from(s.role[v] != Role::Pruned);
+                if s.role[v] == Role::Vertex {
+                    let key = s.vertex_key(v);
+                    s.vertex_queue.push(Reverse(Ranked(key, v as u32)));
+                }
             }
-            if role[w] == Role::Sample {
-                role[w] = Role::Vertex;
-                vertex_queue.push(Reverse(Ranked(
-                    tree.cost[v] + arc + h(&tree, w),
-                    (w as u32, 0),
-                )));
+            k = k_rrt(d, live as f64);
+            continue;
+        }
+        // Expand vertices while the best of them could give an edge as good as the best queued.
+        while let Some((vk, v)) = s.best_vertex() {
+            let edge = s.best_edge().map_or(f64::INFINITY, |e| e.0);
+            if vk > edge {
+                break;
             }
-            tree.attach(w, v, tree.cost[v] + arc);
-            if tree.cost[goal] < best {
-                best = tree.cost[goal];
-                history.push((deadline.elapsed_s(), best));
+            s.vertex_queue.pop();
+            counters.nearest_queries += 1;
+            s.expand(v, k);
+            if deadline.expired() {
+                break 'search;
             }
+        }
+        let Some((key, v, w)) = s.best_edge() else {
+            continue;
+        };
+        s.edge_queue.pop();
+        if key >= s.best {
+            // Nothing queued can improve the solution: the batch is done.
+            s.edge_queue.clear();
+            s.vertex_queue.clear();
+            continue;
+        }
+        // The lazy checks, cheapest first: the estimate through the true arc cost, then
+        // whether it improves w, then the collision check.
+        if s.tree.cost[v] + s.tree.arc_bound(v, w) >= s.tree.cost[w]
+            || s.failed.contains(&(v as u32, w as u32))
+        {
+            continue;
+        }
+        let arc = s.tree.arc(v, w);
+        if s.g_hat(v) + arc + s.h(w) >= s.best || s.tree.cost[v] + arc >= s.tree.cost[w] {
+            continue;
+        }
+        if !problem.motion_valid(s.tree.state(v), s.tree.state(w), &mut counters) {
+            s.failed.insert((v as u32, w as u32));
+            continue;
+        }
+        let rewire = s.role[w] == Role::Vertex;
+        if !rewire {
+            s.role[w] = Role::Vertex;
+            s.old[w] = false;
+        }
+        s.tree.attach(w, v, s.tree.cost[v] + arc);
+        if rewire {
+            s.requeue_branch(w);
+        } else {
+            let key = s.vertex_key(w);
+            s.vertex_queue.push(Reverse(Ranked(key, w as u32)));
+        }
+        if s.tree.cost[s.goal] < s.best {
+            s.best = s.tree.cost[s.goal];
+            history.push((deadline.elapsed_s(), s.best));
         }
     }
     counters.sample_attempts += draws.drawn;
     let time_s = deadline.elapsed_s();
-    let samples = role.iter().filter(|r| **r != Role::Pruned).count();
-    if tree.connected(goal) {
+    let samples = s.role.iter().filter(|r| **r != Role::Pruned).count();
+    if s.tree.connected(s.goal) {
         PlanOutcome {
             success: true,
-            path: tree.path_to(goal),
-            cost: tree.cost[goal],
+            path: s.tree.path_to(s.goal),
+            cost: s.tree.cost[s.goal],
             time_s,
             samples,
             counters,

@@ -136,11 +136,21 @@ impl FmtTree {
         // cheapest arc first: once floor + arc reaches the best so far, nothing later can beat
         // it (float addition is monotone, so this is exact).
         let floor = self.best_open().map_or(self.cost[z], |b| self.cost[b]);
+        map.ensure_neighbours([z]);
+        let unvisited: Vec<usize> = map
+            .neighbours(z)
+            .nodes
+            .iter()
+            .map(|&x| x as usize)
+            .filter(|&x| self.status[x] == Status::Unvisited)
+            .collect();
+        map.ensure_neighbours(unvisited);
         let this = &*self;
         let shared = &*map;
         let connect = |x: u32| -> Option<Candidate> {
             let x = x as usize;
-            if this.status[x] != Status::Unvisited {
+            // Past the deadline some neighbourhoods may not have been found.
+            if this.status[x] != Status::Unvisited || !shared.has_neighbours(x) {
                 return None;
             }
             let near = shared.neighbours(x);

@@ -87,6 +87,37 @@ impl<'p> GrowingTree<'p> {
         }
     }
 
+    /// Take `v` and its branch out of the tree: each loses its parent, its children and its
+    /// cost-to-come (infinite again). Returns them, `v` first.
+    pub fn detach(&mut self, v: usize) -> Vec<usize> {
+        let old = self.parent[v];
+        if old != u32::MAX {
+            self.children[old as usize].retain(|&c| c as usize != v);
+        }
+        let mut out = vec![v];
+        let mut i = 0;
+        while i < out.len() {
+            let n = out[i];
+            out.extend(self.children[n].drain(..).map(|c| c as usize));
+            self.parent[n] = u32::MAX;
+            self.cost[n] = f64::INFINITY;
+            i += 1;
+        }
+        out
+    }
+
+    /// `v` and every node below it.
+    pub fn branch(&self, v: usize) -> Vec<usize> {
+        let mut out = vec![v];
+        let mut i = 0;
+        while i < out.len() {
+            let n = out[i];
+            out.extend(self.children[n].iter().map(|&c| c as usize));
+            i += 1;
+        }
+        out
+    }
+
     /// Nodes from the root to `i`.
     pub fn path_to(&self, mut i: usize) -> Vec<Vec<f64>> {
         let mut nodes = vec![i];

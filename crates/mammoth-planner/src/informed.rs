@@ -10,7 +10,11 @@
 //! a draw takes each group from its set given the rest of the budget (c less the other groups'
 //! least share, their start-goal distances), which gives a superset, and is drawn again until it
 //! lies in the informed set itself. Where a group's set hardly meets the sampling bounds (a
-//! dimension fixed to a value), that group is drawn uniformly within the bounds instead.
+//! dimension fixed to a value), that group's candidate is drawn uniformly within the bounds
+//! instead, and the same test keeps every sample inside the informed set. A sample takes at
+//! most [`MAX_DRAWS_PER_SAMPLE`] candidates. For the abstract problems' Euclidean cost (one
+//! group over every dimension) each candidate is drawn from the prolate hyperspheroid itself,
+//! and only those outside the space's bounds are drawn again.
 
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -21,6 +25,12 @@ use crate::{Deadline, Problem};
 
 /// Draws between two looks at the deadline.
 const DRAWS_PER_LOOK: usize = 1024;
+
+/// Candidates one sample may take: past this many the informed set counts as too small to
+/// sample, and the planner stops as it does when nothing can beat its path (never a uniform
+/// sample instead). The rover's set at 1.02 c_min accepts 0.01-0.2 % of its candidates
+/// (tests/hardening.rs), 500 to 10,000 draws a sample.
+const MAX_DRAWS_PER_SAMPLE: usize = 1 << 20;
 
 /// One group of the metric, as the informed set needs it.
 #[derive(Clone, Debug)]
@@ -98,7 +108,8 @@ impl InformedSet {
 
     /// Draw into `x[..dim]` a state of `problem`'s space, uniform over the states whose
     /// estimate h(start, x) + h(x, goal) is below `best` (over the whole space when `best` is
-    /// not finite). False if `deadline` passed first; `count` adds up the draws.
+    /// not finite). False if `deadline` passed first, if nothing can beat `best`, or if
+    /// [`MAX_DRAWS_PER_SAMPLE`] candidates all missed; `count` adds up the draws.
     pub fn sample(
         &self,
         problem: &dyn Problem,
@@ -118,7 +129,7 @@ impl InformedSet {
         if best <= self.least {
             return false; // nothing can beat it
         }
-        loop {
+        for _ in 0..MAX_DRAWS_PER_SAMPLE / DRAWS_PER_LOOK {
             for _ in 0..DRAWS_PER_LOOK {
                 self.draw(problem, rng, best, x);
                 count.drawn += 1;
@@ -136,6 +147,7 @@ impl InformedSet {
                 return false;
             }
         }
+        false
     }
 
     /// One candidate from the product of the groups' own informed sets.

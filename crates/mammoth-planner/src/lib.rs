@@ -5,7 +5,8 @@
 //! - [`Problem`]: start, goal, validity, arc cost and an optional sub-space ([`Hierarchy`]).
 //!   [`RoverProblem`] is MAMMOTH's 8-DOF problem of sec. 6.4 (thigh solve, collisions with
 //!   parry3d, force-angle stability, collision-based feedback sampling, the work cost of
-//!   eq. 6.2); [`PlaneProblem`] is a point in a plane, whose optimum is known.
+//!   eq. 6.2); [`BoxProblem`] is a point in an n-dimensional box among box obstacles, read
+//!   from a [`BoxProblemFile`] (the abstract problems OMPL's planners solve beside ours).
 //! - Planners, each seeded and deterministic for its seed: [`fmt_star`] (Alg. 1),
 //!   [`bfmt_star`] (Algs 2-4, [`Termination`]), [`hbfmt_star`] (Alg. 5 with Algs 6-9), and the
 //!   baselines [`rrt_star`] / informed RRT* and [`bit_star`] (their informed sets drawn per metric
@@ -15,11 +16,11 @@
 //! - [`KdTree`]: the nearest-neighbour index, pruning with the problem's metric.
 //!
 //! ```
-//! use mammoth_planner::{PlaneProblem, PlannerConfig, PlannerKind, Rectangle, plan};
+//! use mammoth_planner::{AxisBox, BoxProblem, PlannerConfig, PlannerKind, plan};
 //!
 //! // A 10 m x 10 m plane with a wall in the middle and a gap above it.
-//! let wall = Rectangle { min: [4.5, 0.0], max: [5.5, 7.0] };
-//! let problem = PlaneProblem::new([10.0, 10.0], vec![wall], [1.0, 1.0], [9.0, 1.0]);
+//! let wall = AxisBox::rectangle([4.5, 0.0], [5.5, 7.0]);
+//! let problem = BoxProblem::plane([10.0, 10.0], vec![wall], [1.0, 1.0], [9.0, 1.0]);
 //! let config = PlannerConfig { samples: 2000, seed: 7, ..PlannerConfig::default() };
 //! let outcome = plan(&problem, PlannerKind::Bfmt, &config);
 //! assert!(outcome.success);
@@ -29,6 +30,7 @@
 
 mod bfmt;
 mod bitstar;
+mod boxes;
 mod deadline;
 mod fmt;
 mod fmt_tree;
@@ -38,7 +40,6 @@ pub mod informed;
 mod motion_order;
 mod nearest;
 mod outcome;
-mod plane;
 mod planner;
 mod problem;
 mod ranked;
@@ -51,13 +52,16 @@ mod space;
 
 pub use bfmt::{Singe, Termination, bfmt_star};
 pub use bitstar::bit_star;
+pub use boxes::{
+    AxisBox, BOX_PROBLEM_FORMAT, BoxProblem, BoxProblemError, BoxProblemFile, ObstacleBox,
+    cluttered_hypercube, maze,
+};
 pub use deadline::Deadline;
 pub use fmt::fmt_star;
 pub use fmt_tree::{FmtTree, Meeting, Status};
 pub use hbfmt::{HbfmtParams, hbfmt_star};
 pub use nearest::KdTree;
 pub use outcome::PlanOutcome;
-pub use plane::{PlaneProblem, Rectangle};
 pub use planner::{PlannerConfig, PlannerKind, plan};
 pub use problem::{Counters, Hierarchy, Problem};
 pub use roadmap::{Neighbourhood, Roadmap, k_fmt, k_rrt};

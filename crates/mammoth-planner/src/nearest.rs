@@ -69,7 +69,6 @@ impl Selection {
             self.bound = Self::distance(self.buffer[self.k - 1]);
         }
     }
-
     /// (distance, index), nearest first.
     fn into_sorted(mut self) -> Vec<(f64, usize)> {
         self.cut();
@@ -142,6 +141,9 @@ pub struct KdTree {
     scale: Vec<f64>,
     points: Vec<f64>,
     nodes: Vec<Node>,
+    /// Points taken out ([`KdTree::remove`]): still stored, never returned. Empty until the
+    /// first removal, so that searches of a tree nothing was taken from test nothing.
+    removed: Vec<bool>,
 }
 
 impl KdTree {
@@ -171,6 +173,7 @@ impl KdTree {
             dim,
             scale,
             points: Vec::new(),
+            removed: Vec::new(),
             nodes: vec![Node {
                 kind: Kind::Leaf(Leaf::default()),
                 lo: vec![f64::INFINITY; dim],
@@ -192,6 +195,19 @@ impl KdTree {
     /// Point `i`.
     pub fn point(&self, i: usize) -> &[f64] {
         &self.points[i * self.dim..(i + 1) * self.dim]
+    }
+
+    /// Take point `i` out of every later search (BIT*'s pruning); its index stays taken.
+    pub fn remove(&mut self, i: usize) {
+        if self.removed.len() < self.len() {
+            self.removed.resize(self.len(), false);
+        }
+        self.removed[i] = true;
+    }
+
+    /// Whether point `i` was taken out.
+    fn is_removed(&self, i: usize) -> bool {
+        self.removed.get(i).copied().unwrap_or(false)
     }
 
     /// Insert `p` (its first `dim` values); returns its index.
@@ -342,8 +358,12 @@ impl KdTree {
                     let end = (start + BLOCK).min(leaf.items.len());
                     let out = &mut block[..end - start];
                     metric.block_distances(q, &leaf.columns, start..end, out);
+                    let any_removed = !self.removed.is_empty();
                     for (&d, &i) in out.iter().zip(&leaf.items[start..end]) {
-                        if d > best.bound || Some(i as usize) == exclude {
+                        if d > best.bound
+                            || Some(i as usize) == exclude
+                            || (any_removed && self.is_removed(i as usize))
+                        {
                             continue;
                         }
                         best.offer(d, i);
@@ -394,12 +414,12 @@ impl KdTree {
                 continue;
             }
             match &node.kind {
-                Kind::Leaf(leaf) => out.extend(
-                    leaf.items
-                        .iter()
-                        .map(|&i| i as usize)
-                        .filter(|&i| space.distance_with(metric, q, self.point(i)) <= radius),
-                ),
+                Kind::Leaf(leaf) => {
+                    out.extend(leaf.items.iter().map(|&i| i as usize).filter(|&i| {
+                        !self.is_removed(i)
+                            && space.distance_with(metric, q, self.point(i)) <= radius
+                    }))
+                }
                 Kind::Split { left, right, .. } => {
                     stack.push(*left as usize);
                     stack.push(*right as usize);

@@ -20,9 +20,6 @@ pub fn k_rrt(dim: usize, n: f64) -> usize {
     (k.ceil() as usize).max(1)
 }
 
-/// One node's places in the flat neighbour arrays: nodes and costs.
-type NeighbourSlots<'a> = (&'a mut [u32], &'a mut [f64]);
-
 /// The k nearest other nodes of one node (nearest under the space's metric), cheapest arc
 /// first (ties by index), so that a scan for the cheapest parent can stop as soon as the arcs
 /// left cannot beat the best so far.
@@ -44,9 +41,9 @@ const NEIGHBOUR_SLOTS: usize = 16_384;
 /// Nodes put into the k-d tree between two looks at the deadline.
 const TREE_BLOCK: usize = 4096;
 
-/// Samples with k-nearest neighbourhoods (computed up front on `threads` threads, since the
-/// FMT* family visits nearly every node, and stored flat, one array per field) and a cache of
-/// edge checks.
+/// Samples with k-nearest neighbourhoods (found when first needed on one thread, as OMPL's
+/// FMT* and BFMT* do, or all up front on several; stored flat, one array per field) and a
+/// cache of edge checks.
 pub struct Roadmap<'p> {
     problem: &'p dyn Problem,
     stride: usize,
@@ -57,6 +54,10 @@ pub struct Roadmap<'p> {
     m: usize,
     nodes: Vec<u32>,
     costs: Vec<f64>,
+    /// Whether each node's neighbourhood has been found.
+    found: Vec<bool>,
+    /// The query's deadline, for the neighbourhoods found along the way.
+    deadline: Deadline,
     edges: HashMap<(u32, u32), bool>,
     threads: usize,
     /// Work done so far.
@@ -102,83 +103,133 @@ impl<'p> Roadmap<'p> {
             m: 0,
             nodes: Vec::new(),
             costs: Vec::new(),
+            found: Vec::new(),
+            deadline: *deadline,
             edges: HashMap::new(),
             threads: threads.max(1),
             counters,
         };
-        map.compute_neighbours(threads.max(1), deadline);
+        map.make_room_for_neighbours();
         map
     }
 
-    /// Every node's neighbourhood, on `threads` threads (the result does not depend on them),
-    /// written straight into the flat arrays: every node has the same number of neighbours.
-    /// Nodes are done a block at a time, and none after `deadline`.
-    fn compute_neighbours(&mut self, threads: usize, deadline: &Deadline) {
+    /// Room for every node's neighbourhood. With one thread none is found until it is needed
+    /// ([`Roadmap::ensure_neighbours`]: BFMT* leaves a third of the 2-D maze's nodes
+    /// unvisited); with more, all of them up front, spread over the threads (HBFMT* visits 95 %
+    /// of trial 56's nodes, and found one by one they kept the second core idle: 0.99 s
+    /// against 0.79 s). The paths do not depend on it; the nearest-neighbour query count does.
+    fn make_room_for_neighbours(&mut self) {
         let n = self.len();
         let m = self.k.min(n.saturating_sub(1));
-        let mut nodes = vec![0u32; n * m];
-        let mut costs = vec![0.0; n * m];
-        let this = &*self;
-        let fill = |(i, (nodes, costs)): (usize, NeighbourSlots<'_>)| {
-            let space = this.problem.space();
-            let x = this.state(i);
-            let found = this
-                .tree
-                .nearest_unordered(space, space.metric(), x, m, Some(i));
-            debug_assert_eq!(found.len(), m);
-            for (node, &(_, y)) in nodes.iter_mut().zip(&found) {
-                *node = y as u32;
-            }
-            this.problem.costs_to(x, &this.states, nodes, costs);
-            // Arc costs are never negative, so their bits (above the index) order as
-            // (cost, index) do; + 0.0 turns a -0.0 into 0.0.
-            let mut keys: Vec<u128> = nodes
-                .iter()
-                .zip(costs.iter())
-                .map(|(&y, &cost)| {
-                    let cost = cost + 0.0;
-                    debug_assert!(cost >= 0.0);
-                    (u128::from(cost.to_bits()) << 32) | u128::from(y)
-                })
-                .collect();
-            keys.sort_unstable();
-            for ((node, cost), key) in nodes.iter_mut().zip(costs.iter_mut()).zip(keys) {
-                *node = key as u32;
-                *cost = f64::from_bits((key >> 32) as u64);
-            }
-        };
-        if let Some(per_block) = NEIGHBOUR_SLOTS.checked_div(m) {
-            let block_nodes = per_block.clamp(threads.min(NEIGHBOUR_BLOCK), NEIGHBOUR_BLOCK);
-            let block = block_nodes * m;
-            for (b, (nodes, costs)) in nodes
-                .chunks_mut(block)
-                .zip(costs.chunks_mut(block))
-                .enumerate()
-            {
-                if deadline.expired() {
-                    break;
-                }
-                let first = b * block_nodes;
-                if threads > 1 {
-                    use rayon::prelude::*;
-                    nodes
-                        .par_chunks_mut(m)
-                        .zip(costs.par_chunks_mut(m))
-                        .enumerate()
-                        .for_each(|(i, s)| fill((first + i, s)));
-                } else {
-                    nodes
-                        .chunks_mut(m)
-                        .zip(costs.chunks_mut(m))
-                        .enumerate()
-                        .for_each(|(i, s)| fill((first + i, s)));
-                }
-            }
-        }
         self.m = m;
+        self.nodes = vec![0u32; n * m];
+        self.costs = vec![0.0; n * m];
+        self.found = vec![false; n];
+        if self.threads > 1 && m > 0 {
+            self.find_all_neighbours();
+        }
+    }
+
+    /// Every node's neighbourhood, on the roadmap's threads, written straight into the flat
+    /// arrays, a block of nodes at a time and none after the deadline.
+    fn find_all_neighbours(&mut self) {
+        use rayon::prelude::*;
+        let m = self.m;
+        let block_nodes = (NEIGHBOUR_SLOTS / m).clamp(self.threads, NEIGHBOUR_BLOCK);
+        let block = block_nodes * m;
+        let mut nodes = std::mem::take(&mut self.nodes);
+        let mut costs = std::mem::take(&mut self.costs);
+        let mut done = 0;
+        for (b, (nodes, costs)) in nodes
+            .chunks_mut(block)
+            .zip(costs.chunks_mut(block))
+            .enumerate()
+        {
+            if self.deadline.expired() {
+                break;
+            }
+            let first = b * block_nodes;
+            let this = &*self;
+            nodes
+                .par_chunks_mut(m)
+                .zip(costs.par_chunks_mut(m))
+                .enumerate()
+                .for_each(|(i, (nodes, costs))| this.fill(first + i, nodes, costs));
+            done = first + nodes.len() / m;
+        }
         self.nodes = nodes;
         self.costs = costs;
-        self.counters.nearest_queries += n as u64;
+        for f in &mut self.found[..done] {
+            *f = true;
+        }
+        self.counters.nearest_queries += done as u64;
+    }
+
+    /// Node `i`'s k nearest other nodes into `nodes` and their arc costs into `costs`,
+    /// cheapest arc first (ties by index).
+    fn fill(&self, i: usize, nodes: &mut [u32], costs: &mut [f64]) {
+        let space = self.problem.space();
+        let x = self.state(i);
+        let found = self
+            .tree
+            .nearest_unordered(space, space.metric(), x, self.m, Some(i));
+        debug_assert_eq!(found.len(), self.m);
+        for (node, &(_, y)) in nodes.iter_mut().zip(&found) {
+            *node = y as u32;
+        }
+        self.problem.costs_to(x, &self.states, nodes, costs);
+        // Arc costs are never negative, so their bits (above the index) order as
+        // (cost, index) do; + 0.0 turns a -0.0 into 0.0.
+        let mut keys: Vec<u128> = nodes
+            .iter()
+            .zip(costs.iter())
+            .map(|(&y, &cost)| {
+                let cost = cost + 0.0;
+                debug_assert!(cost >= 0.0);
+                (u128::from(cost.to_bits()) << 32) | u128::from(y)
+            })
+            .collect();
+        keys.sort_unstable();
+        for ((node, cost), key) in nodes.iter_mut().zip(costs.iter_mut()).zip(keys) {
+            *node = key as u32;
+            *cost = f64::from_bits((key >> 32) as u64);
+        }
+    }
+
+    /// Find the neighbourhoods of the nodes in `wanted` not found yet, a block of them at a
+    /// time, and none once the deadline has passed (the first block always).
+    pub fn ensure_neighbours(&mut self, wanted: impl IntoIterator<Item = usize>) {
+        let m = self.m;
+        if m == 0 {
+            return;
+        }
+        let mut todo: Vec<usize> = wanted.into_iter().filter(|&i| !self.found[i]).collect();
+        todo.sort_unstable();
+        todo.dedup();
+        let block = (NEIGHBOUR_SLOTS / m).max(1);
+        for (b, nodes) in todo.chunks(block).enumerate() {
+            if b > 0 && self.deadline.expired() {
+                break;
+            }
+            self.find_neighbours(nodes);
+        }
+    }
+
+    /// Whether node `i`'s neighbourhood has been found.
+    pub fn has_neighbours(&self, i: usize) -> bool {
+        self.m == 0 || self.found[i]
+    }
+
+    fn find_neighbours(&mut self, todo: &[usize]) {
+        let m = self.m;
+        let (mut nodes, mut costs) = (vec![0u32; m], vec![0.0; m]);
+        for &i in todo {
+            self.fill(i, &mut nodes, &mut costs);
+            self.nodes[i * m..(i + 1) * m].copy_from_slice(&nodes);
+            self.costs[i * m..(i + 1) * m].copy_from_slice(&costs);
+            self.found[i] = true;
+        }
+        self.counters.nearest_queries += todo.len() as u64;
     }
 
     /// Number of nodes.
@@ -206,8 +257,13 @@ impl<'p> Roadmap<'p> {
         &self.tree
     }
 
-    /// The k nearest other nodes of `i`, cheapest arc first, with their arc costs.
+    /// The k nearest other nodes of `i`, cheapest arc first, with their arc costs (found by
+    /// [`Roadmap::ensure_neighbours`] first).
     pub fn neighbours(&self, i: usize) -> Neighbourhood<'_> {
+        debug_assert!(
+            self.m == 0 || self.found[i],
+            "neighbourhood {i} not found yet"
+        );
         let r = i * self.m..(i + 1) * self.m;
         Neighbourhood {
             nodes: &self.nodes[r.clone()],

@@ -1,17 +1,14 @@
 //! The planners on problems whose answers are known: a point in a plane among rectangles.
 
 use mammoth_planner::{
-    PlaneProblem, PlannerConfig, PlannerKind, Problem, Rectangle, Termination, bfmt_star, plan,
+    AxisBox, BoxProblem, PlannerConfig, PlannerKind, Problem, Termination, bfmt_star, plan,
 };
 
 /// A 10 m x 10 m plane with a wall from the floor to y = 7 m at x in [4.5, 5.5]; from (1, 1) to
 /// (9, 1) the shortest path runs over the wall's two top corners.
-fn wall_problem() -> (PlaneProblem, f64) {
-    let wall = Rectangle {
-        min: [4.5, 0.0],
-        max: [5.5, 7.0],
-    };
-    let p = PlaneProblem::new([10.0, 10.0], vec![wall], [1.0, 1.0], [9.0, 1.0]);
+fn wall_problem() -> (BoxProblem, f64) {
+    let wall = AxisBox::rectangle([4.5, 0.0], [5.5, 7.0]);
+    let p = BoxProblem::plane([10.0, 10.0], vec![wall], [1.0, 1.0], [9.0, 1.0]);
     let optimum = 2.0 * 3.5f64.hypot(6.0) + 1.0;
     (p, optimum)
 }
@@ -105,7 +102,13 @@ fn every_planner_is_deterministic_for_its_seed() {
             |p: &Vec<Vec<f64>>| -> Vec<u64> { p.iter().flatten().map(|v| v.to_bits()).collect() };
         assert_eq!(bits(&a.path), bits(&b.path), "{kind}: paths differ");
         assert_eq!(a.cost.to_bits(), b.cost.to_bits());
-        assert_eq!(a.counters, b.counters, "{kind}");
+        // The same work but for the neighbourhoods: one thread finds only those it needs.
+        assert_eq!(a.counters.collision_checks, b.counters.collision_checks);
+        assert_eq!(a.counters.sample_attempts, b.counters.sample_attempts);
+        assert!(
+            b.counters.nearest_queries <= a.counters.nearest_queries,
+            "{kind}"
+        );
         let other = plan(
             &problem,
             kind,
@@ -147,11 +150,8 @@ fn paths_are_collision_free_at_a_finer_resolution_than_planned() {
 #[test]
 fn exhaustive_bfmt_returns_one_path_per_homotopy_class() {
     // A block in the middle: over it or under it, two classes of equal cost.
-    let block = Rectangle {
-        min: [4.0, 3.0],
-        max: [6.0, 7.0],
-    };
-    let problem = PlaneProblem::new([10.0, 10.0], vec![block], [1.0, 5.0], [9.0, 5.0]);
+    let block = AxisBox::rectangle([4.0, 3.0], [6.0, 7.0]);
+    let problem = BoxProblem::plane([10.0, 10.0], vec![block], [1.0, 5.0], [9.0, 5.0]);
     let c = PlannerConfig {
         samples: 3000,
         seed: 2,
@@ -185,16 +185,10 @@ fn exhaustive_bfmt_returns_one_path_per_homotopy_class() {
 #[test]
 fn an_enclosed_goal_is_a_failure_not_a_hang() {
     let walls = vec![
-        Rectangle {
-            min: [7.0, 7.0],
-            max: [10.0, 7.5],
-        },
-        Rectangle {
-            min: [7.0, 7.0],
-            max: [7.5, 10.0],
-        },
+        AxisBox::rectangle([7.0, 7.0], [10.0, 7.5]),
+        AxisBox::rectangle([7.0, 7.0], [7.5, 10.0]),
     ];
-    let problem = PlaneProblem::new([10.0, 10.0], walls, [1.0, 1.0], [9.0, 9.0]);
+    let problem = BoxProblem::plane([10.0, 10.0], walls, [1.0, 1.0], [9.0, 9.0]);
     for kind in PlannerKind::ALL {
         let o = plan(
             &problem,
@@ -209,4 +203,60 @@ fn an_enclosed_goal_is_a_failure_not_a_hang() {
         assert!(!o.success, "{kind}");
         assert!(o.cost.is_infinite() && o.path.is_empty());
     }
+}
+
+/// Informed RRT*'s sampler on a Euclidean cost draws straight from the prolate hyperspheroid
+/// (every candidate accepted where the spheroid lies inside the bounds), uniformly: the second
+/// moments of a uniform n-ball's coordinates are 1/(n + 2) of its radius squared (a textbook
+/// fact), so along the major axis a^2/(n + 2) and across it b^2/(n + 2).
+#[test]
+fn informed_samples_fill_the_prolate_hyperspheroid_uniformly() {
+    use mammoth_planner::Deadline;
+    use mammoth_planner::informed::{DrawCount, InformedSet};
+    let n = 8;
+    let p = BoxProblem::new(
+        "cube",
+        &[0.0; 8],
+        &[1.0; 8],
+        &[],
+        &[0.3; 8],
+        &[0.7; 8],
+        0.01,
+    );
+    let set = InformedSet::new(&p);
+    let c_min = 0.4 * (n as f64).sqrt();
+    assert!((set.least() - c_min).abs() < 1e-12);
+    let best = 1.05 * c_min;
+    let (a, f) = (0.5 * best, 0.5 * c_min);
+    let b = (a * a - f * f).sqrt();
+    let mut rng = mammoth_planner::rng(3);
+    let mut count = DrawCount::default();
+    let mut x = vec![0.0; n];
+    let draws = 40_000;
+    let (mut along, mut across) = (0.0, 0.0);
+    let axis = 1.0 / (n as f64).sqrt();
+    for _ in 0..draws {
+        assert!(set.sample(&p, &mut rng, best, &mut x, &Deadline::new(None), &mut count));
+        let h = p.space().distance(p.start(), &x) + p.space().distance(&x, p.goal());
+        assert!(h < best);
+        let d: Vec<f64> = x.iter().map(|v| v - 0.5).collect();
+        let u = d.iter().sum::<f64>() * axis;
+        along += u * u;
+        // Across: the component along (1, -1, 0, ...) / sqrt 2, which is orthogonal to the axis.
+        let w = (d[0] - d[1]) / 2f64.sqrt();
+        across += w * w;
+    }
+    assert_eq!(count.accepted, count.drawn, "no candidate rejected");
+    let (along, across) = (along / draws as f64, across / draws as f64);
+    let want = |r: f64| r * r / (n as f64 + 2.0);
+    assert!(
+        (along / want(a) - 1.0).abs() < 0.03,
+        "{along} vs {}",
+        want(a)
+    );
+    assert!(
+        (across / want(b) - 1.0).abs() < 0.03,
+        "{across} vs {}",
+        want(b)
+    );
 }
