@@ -1,19 +1,25 @@
-//! Sampling-based motion planning for the MAMMOTH rover (thesis ch. 6 and sec. 7.1).
+//! Sampling-based motion planning for the MAMMOTH rover (thesis ch. 6 and sec. 7.1), laid out
+//! as OMPL's roles are:
 //!
-//! - [`StateSpace`]: dimensions with bounds, linear or SO(2), equality constraints
-//!   ([`StateSpace::fix`]) and the problem's [`Metric`].
-//! - [`Problem`]: start, goal, validity, arc cost and an optional sub-space ([`Hierarchy`]).
-//!   [`RoverProblem`] is MAMMOTH's 8-DOF problem of sec. 6.4 (thigh solve, collisions with
-//!   parry3d, force-angle stability, collision-based feedback sampling, the work cost of
-//!   eq. 6.2); [`BoxProblem`] is a point in an n-dimensional box among box obstacles, read
-//!   from a [`BoxProblemFile`] (the abstract problems OMPL's planners solve beside ours).
-//! - Planners, each seeded and deterministic for its seed: [`fmt_star`] (Alg. 1),
+//! - `base`: the [`StateSpace`] (dimensions with bounds, linear or SO(2), equality constraints
+//!   [`StateSpace::fix`], sampling, interpolation and the problem's [`Metric`]); the
+//!   [`StateValidityChecker`], [`MotionValidator`] and [`Objective`] (the arc cost) of a
+//!   problem; the [`Problem`] definition that joins them (start, goal, an optional sub-space
+//!   [`Hierarchy`]); and the termination condition, a [`Deadline`].
+//! - `problems`: two implementations of them. [`RoverProblem`] is MAMMOTH's 8-DOF problem of
+//!   sec. 6.4 (thigh solve, collisions with parry3d, force-angle stability, collision-based
+//!   feedback sampling, the work cost of eq. 6.2); [`BoxProblem`] is a point in an
+//!   n-dimensional box among box obstacles, read from a [`BoxProblemFile`] (the abstract
+//!   problems OMPL's planners solve beside ours, benches/peers/).
+//! - `planners`, each seeded and deterministic for its seed: [`fmt_star`] (Alg. 1),
 //!   [`bfmt_star`] (Algs 2-4, [`Termination`]), [`hbfmt_star`] (Alg. 5 with Algs 6-9), and the
-//!   baselines [`rrt_star`] / informed RRT* and [`bit_star`] (their informed sets drawn per metric
-//!   group, [`informed`]). Every planner keeps to its time limit. [`plan`] runs any of them by
-//!   [`PlannerKind`]. Each returns a [`PlanOutcome`]: success, path, cost, time, samples and
-//!   [`Counters`] (collision checks, nearest-neighbour queries).
-//! - [`KdTree`]: the nearest-neighbour index, pruning with the problem's metric.
+//!   baselines [`rrt_star`] / Informed RRT* and [`bit_star`]. Every planner keeps to its time
+//!   limit. [`plan`] runs any of them by [`PlannerKind`]. Each returns a [`PlanOutcome`]:
+//!   success, path, cost, time, samples and [`Counters`] (collision checks, nearest-neighbour
+//!   queries).
+//! - `samplers`: SampleFree with HBFMT*'s tunnel bias ([`sample_free`], [`TunnelBias`]) and the
+//!   [`informed`] sets; `datastructures`: the [`KdTree`] nearest-neighbour index, pruning with
+//!   the problem's metric.
 //!
 //! ```
 //! use mammoth_planner::{AxisBox, BoxProblem, PlannerConfig, PlannerKind, plan};
@@ -28,49 +34,37 @@
 //! assert!(outcome.cost > 2.0 * (3.5f64.hypot(6.0)) + 1.0 - 1e-9);
 //! ```
 
-mod bfmt;
-mod bitstar;
-mod boxes;
-mod deadline;
-mod fmt;
-mod fmt_tree;
-mod hbfmt;
-mod incremental;
-pub mod informed;
-mod motion_order;
-mod nearest;
-mod outcome;
-mod planner;
-mod problem;
-mod ranked;
-mod roadmap;
-mod rover;
-mod rover_body;
-mod rrtstar;
-mod sampling;
-mod space;
+pub mod base;
+mod datastructures;
+mod planners;
+mod problems;
+mod samplers;
 
-pub use bfmt::{Singe, Termination, bfmt_star};
-pub use bitstar::bit_star;
-pub use boxes::{
+pub use base::motion::MotionValidator;
+pub use base::objective::Objective;
+pub use base::problem::{Counters, Hierarchy, Problem};
+pub use base::space::{Dimension, Metric, MetricGroup, SpaceError, StateSpace, Topology, wrap_pi};
+pub use base::termination::Deadline;
+pub use base::validity::StateValidityChecker;
+pub use datastructures::nearest::KdTree;
+pub use planners::bfmt::{Singe, Termination, bfmt_star};
+pub use planners::bitstar::bit_star;
+pub use planners::dispatch::{PlannerConfig, PlannerKind, plan};
+pub use planners::fmt::fmt_star;
+pub use planners::fmt_tree::{FmtTree, Meeting, Status};
+pub use planners::hbfmt::{HbfmtParams, hbfmt_star};
+pub use planners::outcome::PlanOutcome;
+pub use planners::roadmap::{Neighbourhood, Roadmap, k_fmt, k_rrt};
+pub use planners::rrtstar::rrt_star;
+pub use problems::boxes::{
     AxisBox, BOX_PROBLEM_FORMAT, BoxProblem, BoxProblemError, BoxProblemFile, ObstacleBox,
     cluttered_hypercube, maze,
 };
-pub use deadline::Deadline;
-pub use fmt::fmt_star;
-pub use fmt_tree::{FmtTree, Meeting, Status};
-pub use hbfmt::{HbfmtParams, hbfmt_star};
-pub use nearest::KdTree;
-pub use outcome::PlanOutcome;
-pub use planner::{PlannerConfig, PlannerKind, plan};
-pub use problem::{Counters, Hierarchy, Problem};
-pub use roadmap::{Neighbourhood, Roadmap, k_fmt, k_rrt};
-pub use rover::{
+pub use problems::rover::{
     BodySubspace, PartReach, RoverOptions, RoverProblem, RoverProblemError, SubspaceCost, Waypoint,
 };
-pub use rrtstar::rrt_star;
-pub use sampling::{TunnelBias, sample_free};
-pub use space::{Dimension, Metric, MetricGroup, SpaceError, StateSpace, Topology, wrap_pi};
+pub use samplers::informed;
+pub use samplers::sampling::{TunnelBias, sample_free};
 
 /// The planners' random number generator, seeded.
 pub fn rng(seed: u64) -> rand_chacha::ChaCha8Rng {

@@ -1,5 +1,6 @@
 //! The planners on problems whose answers are known: a point in a plane among rectangles.
 
+use mammoth_planner::MotionValidator;
 use mammoth_planner::{
     AxisBox, BoxProblem, PlannerConfig, PlannerKind, Problem, Termination, bfmt_star, plan,
 };

@@ -3,6 +3,7 @@
 use mammoth_planner::{
     Counters, PlannerConfig, PlannerKind, Problem, RoverOptions, RoverProblem, plan, rng,
 };
+use mammoth_planner::{Objective, StateValidityChecker};
 use mammoth_world::World;
 
 fn world(name: &str) -> World {

@@ -5,9 +5,9 @@
 
 use rand::RngExt;
 
-use crate::fmt::Query;
-use crate::incremental::GrowingTree;
-use crate::informed::{DrawCount, InformedSet};
+use crate::planners::fmt::Query;
+use crate::planners::incremental::GrowingTree;
+use crate::samplers::informed::{DrawCount, InformedSet};
 use crate::{PlanOutcome, PlannerConfig, Problem, k_rrt};
 
 /// RRT* (or Informed RRT* with `informed`), until the time limit or `c.samples` iterations.

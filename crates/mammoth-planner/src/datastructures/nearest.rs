@@ -8,7 +8,7 @@
 //! wrap-around dimensions. Points are inserted one by one (batch planners insert their samples
 //! in random order, which keeps the tree balanced), so RRT* and BIT* use it too.
 
-use crate::space::FlatMetric;
+use crate::base::space::FlatMetric;
 use crate::{Metric, StateSpace};
 
 /// Points a leaf holds before it splits. In the 8-D rover space a k-nearest query (k = 662 of

@@ -4,7 +4,7 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
 
-use crate::ranked::Ranked;
+use crate::datastructures::ranked::Ranked;
 use crate::{Counters, Metric, Roadmap};
 
 /// Neighbours scanned between two tests of whether the cheapest-parent scan can stop.

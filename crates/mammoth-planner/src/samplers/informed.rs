@@ -20,7 +20,7 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::space::Topology;
+use crate::base::space::Topology;
 use crate::{Deadline, Problem};
 
 /// Draws between two looks at the deadline.
@@ -30,7 +30,7 @@ const DRAWS_PER_LOOK: usize = 1024;
 /// sample, and the planner stops as it does when nothing can beat its path (never a uniform
 /// sample instead). The rover's set at 1.02 c_min accepts 0.01-0.2 % of its candidates
 /// (tests/hardening.rs), 500 to 10,000 draws a sample.
-const MAX_DRAWS_PER_SAMPLE: usize = 1 << 20;
+pub const MAX_DRAWS_PER_SAMPLE: usize = 1 << 20;
 
 /// One group of the metric, as the informed set needs it.
 #[derive(Clone, Debug)]
@@ -175,7 +175,7 @@ impl InformedSet {
                         let e = 0.5 * (length - delta.abs());
                         self.start[i] - sign * e + sign * rng.random::<f64>() * length
                     };
-                    x[i] = crate::space::wrap_pi(v);
+                    x[i] = crate::base::space::wrap_pi(v);
                 }
                 [i] => {
                     let (a, b) = (self.start[i], self.goal[i]);

@@ -9,8 +9,11 @@ mod generate;
 pub use file::{BOX_PROBLEM_FORMAT, BoxProblemError, BoxProblemFile, ObstacleBox};
 pub use generate::{cluttered_hypercube, maze};
 
-use crate::problem::straight_line_free;
-use crate::{Counters, Dimension, Hierarchy, Metric, Problem, StateSpace, Topology};
+use crate::base::motion::straight_line_free;
+use crate::{
+    Counters, Dimension, Hierarchy, Metric, MotionValidator, Objective, Problem, StateSpace,
+    StateValidityChecker, Topology,
+};
 
 /// An axis-aligned box [min, max] of any dimension (closed: its faces are in collision).
 #[derive(Clone, Debug, PartialEq)]
@@ -129,6 +132,28 @@ impl BoxProblem {
     }
 }
 
+impl StateValidityChecker for BoxProblem {
+    fn complete(&self, x: &mut [f64], counters: &mut Counters) -> bool {
+        counters.collision_checks += 1;
+        self.free(x)
+    }
+}
+
+impl MotionValidator for BoxProblem {
+    fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool {
+        let length = self.cost(a, b);
+        straight_line_free(&self.space, a, b, length, self.resolution, counters, |p| {
+            self.free(p)
+        })
+    }
+}
+
+impl Objective for BoxProblem {
+    fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.space.distance(a, b)
+    }
+}
+
 impl Problem for BoxProblem {
     fn space(&self) -> &StateSpace {
         &self.space
@@ -142,26 +167,10 @@ impl Problem for BoxProblem {
         &self.goal
     }
 
-    fn complete(&self, x: &mut [f64], counters: &mut Counters) -> bool {
-        counters.collision_checks += 1;
-        self.free(x)
-    }
-
-    fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
-        self.space.distance(a, b)
-    }
-
     fn hierarchy(&self) -> Option<Hierarchy<'_>> {
         self.hierarchical.then(|| Hierarchy {
             sub: self,
             embedding: (0..self.space.dim()).collect(),
-        })
-    }
-
-    fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool {
-        let length = self.cost(a, b);
-        straight_line_free(&self.space, a, b, length, self.resolution, counters, |p| {
-            self.free(p)
         })
     }
 }

@@ -1,8 +1,8 @@
 //! HBFMT* (Alg. 5): an exhaustive BFMT* of the sub-space X# finds alternative paths Pi#; a
 //! BEST BFMT* of the full space then samples around them (Algs 7-9).
 
-use crate::bfmt::{Singe, bfmt_on};
-use crate::fmt::{Query, finish, roadmap_with, states_of};
+use crate::planners::bfmt::{Singe, bfmt_on};
+use crate::planners::fmt::{Query, finish, roadmap_with, states_of};
 use crate::{PlanOutcome, Problem, Termination, TunnelBias};
 
 /// HBFMT*'s parameters (Table 6.2, sec. 7.1).

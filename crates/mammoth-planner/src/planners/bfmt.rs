@@ -1,7 +1,7 @@
 //! BFMT* (Algs 2-4, Starek et al. 2015) with the FIRST, BEST and EXHAUSTIVE terminations and
 //! singeing (Alg. 6).
 
-use crate::fmt::{Query, finish, roadmap_with};
+use crate::planners::fmt::{Query, finish, roadmap_with};
 use crate::{
     Deadline, FmtTree, Meeting, Metric, PlanOutcome, PlannerConfig, Problem, Roadmap, Status,
 };

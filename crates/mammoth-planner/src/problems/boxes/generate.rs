@@ -131,7 +131,7 @@ pub fn cluttered_hypercube(dim: usize, count: usize, seed: u64) -> BoxProblemFil
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Problem;
+    use crate::{MotionValidator, Problem};
 
     #[test]
     fn generated_problems_are_valid_and_one_seed_is_one_problem() {

@@ -177,7 +177,8 @@ impl<'p> Roadmap<'p> {
         for (node, &(_, y)) in nodes.iter_mut().zip(&found) {
             *node = y as u32;
         }
-        self.problem.costs_to(x, &self.states, nodes, costs);
+        self.problem
+            .costs_to(x, &self.states, self.stride, nodes, costs);
         // Arc costs are never negative, so their bits (above the index) order as
         // (cost, index) do; + 0.0 turns a -0.0 into 0.0.
         let mut keys: Vec<u128> = nodes

@@ -13,11 +13,12 @@ use mammoth_kinematics::{
 };
 use mammoth_world::{PlanningPose, World};
 
-use crate::motion_order::coarse_to_fine;
-use crate::problem::straight_line_free;
-use crate::rover_body::CollisionMap;
+use crate::base::motion::straight_line_free;
+use crate::base::motion_order::coarse_to_fine;
+use crate::problems::rover_body::CollisionMap;
 use crate::{
-    Counters, Dimension, Hierarchy, Metric, MetricGroup, Problem, SpaceError, StateSpace, Topology,
+    Counters, Dimension, Hierarchy, Metric, MetricGroup, MotionValidator, Objective, Problem,
+    SpaceError, StateSpace, StateValidityChecker, Topology,
 };
 
 /// Gravity (m/s^2).
@@ -145,7 +146,7 @@ pub struct PartReach {
 impl PartReach {
     /// The bounds of `g`'s links, each part's section included (upper bounds, not tight).
     pub fn of(g: &RoverGeometry) -> Self {
-        let section = crate::rover_body::PART_HALF_SECTION;
+        let section = crate::problems::rover_body::PART_HALF_SECTION;
         let below_thigh = g.thigh_length + g.thigh_to_steering;
         let hip = g.hip_to_thigh + below_thigh + g.wheel_radius + section;
         let half_body = 0.5 * g.body_box[0].hypot(g.body_box[1]);
@@ -278,16 +279,7 @@ pub struct BodySubspace {
     resolution: f64,
 }
 
-impl Problem for BodySubspace {
-    fn space(&self) -> &StateSpace {
-        &self.space
-    }
-    fn start(&self) -> &[f64] {
-        &self.start
-    }
-    fn goal(&self) -> &[f64] {
-        &self.goal
-    }
+impl StateValidityChecker for BodySubspace {
     fn complete(&self, x: &mut [f64], counters: &mut Counters) -> bool {
         counters.collision_checks += 1;
         self.space.contains(x)
@@ -297,9 +289,9 @@ impl Problem for BodySubspace {
                 self.body_height,
             )
     }
-    fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
-        self.space.distance(a, b)
-    }
+}
+
+impl MotionValidator for BodySubspace {
     fn motion_valid(&self, a: &[f64], b: &[f64], counters: &mut Counters) -> bool {
         let length = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
         straight_line_free(&self.space, a, b, length, self.resolution, counters, |p| {
@@ -308,6 +300,27 @@ impl Problem for BodySubspace {
                 .upright_cylinder_hits([p[0], p[1], p[2]], SUB_BODY_RADIUS, self.body_height)
         })
     }
+}
+
+impl Objective for BodySubspace {
+    fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.space.distance(a, b)
+    }
+}
+
+impl Problem for BodySubspace {
+    fn space(&self) -> &StateSpace {
+        &self.space
+    }
+
+    fn start(&self) -> &[f64] {
+        &self.start
+    }
+
+    fn goal(&self) -> &[f64] {
+        &self.goal
+    }
+
     fn singe_metric(&self) -> Metric {
         Metric::euclidean(3)
     }
@@ -754,23 +767,7 @@ impl RoverProblem {
     }
 }
 
-impl Problem for RoverProblem {
-    fn space(&self) -> &StateSpace {
-        &self.space
-    }
-
-    fn state_len(&self) -> usize {
-        STATE_LEN
-    }
-
-    fn start(&self) -> &[f64] {
-        &self.start
-    }
-
-    fn goal(&self) -> &[f64] {
-        &self.goal
-    }
-
+impl StateValidityChecker for RoverProblem {
     fn complete(&self, x: &mut [f64], counters: &mut Counters) -> bool {
         if !self.space.contains(&x[..SAMPLED]) {
             return false;
@@ -778,19 +775,9 @@ impl Problem for RoverProblem {
         self.validate(x, counters, self.options.feedback_sampling)
             .is_ok()
     }
+}
 
-    /// Eq. 6.2, the work cost (with the errata of FACTS.md).
-    fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
-        self.work(a, b)
-    }
-
-    fn costs_to(&self, a: &[f64], states: &[f64], nodes: &[u32], out: &mut [f64]) {
-        for (o, &b) in out.iter_mut().zip(nodes) {
-            let b = b as usize * STATE_LEN;
-            *o = self.work(a, &states[b..b + STATE_LEN]);
-        }
-    }
-
+impl MotionValidator for RoverProblem {
     /// A motion is checked at the stated resolution. A leg is raised and lowered in place, as
     /// the rover clambers: from a state with all wheels down to one with leg i up, the wheel first
     /// lifts straight up to q_U min at the first state (on the other three, which must hold
@@ -839,6 +826,38 @@ impl Problem for RoverProblem {
             (Some(leg), None) => self.lift_valid(b, leg, counters),
             _ => true,
         }
+    }
+}
+
+impl Objective for RoverProblem {
+    /// Eq. 6.2, the work cost (with the errata of FACTS.md).
+    fn cost(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.work(a, b)
+    }
+
+    fn costs_to(&self, a: &[f64], states: &[f64], _stride: usize, nodes: &[u32], out: &mut [f64]) {
+        for (o, &b) in out.iter_mut().zip(nodes) {
+            let b = b as usize * STATE_LEN;
+            *o = self.work(a, &states[b..b + STATE_LEN]);
+        }
+    }
+}
+
+impl Problem for RoverProblem {
+    fn space(&self) -> &StateSpace {
+        &self.space
+    }
+
+    fn state_len(&self) -> usize {
+        STATE_LEN
+    }
+
+    fn start(&self) -> &[f64] {
+        &self.start
+    }
+
+    fn goal(&self) -> &[f64] {
+        &self.goal
     }
 
     fn singe_metric(&self) -> Metric {

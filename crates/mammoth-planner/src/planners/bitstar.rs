@@ -23,10 +23,10 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
 
-use crate::fmt::Query;
-use crate::incremental::GrowingTree;
-use crate::informed::{DrawCount, InformedSet};
-use crate::ranked::Ranked;
+use crate::datastructures::ranked::Ranked;
+use crate::planners::fmt::Query;
+use crate::planners::incremental::GrowingTree;
+use crate::samplers::informed::{DrawCount, InformedSet};
 use crate::{PlanOutcome, PlannerConfig, Problem, k_rrt};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
