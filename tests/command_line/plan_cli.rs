@@ -5,7 +5,8 @@ use std::process::{Command, Output};
 
 use crate::common;
 
-fn mammoth(args: &[&str]) -> Output {
+/// `mammoth ARGS...` run from the repository's root.
+pub(crate) fn mammoth(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_mammoth"))
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -13,7 +14,7 @@ fn mammoth(args: &[&str]) -> Output {
         .expect("the mammoth binary runs")
 }
 
-fn stderr(o: &Output) -> String {
+pub(crate) fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 

@@ -3,22 +3,10 @@
 //! field, and OMPL's planners solve the same problems to the same costs
 //! (benches/peers/ompl_peer.py, which `.ci/run` lets build against Debian's OMPL).
 
-use std::process::{Command, Output};
+use std::process::Command;
 
 use crate::common::{self, repo, temp_dir};
-
-/// `mammoth ARGS...` run from the repository's root.
-fn mammoth(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mammoth"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the mammoth binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use crate::plan_cli::{mammoth, stderr};
 
 #[test]
 fn the_shipped_problems_are_their_generator_s_output_to_the_bit() {
