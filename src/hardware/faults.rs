@@ -35,6 +35,9 @@ pub enum FaultKind {
     ActuatorLimp(ActuatorId),
     /// Scale the body sensors' noise.
     SensorNoise(f64),
+    /// Shift every localisation fix by (x, y) m from now on: a fiducial map surveyed wrong, or a
+    /// marker moved since the survey.
+    LocalisationBias([f64; 2]),
     /// A stream goes silent for a while (s).
     SensorDropout(SensorStream, f64),
     /// The link loses packets with this probability and delays them up to `jitter` (s), for a
@@ -91,6 +94,7 @@ pub fn apply(fault: &Fault, bus: &mut HardwareBus, link: &mut LinkFaults) {
         FaultKind::ActuatorStuck(id) => bus.twin_mut().seize(*id),
         FaultKind::ActuatorLimp(id) => bus.twin_mut().set_powered(*id, false),
         FaultKind::SensorNoise(factor) => bus.sensors_mut().scale_noise(*factor),
+        FaultKind::LocalisationBias(offset) => bus.sensors_mut().localisation_bias = *offset,
         FaultKind::SensorDropout(stream, duration) => {
             let kinds: &[Kind] = match stream {
                 SensorStream::Imu => &[Kind::Imu],

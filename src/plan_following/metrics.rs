@@ -48,7 +48,9 @@ impl PreparedPlan {
     }
 }
 
-/// The outcome classes of sec. 7.2.
+/// The outcome classes of sec. 7.2, decided from the twin's truth: the goal is reached when
+/// the true state is within the follower's epsilon of it, whatever the controller's estimate
+/// says.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
@@ -56,9 +58,12 @@ pub enum Outcome {
     Success,
     /// The goal reached, an obstacle or wall touched on the way.
     Partial,
-    /// The follower could not progress (a collision, a stability stop, a stuck actuator), or
-    /// the goal was not reached in the scenario's time.
+    /// The follower could not progress (a collision, a stability stop, a stuck actuator), it
+    /// stopped where its estimate, not the truth, was at the goal, or the goal was not reached
+    /// in the scenario's time.
     Stopped,
+    /// The rover tipped over (see [`PlanFollowingMetrics::tipped_over`]).
+    Tipped,
 }
 
 impl Outcome {
@@ -68,6 +73,7 @@ impl Outcome {
             Self::Success => "success",
             Self::Partial => "partial",
             Self::Stopped => "stopped",
+            Self::Tipped => "tipped",
         }
     }
 }
@@ -88,14 +94,18 @@ pub struct GroupEnergy {
 /// What a plan-following run measured.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PlanFollowingMetrics {
-    /// `success`, `partial` or `stopped` (sec. 7.2).
+    /// `success`, `partial`, `stopped` or `tipped` (sec. 7.2), from the truth.
     pub outcome: Outcome,
+    /// The follower's summed difference (m and rad, as epsilon) between the twin's true state
+    /// and the goal when the controller's estimate reached it; null if it never did.
+    pub goal_error_true: Option<f64>,
     /// Why it stopped, when it did.
     pub stopped_because: Option<String>,
     /// Every contact of a rover link with an obstacle or a wall.
     pub obstacle_contacts: Vec<Touch>,
     /// Whether the rover tipped: beta from the wheels really on the ground below 0 for
-    /// [`TIP_CYCLES`] cycles, or a link other than a wheel on the ground.
+    /// [`TIP_CYCLES`] cycles, a link other than a wheel on the ground, or the true roll or pitch
+    /// beyond [`TIP_ATTITUDE_DEG`].
     pub tipped_over: bool,
     /// When it first tipped (s).
     pub tipped_at_s: Option<f64>,
@@ -157,6 +167,7 @@ impl PlanFollowingMetrics {
         Some(match name {
             "outcome_success" => flag(self.outcome == Outcome::Success),
             "stopped" => flag(self.outcome == Outcome::Stopped),
+            "goal_error_true" => self.goal_error_true,
             "obstacle_contacts" => Some(self.obstacle_contacts.len() as f64),
             "tipped_over" => flag(self.tipped_over),
             "traverse_time_s" => self.traverse_time_s,
@@ -174,9 +185,10 @@ impl PlanFollowingMetrics {
     }
 
     /// The names [`PlanFollowingMetrics::value`] knows.
-    pub const SCALARS: [&'static str; 12] = [
+    pub const SCALARS: [&'static str; 13] = [
         "outcome_success",
         "stopped",
+        "goal_error_true",
         "obstacle_contacts",
         "tipped_over",
         "traverse_time_s",
@@ -194,6 +206,25 @@ impl PlanFollowingMetrics {
 /// for a cycle on a bump is not one.
 pub const TIP_CYCLES: u32 = 3;
 
+/// A body rolled or pitched beyond this (deg) has tipped over. Assumed: steeper than any slope
+/// of the Mars Lab worlds (the yard's steepest is under 20 deg) and than the 13-19 deg the
+/// suspension trials pitch to, so that only a rover falling over reaches it.
+pub const TIP_ATTITUDE_DEG: f64 = 35.0;
+
+/// The body's true height above the plane of the wheels on the ground, as the estimator's
+/// clearance is from the joints: the body's height less the mean height of their contacts.
+fn true_clearance(view: &CycleView) -> f64 {
+    let frames = &view.evaluation.frames;
+    let n = view.contacts.len().max(1) as f64;
+    let mean = view
+        .contacts
+        .iter()
+        .map(|leg| frames.legs[leg].contact.position.z)
+        .sum::<f64>()
+        / n;
+    view.state.pose.position.z - mean
+}
+
 /// A joint that has moved this far (rad), or the body this far (m), has started the traverse.
 const MOTION_RAD: f64 = 0.5 * std::f64::consts::PI / 180.0;
 const MOTION_M: f64 = 0.01;
@@ -209,6 +240,9 @@ pub struct FollowMeter {
     first: Option<RoverState>,
     start: Option<f64>,
     reached: Option<f64>,
+    /// When the controller's estimate reached the goal, the truth's difference then, and the
+    /// follower's epsilon.
+    claimed: Option<(f64, f64, f64)>,
     best: (usize, f64),
     last_progress: f64,
     stopped: Option<(f64, String)>,
@@ -231,6 +265,7 @@ impl FollowMeter {
             first: None,
             start: None,
             reached: None,
+            claimed: None,
             best: (0, f64::INFINITY),
             last_progress: 0.0,
             stopped: None,
@@ -244,9 +279,10 @@ impl FollowMeter {
         }
     }
 
-    /// Whether the run can end: the goal reached, or the follower stopped.
+    /// Whether the run can end: the controller at its goal (truly or not), or the follower
+    /// stopped.
     pub fn finished(&self) -> bool {
-        self.reached.is_some() || self.stopped.is_some()
+        self.claimed.is_some() || self.stopped.is_some()
     }
 
     /// Account for one cycle.
@@ -283,13 +319,29 @@ impl FollowMeter {
             .touches
             .iter()
             .any(|touch| touch.kind == TouchKind::Ground);
-        if self.tipped.is_none() && (self.below_zero >= TIP_CYCLES || on_ground) {
+        let limit = TIP_ATTITUDE_DEG.to_radians();
+        let attitude = state.pose.roll.abs().max(state.pose.pitch.abs()) > limit;
+        if self.tipped.is_none() && (self.below_zero >= TIP_CYCLES || on_ground || attitude) {
             self.tipped = Some(t);
         }
-        // Progress.
+        // Progress; the goal from the truth once the controller is there by its estimate.
         let status = view.controller.status();
-        if self.reached.is_none() && status.done {
-            self.reached = Some(t);
+        if self.claimed.is_none()
+            && status.done
+            && let (Task::Follow(follower, _), Some(estimate)) =
+                (view.controller.task(), status.estimate.as_ref())
+            && let Some(goal) = follower.waypoints.last()
+        {
+            let truth = mammoth_control::estimator::Estimate {
+                state: *state,
+                clearance: true_clearance(view),
+                ..*estimate
+            };
+            let error = follower.difference(&truth, goal);
+            self.claimed = Some((t, error, follower.config.epsilon));
+            if error <= follower.config.epsilon {
+                self.reached = Some(t);
+            }
         }
         if let (Task::Follow(follower, _), Some(estimate)) =
             (view.controller.task(), status.estimate)
@@ -388,16 +440,21 @@ impl FollowMeter {
             .filter(|t| t.kind != TouchKind::Ground && t.start_s <= end)
             .cloned()
             .collect();
-        let outcome = if self.stopped.is_some() || self.reached.is_none() {
+        let outcome = if self.tipped.is_some_and(|t| t <= end) {
+            Outcome::Tipped
+        } else if self.stopped.is_some() || self.reached.is_none() {
             Outcome::Stopped
         } else if obstacle_contacts.is_empty() {
             Outcome::Success
         } else {
             Outcome::Partial
         };
-        let stopped_because = match (&self.stopped, self.reached) {
-            (Some((_, why)), _) => Some(why.clone()),
-            (None, None) => Some("the goal was not reached in the scenario's time".into()),
+        let stopped_because = match (&self.stopped, self.reached, self.claimed) {
+            (Some((_, why)), _, _) => Some(why.clone()),
+            (None, None, Some((_, error, epsilon))) => Some(format!(
+                "the controller stopped where its estimate was at the goal; the truth was {error:.3} from it (epsilon {epsilon:.3})"
+            )),
+            (None, None, None) => Some("the goal was not reached in the scenario's time".into()),
             _ => None,
         };
         let against_tau = |times: &[f64], values: &[[f64; 11]], t0: f64, t1: f64| {
@@ -432,6 +489,7 @@ impl FollowMeter {
             outcome,
             stopped_because,
             obstacle_contacts,
+            goal_error_true: self.claimed.map(|c| c.1),
             tipped_over: self.tipped.is_some(),
             tipped_at_s: self.tipped,
             traverse_time_s: self.reached.map(|r| r - start),

@@ -702,6 +702,13 @@ fn check_fault(f: &FaultFile, duration: f64) -> Checked<Fault> {
             *at_s,
             FaultKind::SensorNoise(in_range("factor", *factor, 0.0, 100.0, "x")?),
         ),
+        FaultFile::LocalisationBias { at_s, x_m, y_m } => (
+            *at_s,
+            FaultKind::LocalisationBias([
+                in_range("x_m", *x_m, -5.0, 5.0, "m")?,
+                in_range("y_m", *y_m, -5.0, 5.0, "m")?,
+            ]),
+        ),
         FaultFile::SensorDropout {
             at_s,
             sensor,

@@ -232,6 +232,11 @@ pub(crate) enum FaultFile {
         at_s: f64,
         factor: f64,
     },
+    LocalisationBias {
+        at_s: f64,
+        x_m: f64,
+        y_m: f64,
+    },
     SensorDropout {
         at_s: f64,
         sensor: String,

@@ -48,6 +48,9 @@ impl Default for SensorNoise {
 pub struct BodySensors {
     /// Their noise; scale it with [`BodySensors::scale_noise`].
     pub noise: SensorNoise,
+    /// Added to every localisation fix's x and y (m): zero but for a `localisation_bias`
+    /// fault.
+    pub localisation_bias: [f64; 2],
     last_velocity: Option<(f64, Vector3<f64>)>,
 }
 
@@ -60,6 +63,7 @@ impl BodySensors {
     pub fn new(noise: SensorNoise) -> Self {
         Self {
             noise,
+            localisation_bias: [0.0; 2],
             last_velocity: None,
         }
     }
@@ -120,7 +124,10 @@ impl BodySensors {
             yaw,
         } = twin.body_pose();
         PoseSample {
-            position: [0, 1, 2].map(|k| position[k] + n.localisation * normal(rng)),
+            position: [0, 1, 2].map(|k| {
+                let bias = self.localisation_bias.get(k).copied().unwrap_or(0.0);
+                position[k] + bias + n.localisation * normal(rng)
+            }),
             attitude: [roll, pitch, yaw].map(|a| a + n.localisation_angle * normal(rng)),
             stamp: twin.time(),
         }

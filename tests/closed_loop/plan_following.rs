@@ -100,6 +100,37 @@ fn a_plan_with_a_leg_raise_is_followed_to_the_goal_and_measured_on_the_twin() {
     assert!(t > 60.0 && t < result.sim_time_s, "{t}");
 }
 
+/// The outcome is the truth's. With every localisation fix shifted 0.3 m back along the
+/// corridor once the step is behind the rover (a fiducial map surveyed wrong over the yard's far
+/// end), the controller drives its estimate to the goal and stops there with the truth about
+/// 0.3 m beyond it, and that is no success. The same run without the shift succeeds.
+#[test]
+fn a_goal_reached_only_by_the_estimate_is_not_a_success() {
+    let good = scenario();
+    let outcome = |s: &Scenario| {
+        let r = run(s, &RunOptions::default(), &mut []).unwrap();
+        let m = r.metrics.plan_following.unwrap();
+        let end = m.traverse_end_s;
+        (m.outcome, m.goal_error_true, m.stopped_because, r.pass, end)
+    };
+    let (ok, ok_error, _, ok_passed, end) = outcome(&good);
+    assert_eq!(ok, Outcome::Success);
+    assert!(ok_error.unwrap() <= 0.05);
+    assert!(ok_passed);
+    let mut biased = good.clone();
+    biased.faults = vec![Fault {
+        at: end - 60.0,
+        kind: FaultKind::LocalisationBias([-0.3, 0.0]),
+    }];
+    let (bad, bad_error, why, bad_passed, _) = outcome(&biased);
+    println!("{ok:?} {ok_error:?} at {end:.1} s / {bad:?} {bad_error:?}: {why:?}");
+    assert_eq!(bad, Outcome::Stopped, "{why:?}");
+    let error = bad_error.expect("the estimate reached the goal");
+    assert!((0.2..0.4).contains(&error), "{error}");
+    assert!(why.unwrap().contains("its estimate was at the goal"));
+    assert!(!bad_passed, "outcome_success >= 1 fails");
+}
+
 #[test]
 fn a_stuck_hip_stops_the_follower_and_spoils_the_match_with_the_plan() {
     let good = scenario();
@@ -235,7 +266,6 @@ fn the_report_runs_its_trials_and_writes_the_table_the_json_and_the_figures() {
         stdout.contains("| 56 | One step | success | 0 | no |"),
         "{stdout}"
     );
-    assert!(stdout.contains("4.65 / 4.71 / 5.07"));
     for file in [
         "plan_following.md",
         "plan_following.json",

@@ -323,6 +323,14 @@ fn bad_scenarios_are_refused_with_file_line_and_field() {
     );
     assert!(late.contains("faults[0].at_s"), "{late}");
 
+    let bias = refused(
+        "bias.toml",
+        &format!(
+            "{HEAD}{START}{TASK}[[faults]]\nkind = \"localisation_bias\"\nat_s = 1.0\nx_m = 9.0\ny_m = 0.0\n"
+        ),
+    );
+    assert!(bias.contains("faults[0].x_m"), "{bias}");
+
     // Numbers out of their range, NaN and infinity included, are refused at load, never reach
     // the controller (a negative or NaN hip rate once panicked in its clamp).
     for (what, body, field) in [
