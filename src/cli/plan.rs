@@ -37,6 +37,11 @@ pub struct PlanArgs {
     /// Write the result as JSON to this file (`-` for standard output).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Write the path as OMPL's `PathGeometric::printAsMatrix` prints it: one complete state a
+    /// line, SI units (a rover state: x y z yaw q_H1..4 q_U1..4 raised, -1 for none). A plan
+    /// task reads it back (`plan_file`).
+    #[arg(long, value_name = "FILE")]
+    pub path_out: Option<PathBuf>,
 }
 
 /// Problem and planner settings shared by `plan` and `bench planners`.
@@ -197,6 +202,7 @@ pub fn run(args: &PlanArgs) -> Result<ExitCode> {
     let json = PlanFile::from_outcome(&world.name, &problem, args.planner, &config, &outcome);
     let summary = summary(&world, args.planner, &config, &json);
     report(args, &summary, &json)?;
+    write_path(args, &outcome)?;
     Ok(exit(&outcome))
 }
 
@@ -218,6 +224,16 @@ fn report(args: &PlanArgs, summary: &str, json: &impl serde::Serialize) -> Resul
         }
     }
     Ok(())
+}
+
+/// The path matrix where `--path-out` says (nothing without a path).
+fn write_path(args: &PlanArgs, outcome: &PlanOutcome) -> Result<()> {
+    match &args.path_out {
+        Some(path) if outcome.success => {
+            super::write_file(path, &mammoth::plan_following::path_matrix(&outcome.path))
+        }
+        _ => Ok(()),
+    }
 }
 
 fn exit(outcome: &PlanOutcome) -> ExitCode {
@@ -290,6 +306,7 @@ fn run_abstract(args: &PlanArgs, path: &std::path::Path) -> Result<ExitCode> {
         path: &o.path,
     };
     report(args, &summary, &json)?;
+    write_path(args, &o)?;
     Ok(exit(&o))
 }
 

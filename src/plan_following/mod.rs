@@ -19,5 +19,5 @@ pub mod planning;
 pub mod work;
 
 pub use metrics::{FollowMeter, Outcome, PlanFollowingMetrics};
-pub use plan_file::{CostSplit, PlanFile, PlanFileError, PlanWaypoint};
+pub use plan_file::{CostSplit, PlanFile, PlanFileError, PlanWaypoint, path_matrix};
 pub use planning::{FIXABLE, PlanRequest, PlanningError, fixed_dimension};

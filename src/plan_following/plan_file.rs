@@ -1,5 +1,10 @@
 //! The plan file: what `mammoth plan --json` writes and a `plan` task reads back
 //! (`plan_file = "plan.json"`). Positions in m, angles in deg, costs in kJ, legs 1-4.
+//!
+//! A task also reads a path in the format of OMPL's `PathGeometric::printAsMatrix`, which
+//! `mammoth plan --path-out` writes ([`path_matrix`]): one complete planner state per line, its
+//! values separated by spaces, in SI units (for the rover x, y, z, yaw, q_H1..4, q_U1..4 and the
+//! raised leg, 0-3 or -1 for none). Any file not ending in `.json` is read so.
 
 use std::path::Path;
 
@@ -176,7 +181,8 @@ impl PlanFile {
     }
 
     /// Read and check a plan file: a successful plan of at least two finite waypoints, legs
-    /// 1-4, at most one leg raised per waypoint.
+    /// 1-4, at most one leg raised per waypoint. A file not ending in `.json` is read as a path
+    /// matrix ([`PlanFile::from_path_matrix`]).
     pub fn load(path: &Path) -> Result<Self, PlanFileError> {
         let fail = |line, message: String| PlanFileError {
             path: path.to_path_buf(),
@@ -185,10 +191,66 @@ impl PlanFile {
         };
         let text = std::fs::read_to_string(path)
             .map_err(|e| fail(None, format!("cannot read the plan: {e}")))?;
-        let file: Self =
-            serde_json::from_str(&text).map_err(|e| fail(Some(e.line()), e.to_string()))?;
+        let file: Self = if path.extension().is_some_and(|e| e == "json") {
+            serde_json::from_str(&text).map_err(|e| fail(Some(e.line()), e.to_string()))?
+        } else {
+            let world = path
+                .file_stem()
+                .map_or(String::new(), |s| s.to_string_lossy().into_owned());
+            Self::from_path_matrix(&text, &world).map_err(|(line, m)| fail(Some(line), m))?
+        };
         file.check().map_err(|m| fail(None, m))?;
         Ok(file)
+    }
+
+    /// The plan of a path matrix (OMPL's `printAsMatrix`: a complete rover state of
+    /// [`Waypoint::STATE_LEN`] values per line; blank lines skipped): its cost from the path by
+    /// eq. 6.3, nothing known of how it was planned. Errors name the 1-based line.
+    pub fn from_path_matrix(text: &str, name: &str) -> Result<Self, (usize, String)> {
+        let mut path = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let values: Vec<f64> = line
+                .split_whitespace()
+                .map(|w| {
+                    w.parse::<f64>()
+                        .map_err(|_| (i + 1, format!("`{w}` is not a number")))
+                })
+                .collect::<Result<_, _>>()?;
+            if values.len() != Waypoint::STATE_LEN {
+                return Err((
+                    i + 1,
+                    format!(
+                        "{} values; a rover state has {} (x y z yaw q_H1..4 q_U1..4 raised)",
+                        values.len(),
+                        Waypoint::STATE_LEN
+                    ),
+                ));
+            }
+            let raised = values[Waypoint::STATE_LEN - 1];
+            if !(raised == -1.0 || (0.0..=3.0).contains(&raised) && raised.fract() == 0.0) {
+                return Err((i + 1, format!("raised leg {raised}: 0-3, or -1 for none")));
+            }
+            path.push(PlanWaypoint::from_planner(&Waypoint::from_state(&values)));
+        }
+        let waypoints: Vec<Waypoint> = path.iter().map(PlanWaypoint::to_planner).collect();
+        Ok(Self {
+            world: name.to_string(),
+            planner: "path matrix".into(),
+            seed: 0,
+            samples_requested: 0,
+            success: true,
+            cost_kj: Some(accumulate(&waypoints).total()),
+            cost_by_subspace_kj: None,
+            time_s: 0.0,
+            samples: 0,
+            collision_checks: 0,
+            nearest_neighbour_queries: 0,
+            subspace_paths: 0,
+            path,
+        })
     }
 
     /// The checks of [`PlanFile::load`].
@@ -237,6 +299,20 @@ impl PlanFile {
             None => accumulate(&self.waypoints()),
         }
     }
+}
+
+/// Complete planner states as OMPL's `PathGeometric::printAsMatrix` prints a path: one state a
+/// line, each value followed by a space; every value in Rust's shortest form that reads back to
+/// the same bits.
+pub fn path_matrix(states: &[Vec<f64>]) -> String {
+    let mut s = String::new();
+    for state in states {
+        for v in state {
+            s += &format!("{v} ");
+        }
+        s += "\n";
+    }
+    s
 }
 
 /// Eq. 6.3 split by sub-space along a path of waypoints.

@@ -184,9 +184,18 @@ fn a_plan_written_by_mammoth_plan_is_read_back_by_a_plan_task_and_bad_ones_are_r
         ])
         .arg("--json")
         .arg(dir.join("plan.json"))
+        .arg("--path-out")
+        .arg(dir.join("plan.path"))
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(0), "{out:?}");
+    // The path matrix: one 13-value state a line, as OMPL's printAsMatrix prints one.
+    let matrix = std::fs::read_to_string(dir.join("plan.path")).unwrap();
+    assert!(
+        matrix
+            .lines()
+            .all(|l| l.split_whitespace().count() == 13 && l.ends_with(' '))
+    );
     let scenario = |task: &str| {
         format!(
             "name = \"from_file\"\nworld = \"{data}/one_step.toml\"\nduration_s = 10.0\n\
@@ -200,20 +209,45 @@ fn a_plan_written_by_mammoth_plan_is_read_back_by_a_plan_task_and_bad_ones_are_r
     )
     .unwrap();
     let steps = |s: &Scenario| s.task.prepared_plan().expect("planned").1.steps.clone();
-    // The file and the planner give the same follower path.
+    // The file and the planner give the same follower path; so does the path matrix, and the
+    // same run to the bit.
     assert_eq!(steps(&from_file), steps(&planned));
+    let from_matrix = Scenario::from_toml(&scenario("plan_file = \"plan.path\""), &path).unwrap();
+    assert_eq!(steps(&from_matrix), steps(&planned));
+    assert_eq!(
+        matrix.lines().count(),
+        from_matrix.task.prepared_plan().unwrap().1.plan.path.len()
+    );
+    let end = |s: &Scenario| {
+        let r = run(s, &RunOptions::default(), &mut []).unwrap();
+        let p = r.metrics.final_pose;
+        let pose = [p.x, p.y, p.z, p.roll, p.pitch, p.yaw].map(f64::to_bits);
+        (pose, r.metrics.energy_j_total.to_bits())
+    };
+    assert_eq!(end(&from_matrix), end(&from_file));
     // Bad input: each names the field, and the file and line where it can.
     std::fs::write(dir.join("broken.json"), "{\n  \"world\": 3\n}\n").unwrap();
     let failed = std::fs::read_to_string(dir.join("plan.json"))
         .unwrap()
         .replace("\"success\": true", "\"success\": false");
     std::fs::write(dir.join("failed.json"), failed).unwrap();
+    let first = matrix.lines().next().unwrap();
+    std::fs::write(dir.join("short.path"), format!("{first}\n1 2 3\n")).unwrap();
+    std::fs::write(dir.join("word.path"), first.replacen("1.2", "x", 1)).unwrap();
+    let raised = format!("{}7 \n{first}\n", first.trim_end().trim_end_matches("-1"));
+    std::fs::write(dir.join("leg.path"), raised).unwrap();
     for (task, wanted) in [
         (
             "plan_file = \"missing.json\"",
             "missing.json: cannot read the plan",
         ),
         ("plan_file = \"broken.json\"", "broken.json:2"),
+        ("plan_file = \"short.path\"", "short.path:2: 3 values"),
+        (
+            "plan_file = \"word.path\"",
+            "word.path:1: `x` is not a number",
+        ),
+        ("plan_file = \"leg.path\"", "leg.path:1: raised leg 7"),
         ("plan_file = \"failed.json\"", "found no path"),
         (
             "plan_file = \"plan.json\"\nsamples = 10",

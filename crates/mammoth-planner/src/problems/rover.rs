@@ -269,6 +269,23 @@ pub struct Waypoint {
     pub raised_leg: Option<usize>,
 }
 
+impl Waypoint {
+    /// The values of a complete state of [`RoverProblem`]: x, y, z, yaw, q_H1..4, q_U1..4 and
+    /// the raised leg (0-3, or negative for none), `STATE_LEN` of them.
+    pub const STATE_LEN: usize = STATE_LEN;
+
+    /// The waypoint of a complete state of [`RoverProblem`] ([`Waypoint::STATE_LEN`] values).
+    pub fn from_state(x: &[f64]) -> Self {
+        Waypoint {
+            position: [x[0], x[1], x[2]],
+            yaw: x[3],
+            hips: [x[4], x[5], x[6], x[7]],
+            thighs: [x[8], x[9], x[10], x[11]],
+            raised_leg: (x[RAISED] >= 0.0).then_some(x[RAISED] as usize),
+        }
+    }
+}
+
 /// The body-translation sub-space R^3 of HBFMT* (Fig. 6.1a).
 pub struct BodySubspace {
     space: StateSpace,
@@ -731,13 +748,7 @@ impl RoverProblem {
 
     /// The state as a waypoint.
     pub fn waypoint(&self, x: &[f64]) -> Waypoint {
-        Waypoint {
-            position: [x[0], x[1], x[2]],
-            yaw: x[3],
-            hips: [x[4], x[5], x[6], x[7]],
-            thighs: [x[8], x[9], x[10], x[11]],
-            raised_leg: self.raised(x),
-        }
+        Waypoint::from_state(x)
     }
 
     /// A path's cost split by sub-space (eq. 6.2 term by term, summed as eq. 6.3).
