@@ -23,8 +23,8 @@ use serde::de::DeserializeOwned;
 
 use super::commands::{CommandArbiter, Decision, JointGroup};
 use super::messages::{
-    BatteryState, Bool, Clock, Float64MultiArray, Header, Imu, JointState, Odometry, PointCloud2,
-    StringMessage, TfMessage, Time, Twist,
+    BatteryState, Bool, Clock, Float64MultiArray, Header, Imu, JointState, Odometry, Path, Point,
+    PointCloud2, Pose, PoseStamped, StringMessage, TfMessage, Time, Twist,
 };
 use super::robot_messages as rm;
 use crate::hardware::{FaultSchedule, InProcessLink};
@@ -186,6 +186,7 @@ struct Outputs {
     battery: Publisher<BatteryState>,
     cloud: Publisher<PointCloud2>,
     terrain_map: Publisher<PointCloud2>,
+    plan: Publisher<Path>,
 }
 
 /// The subscriptions.
@@ -203,7 +204,11 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
     let bus = setup::hardware(&scenario).context("cannot place the rover")?;
     let mut link = InProcessLink::new(bus, Default::default(), scenario.seed);
     let mut controller = Controller::new(scenario.rover.geometry.clone(), scenario.controller);
-    controller.set_task(Task::Hold, 0.0);
+    // A scenario's path to follow (a plan task, planned above, or waypoints) is followed until
+    // the first ROS 2 command; every other task is left to ROS 2.
+    let follow = setup::task_at(&scenario, 0.0).filter(|t| matches!(t, Task::Follow(..)));
+    let following = follow.is_some();
+    controller.set_task(follow.unwrap_or(Task::Hold), 0.0);
     let mut schedule = FaultSchedule::new(scenario.faults.clone());
     let noise = scenario.sensor_noise;
 
@@ -245,6 +250,11 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
             reliable(2),
         )?,
         terrain_map: n.publisher("/terrain_map", ("sensor_msgs", "PointCloud2"), reliable(1))?,
+        plan: n.publisher(
+            "/plan",
+            ("nav_msgs", "Path"),
+            reliable(1).durability(Durability::TransientLocal),
+        )?,
     };
     let mut goals = Vec::new();
     for group in JointGroup::ALL {
@@ -275,6 +285,10 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
                 transforms: vec![t],
             },
         );
+    }
+
+    if let Task::Follow(follower, _) = controller.task() {
+        n.publish(&out.plan, plan_path(&follower.waypoints));
     }
 
     let cycle_ticks = (controller.config().cycle / CLOCK_PERIOD).round().max(1.0) as u64;
@@ -361,7 +375,12 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
         }
 
         if k.is_multiple_of(cycle_ticks) {
-            let decision = arbiter.decide(t, controller.status().estimate.as_ref());
+            // The path is followed until ROS 2 sends its first command.
+            let decision = if following && arbiter.last_command().is_none() {
+                None
+            } else {
+                arbiter.decide(t, controller.status().estimate.as_ref())
+            };
             match &decision {
                 Some(Decision::Teleop(input)) => controller.set_task(Task::Teleop(*input), t),
                 Some(Decision::Hold) if *controller.task() != Task::Hold => {
@@ -433,6 +452,27 @@ pub fn serve(scenario: &Scenario, options: &Ros2Options, stop: &AtomicBool) -> R
         refused: n.counts.refused,
         watchdog_trips,
     })
+}
+
+/// The path being followed as a nav_msgs/Path in [`rm::ODOM_FRAME`] (the controller's frame):
+/// each waypoint's x, y, its clearance above the wheels as z, and its yaw.
+fn plan_path(waypoints: &[mammoth_control::path_follower::Waypoint]) -> Path {
+    let header = Header::new(0.0, rm::ODOM_FRAME);
+    let poses = waypoints
+        .iter()
+        .map(|w| PoseStamped {
+            header: header.clone(),
+            pose: Pose {
+                position: Point {
+                    x: w.position[0],
+                    y: w.position[1],
+                    z: w.height,
+                },
+                orientation: nalgebra::UnitQuaternion::from_euler_angles(0.0, 0.0, w.yaw).into(),
+            },
+        })
+        .collect();
+    Path { header, poses }
 }
 
 /// The 24 V actuator bus as a sensor_msgs/BatteryState: its voltage and the current all 16

@@ -189,6 +189,24 @@ pub struct Pose {
     pub orientation: Quaternion,
 }
 
+/// geometry_msgs/PoseStamped.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseStamped {
+    /// Time and frame.
+    pub header: Header,
+    /// The pose.
+    pub pose: Pose,
+}
+
+/// nav_msgs/Path.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Path {
+    /// Time and frame.
+    pub header: Header,
+    /// The poses, first to last.
+    pub poses: Vec<PoseStamped>,
+}
+
 /// geometry_msgs/PoseWithCovariance.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PoseWithCovariance {

@@ -192,3 +192,66 @@ fn sigterm_stops_the_ros2_face_with_its_report_and_exit_0() {
     assert!(log.contains("samples published"), "{log}");
     assert!(log.contains("mammoth serve: final pose x "), "{log}");
 }
+
+/// A scenario's plan is followed until ROS 2 commands, and published as the nav_msgs/Path it
+/// is on `/plan` (latched): the one-step corridor's plan, read back by Cyclone DDS, from the
+/// start to the goal, while the true body moves along the corridor with no command sent.
+#[test]
+fn the_plan_being_followed_is_on_plan_and_followed_until_a_command() {
+    let python_path = common::python_path_for("cyclonedds.domain", "cyclonedds==11.0.1");
+    let domain = 150 + std::process::id() % 50;
+    let mut serve = Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args(["serve", "--ros2", "--domain-id", &domain.to_string()])
+        .arg("--scenario")
+        .arg(repo("tests/data/plan_one_step.toml"))
+        .args(["--speed", "8", "--duration", "200"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut client = Command::new("python3");
+    client
+        .arg(repo("tests/ros2/cyclone_client.py"))
+        .args([&domain.to_string(), "plan", "6"])
+        .current_dir(repo("tests/ros2"))
+        .env("CYCLONEDDS_URI", LOOPBACK);
+    if let Some(p) = &python_path {
+        client.env("PYTHONPATH", p);
+    }
+    let out = client.output().unwrap();
+    common::send_signal(serve.id(), "TERM");
+    let mut log = String::new();
+    serve
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut log)
+        .unwrap();
+    serve.wait().unwrap();
+    assert!(
+        out.status.success(),
+        "client: {}\nserve: {log}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let seen: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+        panic!(
+            "{e}: {}\nserve: {log}",
+            String::from_utf8_lossy(&out.stdout)
+        )
+    });
+    let plan = &seen["plan"];
+    assert_eq!(plan[0], "odom", "{seen}\nserve: {log}");
+    assert!(plan[1].as_u64().unwrap() >= 3, "{plan}");
+    // From the scenario's start to the world's goal (tests/data/one_step.toml).
+    let xy = |v: &serde_json::Value| [v[0].as_f64().unwrap(), v[1].as_f64().unwrap()];
+    let (first, last) = (xy(&plan[2]), xy(&plan[3]));
+    assert!(
+        (first[0] - 1.2).abs() < 0.01 && (first[1] - 1.05).abs() < 0.01,
+        "{plan}"
+    );
+    assert!(
+        (last[0] - 3.8).abs() < 0.01 && (last[1] - 1.05).abs() < 0.01,
+        "{plan}"
+    );
+    let moved = seen["moved_x_m"].as_f64().unwrap();
+    assert!(moved > 0.05, "the rover followed the plan: {moved} m");
+}

@@ -10,6 +10,8 @@ them, for the managers' watchdog to stop the rover. It reads /imu, /odom, /actua
 /battery_state and (when the twin has its camera) /camera/depth/points once each.
 
 Usage: cyclone_client.py DOMAIN_ID SPEED_M_S DRIVE_S
+       cyclone_client.py DOMAIN_ID plan WATCH_S: read the plan being followed (/plan, latched)
+       and how far the true body moves along it in WATCH_S of wall time, sending no command.
 """
 
 import json
@@ -62,12 +64,35 @@ def latest(reader, seconds):
     return found
 
 
+def watch_plan(dp, reader, watch_s):
+    """The /plan sample and the true body's travel while the twin follows it."""
+    plan = reader("/plan", m.Path, LATCHED)
+    truth = reader("/ground_truth/odom", m.Odometry)
+    out = {}
+    p = wait_for(plan, 30.0)
+    if p is not None:
+        first, last = p.poses[0].pose.position, p.poses[-1].pose.position
+        out["plan"] = [p.header.frame_id, len(p.poses), [first.x, first.y], [last.x, last.y]]
+    t0 = wait_for(truth, 10.0)
+    time.sleep(watch_s)
+    t1 = latest(truth, 1.0)
+    if t0 is not None and t1 is not None:
+        a, b = t0.pose.pose.position, t1.pose.pose.position
+        out["moved_x_m"] = b.x - a.x
+    print(json.dumps(out))
+
+
 def main():
-    domain, speed, drive_s = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
+    domain = int(sys.argv[1])
     dp = DomainParticipant(domain)
 
     def reader(name, kind, qos=RELIABLE):
         return DataReader(dp, Topic(dp, "rt" + name, kind), qos=qos)
+
+    if sys.argv[2] == "plan":
+        watch_plan(dp, reader, float(sys.argv[3]))
+        return
+    speed, drive_s = float(sys.argv[2]), float(sys.argv[3])
 
     clock = reader("/clock", m.Clock)
     joints = reader("/joint_states", m.JointState)
