@@ -210,6 +210,7 @@ fn the_shipped_sweeps_load_with_every_point_checked() {
         names,
         [
             ("drive_speed_energy.toml".to_string(), 36),
+            ("plan_following_attempts.toml".to_string(), 160),
             ("rover_units.toml".to_string(), 12),
             ("soil_sensitivity.toml".to_string(), 36),
             ("suspension_seeds.toml".to_string(), 30),
