@@ -183,25 +183,24 @@ Args parse(int argc, char **argv) {
 ob::PlannerPtr make_planner(const Args &a, const ob::SpaceInformationPtr &si, bool &batch) {
     batch = a.planner == "fmt" || a.planner == "bfmt";
     const std::string n = "_n" + std::to_string(a.samples);
-    if (a.planner == "fmt") {
-        auto p = std::make_shared<og::FMT>(si);
+    // The settings FMT* and BFMT* share (see the head of this file).
+    auto batch_settings = [&](auto &p) {
         p->setNumSamples(a.samples);
         p->setNearestK(true);
         p->setRadiusMultiplier(1.0);
         p->setExtendedFMT(false);
         p->setCacheCC(true);
         p->setHeuristics(false);
+    };
+    if (a.planner == "fmt") {
+        auto p = std::make_shared<og::FMT>(si);
+        batch_settings(p);
         p->setName("OMPL_FMT*" + n);
         return p;
     }
     if (a.planner == "bfmt") {
         auto p = std::make_shared<og::BFMT>(si);
-        p->setNumSamples(a.samples);
-        p->setNearestK(true);
-        p->setRadiusMultiplier(1.0);
-        p->setExtendedFMT(false);
-        p->setCacheCC(true);
-        p->setHeuristics(false);
+        batch_settings(p);
         p->setExploration(false);  // swap trees every time
         p->setTermination(true);   // optimality
         p->setName("OMPL_BFMT*" + n);
