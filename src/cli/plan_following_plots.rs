@@ -108,11 +108,14 @@ fn stacked(
     names: &[&str],
     bars: &[(String, Vec<f64>)],
 ) -> Result<()> {
+    // The legend sits in the top right above the tallest bar: room for it is kept on the y
+    // axis (a row of about 19 px per name in a plotting area of about 450 px).
+    let legend_share = ((names.len() as f64 * 19.0 + 20.0) / 450.0).min(0.7);
     let y_max = bars
         .iter()
         .map(|(_, v)| v.iter().sum::<f64>())
         .fold(1e-6, f64::max)
-        * 1.5;
+        / (1.0 - legend_share - 0.05);
     let n = bars.len().max(1) as f64;
     let root = BitMapBackend::new(path, (1100, 550)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error(path))?;
@@ -123,15 +126,27 @@ fn stacked(
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..n, 0.0..y_max)
         .map_err(plot_error(path))?;
-    let labels: Vec<String> = bars.iter().map(|b| b.0.clone()).collect();
     chart
         .configure_mesh()
         .disable_x_mesh()
-        .x_labels(bars.len().max(1))
-        .x_label_formatter(&|x: &f64| labels.get(x.floor() as usize).cloned().unwrap_or_default())
+        .x_labels(0)
         .y_desc(y_desc)
         .draw()
         .map_err(plot_error(path))?;
+    // Every bar labelled, under its centre (the mesh's own labels fall where its ticks do).
+    let font = ("sans-serif", 14).into_font();
+    for (k, (label, _)) in bars.iter().enumerate() {
+        let (x, y) = chart.backend_coord(&(k as f64 + 0.5, 0.0));
+        let style = font
+            .clone()
+            .color(&BLACK)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            ));
+        root.draw_text(label, &style, (x, y + 6))
+            .map_err(plot_error(path))?;
+    }
     for (part, name) in names.iter().enumerate() {
         let c = colour(part);
         chart
@@ -144,7 +159,7 @@ fn stacked(
             .label(*name)
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], c.filled()));
     }
-    legend_and_present(&mut chart, &root, SeriesLabelPosition::MiddleRight, path)
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::UpperRight, path)
 }
 
 /// Fig. 7.5: work per sub-space, plan (P) beside twin (T).
@@ -190,6 +205,50 @@ fn energy_bars(path: &Path, runs: &[TrialRun]) -> Result<()> {
         "Electrical energy per actuator group over the traverse (eq. 7.2)",
         "energy [kJ]",
         &["hips", "thighs", "ankles", "wheels"],
+        &bars,
+    )
+}
+
+/// `--attempts`: each trial's share of attempts by outcome, the twin's overall, and the
+/// rover's over the attempts sec. 7.2 classifies.
+pub fn attempts(path: &Path, runs: &[TrialRun], rover: &[(&str, u32); 4]) -> Result<()> {
+    super::planner_plots::register_font();
+    let names = ["success", "partial", "stopped", "tipped"];
+    let share = |mine: &[&TrialRun]| -> Vec<f64> {
+        names
+            .iter()
+            .map(|n| {
+                let k = mine
+                    .iter()
+                    .filter(|r| r.plan().outcome.name() == *n)
+                    .count();
+                k as f64 / mine.len().max(1) as f64
+            })
+            .collect()
+    };
+    let mut trials: Vec<u32> = runs.iter().map(|r| r.trial).collect();
+    trials.dedup();
+    let mut bars: Vec<(String, Vec<f64>)> = trials
+        .iter()
+        .map(|t| {
+            let mine: Vec<&TrialRun> = runs.iter().filter(|r| r.trial == *t).collect();
+            (t.to_string(), share(&mine))
+        })
+        .collect();
+    bars.push(("twin".into(), share(&runs.iter().collect::<Vec<_>>())));
+    let total: u32 = rover.iter().map(|r| r.1).sum();
+    bars.push((
+        "rover".into(),
+        rover
+            .iter()
+            .map(|r| f64::from(r.1) / f64::from(total))
+            .collect(),
+    ));
+    stacked(
+        path,
+        "Outcomes over the attempts, by trial (sec. 7.2)",
+        "share of attempts",
+        &names,
         &bars,
     )
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use mammoth::plan_following::PlanFollowingMetrics;
+use mammoth::plan_following::{Outcome, PlanFollowingMetrics};
 use mammoth::scenario::{RunOptions, RunResult, Scenario, TaskSpec, run};
 
 /// The trials of Table 7.2, in its order, with the thesis's figures where it gives them: plan,
@@ -36,6 +36,11 @@ pub struct PlanFollowingArgs {
     /// Runs at once (default: one per core).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
     pub jobs: Option<u64>,
+    /// Make N attempts at each trial, as the rover made 66 at the ten: attempt a plans with
+    /// planner seed a and runs with the scenario's seed + a (the sensors' noise), and the
+    /// report gives the outcomes' distribution (`attempts.md`, `attempts.png`). 1 to 1,000.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub attempts: Option<u64>,
     /// Where to write the table, the JSON and the plots.
     #[arg(long, value_name = "DIR", default_value = "reports/plan_following")]
     pub out: PathBuf,
@@ -93,6 +98,9 @@ pub fn run_report(args: &PlanFollowingArgs) -> Result<ExitCode> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
+    if let Some(n) = args.attempts {
+        return attempts(args, &scenarios, n);
+    }
     let results = super::parallel::in_parallel(
         scenarios,
         super::parallel::jobs_or_cores(args.jobs),
@@ -162,5 +170,120 @@ pub fn table(runs: &[TrialRun], thesis: &[Option<[f64; 3]>]) -> String {
     }
     s += "\nContacts: every touch of a rover link with an obstacle or a wall (link, part, time, peak force in plan_following.json). \
           The thesis's absolute kJ cannot come from eq. 6.2's printed constants in a 17 m lab (FACTS.md); compare the ratios.\n";
+    s
+}
+
+/// Sec. 7.2's 66 attempts at the ten traverses: 10 succeeded, 7 partly (a corner hit, the
+/// traverse not impeded), 21 were stopped by a collision, 5 tipped over; 9 failed on software
+/// and 2 on the E-STOP remote's battery. The text accounts for 54 of the 66.
+const ROVER_ATTEMPTS: [(&str, u32); 4] = [
+    ("success", 10),
+    ("partial", 7),
+    ("stopped", 21),
+    ("tipped", 5),
+];
+
+/// The outcome classes in the order of the tables and the plot.
+const OUTCOMES: [Outcome; 4] = [
+    Outcome::Success,
+    Outcome::Partial,
+    Outcome::Stopped,
+    Outcome::Tipped,
+];
+
+/// `--attempts N`: every trial N times, in parallel, and the outcomes' distribution.
+fn attempts(args: &PlanFollowingArgs, scenarios: &[(u32, Scenario)], n: u64) -> Result<ExitCode> {
+    let mut jobs = Vec::new();
+    for (trial, scenario) in scenarios {
+        let path = &scenario.source;
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let doc: toml::Table = toml::from_str(&text).with_context(|| path.display().to_string())?;
+        for a in 0..n {
+            let point = vec![(
+                "task.planner_seed".to_string(),
+                toml::Value::Integer(a as i64),
+            )];
+            let s = mammoth::sweep::file::scenario_at(&doc, path, &point)
+                .map_err(anyhow::Error::msg)?;
+            jobs.push((*trial, a, s));
+        }
+    }
+    let results = super::parallel::in_parallel(
+        jobs,
+        super::parallel::jobs_or_cores(args.jobs),
+        |(trial, a, scenario)| {
+            let options = RunOptions {
+                seed: Some(scenario.seed.wrapping_add(a)),
+                ..RunOptions::default()
+            };
+            run(&scenario, &options, &mut [])
+                .map(|result| TrialRun {
+                    trial,
+                    world: scenario.world.name.clone(),
+                    result,
+                })
+                .with_context(|| format!("{} attempt {a}", scenario.source.display()))
+        },
+    );
+    let runs = results.into_iter().collect::<Result<Vec<_>>>()?;
+    let table = attempts_table(&runs, n);
+    super::write_file(&args.out.join("attempts.md"), &table)?;
+    super::write_results(
+        &args.out.join("attempts.json"),
+        runs.iter().map(|r| &r.result),
+    )?;
+    super::plan_following_plots::attempts(&args.out.join("attempts.png"), &runs, &ROVER_ATTEMPTS)?;
+    print!("{table}");
+    println!("wrote {}", args.out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Each trial's outcome counts over its attempts and the work ratio over its successes, the
+/// twin's totals, and the rover's 66 attempts.
+pub fn attempts_table(runs: &[TrialRun], n: u64) -> String {
+    let mut s = format!(
+        "{n} attempts per trial (planner seeds 0-{}, noise seeds the scenario's + 0-{})\n\n\
+         | trial | success | partial | stopped | tipped | success rate | twin/plan work over successes (median, range) |\n\
+         |---|---|---|---|---|---|---|\n",
+        n - 1,
+        n - 1
+    );
+    let mut trials: Vec<u32> = runs.iter().map(|r| r.trial).collect();
+    trials.dedup();
+    let row = |label: String, mine: &[&TrialRun]| {
+        let count = |o: Outcome| mine.iter().filter(|r| r.plan().outcome == o).count();
+        let mut ratios: Vec<f64> = mine
+            .iter()
+            .map(|r| r.plan())
+            .filter(|p| p.outcome == Outcome::Success)
+            .map(|p| p.mechanical_work_kj / p.plan_cost_kj.max(1e-12))
+            .collect();
+        ratios.sort_by(f64::total_cmp);
+        let work = match (ratios.first(), ratios.last()) {
+            (Some(lo), Some(hi)) => format!("{:.3} ({lo:.3}-{hi:.3})", ratios[ratios.len() / 2]),
+            _ => "-".into(),
+        };
+        let [a, b, c, d] = OUTCOMES.map(count);
+        format!(
+            "| {label} | {a} | {b} | {c} | {d} | {:.0} % | {work} |\n",
+            100.0 * a as f64 / mine.len().max(1) as f64
+        )
+    };
+    for t in &trials {
+        let mine: Vec<&TrialRun> = runs.iter().filter(|r| r.trial == *t).collect();
+        s += &row(t.to_string(), &mine);
+    }
+    s += &row("twin, all".into(), &runs.iter().collect::<Vec<_>>());
+    let rover: u32 = ROVER_ATTEMPTS.iter().map(|r| r.1).sum();
+    s += &format!(
+        "| rover, 66 attempts (sec. 7.2) | {} | {} | {} | {} | {:.0} % of the {rover} the text classifies | - |\n",
+        ROVER_ATTEMPTS[0].1,
+        ROVER_ATTEMPTS[1].1,
+        ROVER_ATTEMPTS[2].1,
+        ROVER_ATTEMPTS[3].1,
+        100.0 * f64::from(ROVER_ATTEMPTS[0].1) / f64::from(rover)
+    );
+    s += "\nThe rover's other attempts failed on software (9) or the E-STOP remote's battery (2), which the twin does not model; the text leaves 12 unaccounted for.\n";
     s
 }

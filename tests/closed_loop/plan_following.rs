@@ -312,6 +312,60 @@ fn the_report_runs_its_trials_and_writes_the_table_the_json_and_the_figures() {
         let len = std::fs::metadata(out_dir.join(file)).map_or(0, |m| m.len());
         assert!(len > 500, "{file}: {len} bytes");
     }
+    // Attempts: the stand-in twice, planned with seeds 0 and 1, and the outcomes' counts.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
+        .args([
+            "report",
+            "plan-following",
+            "--trials",
+            "56",
+            "--attempts",
+            "2",
+            "--scenarios",
+        ])
+        .arg(&scenarios)
+        .arg("--out")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let row = stdout
+        .lines()
+        .find(|l| l.starts_with("| 56 |"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    let counts: Vec<u32> = row
+        .split('|')
+        .skip(2)
+        .take(4)
+        .map(|c| c.trim().parse().unwrap())
+        .collect();
+    assert_eq!(counts.iter().sum::<u32>(), 2, "{row}");
+    assert!(
+        stdout.contains("| rover, 66 attempts (sec. 7.2) | 10 | 7 | 21 | 5 |"),
+        "{stdout}"
+    );
+    let runs: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("attempts.json")).unwrap())
+            .unwrap();
+    let seeds: Vec<u64> = runs
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["seed"].as_u64().unwrap())
+        .collect();
+    assert_eq!(seeds, [3, 4], "the scenario's seed + the attempt");
+    assert!(
+        std::fs::metadata(out_dir.join("attempts.png"))
+            .unwrap()
+            .len()
+            > 500
+    );
     // A trial the table does not have is refused, naming the flag.
     let bad = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
         .args(["report", "plan-following", "--trials", "57", "--out"])
