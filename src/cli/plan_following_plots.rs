@@ -1,7 +1,8 @@
 //! The plots of `mammoth report plan-following`, in the style of the thesis's: Fig. 7.4 (NRMSE
 //! and RMSE of the accumulated work per sub-space per trial), Fig. 7.5 (work per sub-space,
 //! plan beside twin, stacked), Fig. 7.6 (electrical energy per actuator group) and Fig. 7.7
-//! (x-y path of plan and twin; hip angles against tau) for each trial.
+//! (x-y path of plan and twin among the obstacles; hip angles and accumulated work against tau)
+//! for each trial.
 
 use std::path::Path;
 
@@ -253,12 +254,44 @@ pub fn attempts(path: &Path, runs: &[TrialRun], rover: &[(&str, u32); 4]) -> Res
     )
 }
 
-/// Fig. 7.7: the x-y path of plan and twin, and the hips against tau.
+/// An obstacle's footprint on the ground, grown by `margin` (m), as a closed polygon: a box's
+/// turned rectangle, a cylinder's circle, a sphere's circle where it meets the ground.
+fn footprint(o: &mammoth_world::Obstacle, margin: f64) -> Vec<(f64, f64)> {
+    use mammoth_world::ObstacleShape;
+    let [cx, cy, cz] = o.center;
+    let circle = |r: f64| -> Vec<(f64, f64)> {
+        (0..=36)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 36.0;
+                (cx + r * a.cos(), cy + r * a.sin())
+            })
+            .collect()
+    };
+    match o.shape {
+        ObstacleShape::Box { size, yaw } => {
+            let (hx, hy) = (0.5 * size[0] + margin, 0.5 * size[1] + margin);
+            let (s, c) = yaw.sin_cos();
+            [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy)]
+                .iter()
+                .map(|&(x, y)| (cx + c * x - s * y, cy + s * x + c * y))
+                .collect()
+        }
+        ObstacleShape::Cylinder { radius, .. } => circle(radius + margin),
+        ObstacleShape::Sphere { radius } => {
+            let r = (radius + margin).powi(2) - cz.min(radius + margin).powi(2);
+            circle(r.max(0.0).sqrt())
+        }
+    }
+}
+
+/// Fig. 7.7: the x-y path of plan and twin among the obstacles (true and as the planner's map
+/// inflates them), the hips against tau, and (Fig. 7.7c) the accumulated work against tau.
 fn path_and_hips(path: &Path, r: &TrialRun) -> Result<()> {
     let p = r.plan();
-    let root = BitMapBackend::new(path, (1200, 500)).into_drawing_area();
+    let root = BitMapBackend::new(path, (1800, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error(path))?;
-    let (left, right) = root.split_horizontally(600);
+    let (left, rest) = root.split_horizontally(600);
+    let (right, work_area) = rest.split_horizontally(600);
     let all: Vec<&[f64; 6]> = p
         .path_against_tau
         .iter()
@@ -268,7 +301,7 @@ fn path_and_hips(path: &Path, r: &TrialRun) -> Result<()> {
         let lo = all.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min);
         let hi = all.iter().map(|v| v[i]).fold(f64::NEG_INFINITY, f64::max);
         if lo.is_finite() && hi > lo {
-            (lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo))
+            (lo - 0.1 * (hi - lo) - 0.5, hi + 0.1 * (hi - lo) + 0.5)
         } else {
             (0.0, 1.0)
         }
@@ -291,6 +324,24 @@ fn path_and_hips(path: &Path, r: &TrialRun) -> Result<()> {
         .y_desc("y [m]")
         .draw()
         .map_err(plot_error(path))?;
+    // The obstacles: true footprints filled, the planner's inflated ones outlined.
+    let grey = RGBColor(150, 150, 150);
+    for o in &r.obstacles {
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                footprint(o, 0.0),
+                grey.mix(0.5).filled(),
+            )))
+            .map_err(plot_error(path))?;
+        chart
+            .draw_series(DashedLineSeries::new(
+                footprint(o, r.margin),
+                3,
+                3,
+                grey.stroke_width(1),
+            ))
+            .map_err(plot_error(path))?;
+    }
     let green = RGBColor(44, 160, 44);
     let red = RGBColor(214, 39, 40);
     chart
@@ -307,6 +358,7 @@ fn path_and_hips(path: &Path, r: &TrialRun) -> Result<()> {
             red.stroke_width(2),
         ))
         .map_err(plot_error(path))?;
+    work_against_tau(&work_area, p, path)?;
     let mut hips = ChartBuilder::on(&right)
         .caption(
             "hips against tau (plan dashed, twin solid)",
@@ -315,7 +367,7 @@ fn path_and_hips(path: &Path, r: &TrialRun) -> Result<()> {
         .margin(12)
         .x_label_area_size(35)
         .y_label_area_size(50)
-        .build_cartesian_2d(0.0..1.0, -140.0..140.0)
+        .build_cartesian_2d(0.0..1.0, -140.0..230.0)
         .map_err(plot_error(path))?;
     hips.configure_mesh()
         .x_desc("tau [-]")
@@ -348,5 +400,56 @@ fn path_and_hips(path: &Path, r: &TrialRun) -> Result<()> {
         .label(format!("q_H{}", leg + 1))
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
-    legend_and_present(&mut hips, &root, SeriesLabelPosition::MiddleRight, path)
+    // Above the hips' range (+-135 deg), where no line runs.
+    legend_and_present(&mut hips, &root, SeriesLabelPosition::UpperRight, path)
+}
+
+/// Fig. 7.7c: the work accumulated along the traverse (eq. 6.2, all sub-spaces) against tau,
+/// plan dashed and twin solid.
+fn work_against_tau(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    p: &mammoth::plan_following::PlanFollowingMetrics,
+    path: &Path,
+) -> Result<()> {
+    let total = |v: &[[f64; 11]]| -> Vec<f64> { v.iter().map(|w| w.iter().sum()).collect() };
+    let (plan, twin) = (total(&p.plan_work_against_tau), total(&p.work_against_tau));
+    let top = plan.iter().chain(&twin).copied().fold(1e-6, f64::max) * 1.15;
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            "work against tau (plan dashed, twin solid)",
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..1.0, 0.0..top)
+        .map_err(plot_error(path))?;
+    chart
+        .configure_mesh()
+        .x_desc("tau [-]")
+        .y_desc("work [kJ]")
+        .draw()
+        .map_err(plot_error(path))?;
+    let tau = |k: usize, n: usize| k as f64 / (n.max(2) - 1) as f64;
+    let green = RGBColor(44, 160, 44);
+    let red = RGBColor(214, 39, 40);
+    chart
+        .draw_series(DashedLineSeries::new(
+            plan.iter()
+                .enumerate()
+                .map(|(k, &w)| (tau(k, plan.len()), w)),
+            6,
+            4,
+            green.stroke_width(2),
+        ))
+        .map_err(plot_error(path))?;
+    chart
+        .draw_series(LineSeries::new(
+            twin.iter()
+                .enumerate()
+                .map(|(k, &w)| (tau(k, twin.len()), w)),
+            red.stroke_width(2),
+        ))
+        .map_err(plot_error(path))?;
+    Ok(())
 }

@@ -52,8 +52,26 @@ pub struct TrialRun {
     pub trial: u32,
     /// The world's name.
     pub world: String,
+    /// Its obstacles, for the path plots.
+    pub obstacles: Vec<mammoth_world::Obstacle>,
+    /// How far the planner's map inflates them (m; sec. 7.1's 10 cm).
+    pub margin: f64,
     /// The run.
     pub result: RunResult,
+}
+
+impl TrialRun {
+    /// Trial `trial`'s run `result` of `scenario`.
+    fn new(trial: u32, scenario: &Scenario, result: RunResult) -> Self {
+        let world = &scenario.world;
+        Self {
+            trial,
+            world: world.name.clone(),
+            obstacles: world.obstacles.clone(),
+            margin: world.planning.as_ref().map_or(0.1, |p| p.obstacle_margin),
+            result,
+        }
+    }
 }
 
 impl TrialRun {
@@ -106,11 +124,7 @@ pub fn run_report(args: &PlanFollowingArgs) -> Result<ExitCode> {
         super::parallel::jobs_or_cores(args.jobs),
         |(trial, scenario)| {
             run(&scenario, &RunOptions::default(), &mut [])
-                .map(|result| TrialRun {
-                    trial,
-                    world: scenario.world.name.clone(),
-                    result,
-                })
+                .map(|result| TrialRun::new(trial, &scenario, result))
                 .with_context(|| scenario.source.display().to_string())
         },
     );
@@ -218,11 +232,7 @@ fn attempts(args: &PlanFollowingArgs, scenarios: &[(u32, Scenario)], n: u64) -> 
                 ..RunOptions::default()
             };
             run(&scenario, &options, &mut [])
-                .map(|result| TrialRun {
-                    trial,
-                    world: scenario.world.name.clone(),
-                    result,
-                })
+                .map(|result| TrialRun::new(trial, &scenario, result))
                 .with_context(|| format!("{} attempt {a}", scenario.source.display()))
         },
     );
