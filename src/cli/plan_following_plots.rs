@@ -51,6 +51,37 @@ pub fn draw_all(dir: &Path, runs: &[TrialRun]) -> Result<()> {
     Ok(())
 }
 
+/// The share of a bar chart's height kept above the tallest bar for a top-right legend of
+/// `entries` rows (about 19 px each in a plotting area of about 420 px).
+fn legend_headroom(entries: usize) -> f64 {
+    1.0 / (1.0 - ((entries as f64 * 19.0 + 20.0) / 420.0).min(0.7) - 0.05)
+}
+
+/// Label category k (of `labels`) under its centre at x = k + 0.5: every one, where the mesh's
+/// own labels fall only where its ticks do.
+fn label_categories(
+    chart: &ChartContext<
+        '_,
+        BitMapBackend<'_>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    labels: &[String],
+    path: &Path,
+) -> Result<()> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let style = ("sans-serif", 14)
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Center, VPos::Top));
+    for (k, label) in labels.iter().enumerate() {
+        let (x, y) = chart.backend_coord(&(k as f64 + 0.5, 0.0));
+        root.draw_text(label, &style, (x, y + 6))
+            .map_err(plot_error(path))?;
+    }
+    Ok(())
+}
+
 /// Fig. 7.4: a bar per trial in each sub-space.
 fn grouped(
     path: &Path,
@@ -64,7 +95,7 @@ fn grouped(
         .flat_map(|i| runs.iter().map(move |r| (r, i)))
         .map(|(r, i)| value(r, i))
         .fold(1e-6, f64::max)
-        * 1.1;
+        * legend_headroom(runs.len());
     let root = BitMapBackend::new(path, (1100, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error(path))?;
     let mut chart = ChartBuilder::on(&root)
@@ -77,15 +108,12 @@ fn grouped(
     chart
         .configure_mesh()
         .disable_x_mesh()
-        .x_labels(11)
-        .x_label_formatter(&|x: &f64| {
-            SubspaceCost::NAMES
-                .get(x.floor() as usize)
-                .map_or(String::new(), |s| s.to_string())
-        })
+        .x_labels(0)
         .y_desc(y_desc)
         .draw()
         .map_err(plot_error(path))?;
+    let names: Vec<String> = SubspaceCost::NAMES.iter().map(|s| s.to_string()).collect();
+    label_categories(&chart, &root, &names, path)?;
     let width = 0.8 / n as f64;
     for (k, r) in runs.iter().enumerate() {
         let c = colour(k);
@@ -98,7 +126,7 @@ fn grouped(
             .label(format!("trial {}", r.trial))
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], c.filled()));
     }
-    legend_and_present(&mut chart, &root, SeriesLabelPosition::MiddleRight, path)
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::UpperRight, path)
 }
 
 /// Stacked bars: `bars` of (label, parts), the parts named by `names`.
@@ -109,14 +137,12 @@ fn stacked(
     names: &[&str],
     bars: &[(String, Vec<f64>)],
 ) -> Result<()> {
-    // The legend sits in the top right above the tallest bar: room for it is kept on the y
-    // axis (a row of about 19 px per name in a plotting area of about 450 px).
-    let legend_share = ((names.len() as f64 * 19.0 + 20.0) / 450.0).min(0.7);
+    // The legend sits in the top right above the tallest bar.
     let y_max = bars
         .iter()
         .map(|(_, v)| v.iter().sum::<f64>())
         .fold(1e-6, f64::max)
-        / (1.0 - legend_share - 0.05);
+        * legend_headroom(names.len());
     let n = bars.len().max(1) as f64;
     let root = BitMapBackend::new(path, (1100, 550)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error(path))?;
@@ -134,20 +160,8 @@ fn stacked(
         .y_desc(y_desc)
         .draw()
         .map_err(plot_error(path))?;
-    // Every bar labelled, under its centre (the mesh's own labels fall where its ticks do).
-    let font = ("sans-serif", 14).into_font();
-    for (k, (label, _)) in bars.iter().enumerate() {
-        let (x, y) = chart.backend_coord(&(k as f64 + 0.5, 0.0));
-        let style = font
-            .clone()
-            .color(&BLACK)
-            .pos(plotters::style::text_anchor::Pos::new(
-                plotters::style::text_anchor::HPos::Center,
-                plotters::style::text_anchor::VPos::Top,
-            ));
-        root.draw_text(label, &style, (x, y + 6))
-            .map_err(plot_error(path))?;
-    }
+    let labels: Vec<String> = bars.iter().map(|b| b.0.clone()).collect();
+    label_categories(&chart, &root, &labels, path)?;
     for (part, name) in names.iter().enumerate() {
         let c = colour(part);
         chart
