@@ -38,7 +38,8 @@ pub struct PlanFollowingArgs {
     pub jobs: Option<u64>,
     /// Make N attempts at each trial, as the rover made 66 at the ten: attempt a plans with
     /// planner seed a and runs with the scenario's seed + a (the sensors' noise), and the
-    /// report gives the outcomes' distribution (`attempts.md`, `attempts.png`). 1 to 1,000.
+    /// report gives the outcomes' distribution (`attempts.md`, `attempts.png`), exiting 0 once
+    /// every attempt has run. 1 to 1,000.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1000))]
     pub attempts: Option<u64>,
     /// Where to write the table, the JSON and the plots.
