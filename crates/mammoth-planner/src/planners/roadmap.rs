@@ -204,9 +204,7 @@ impl<'p> Roadmap<'p> {
         if m == 0 {
             return;
         }
-        let mut todo: Vec<usize> = wanted.into_iter().filter(|&i| !self.found[i]).collect();
-        todo.sort_unstable();
-        todo.dedup();
+        let todo: Vec<usize> = wanted.into_iter().filter(|&i| !self.found[i]).collect();
         let block = (NEIGHBOUR_SLOTS / m).max(1);
         for (b, nodes) in todo.chunks(block).enumerate() {
             if b > 0 && self.deadline.expired() {
@@ -221,16 +219,26 @@ impl<'p> Roadmap<'p> {
         self.m == 0 || self.found[i]
     }
 
+    /// The neighbourhoods of `todo`'s nodes not yet found (a node named twice is found once),
+    /// written straight into the flat arrays.
     fn find_neighbours(&mut self, todo: &[usize]) {
         let m = self.m;
-        let (mut nodes, mut costs) = (vec![0u32; m], vec![0.0; m]);
+        let mut nodes = std::mem::take(&mut self.nodes);
+        let mut costs = std::mem::take(&mut self.costs);
         for &i in todo {
-            self.fill(i, &mut nodes, &mut costs);
-            self.nodes[i * m..(i + 1) * m].copy_from_slice(&nodes);
-            self.costs[i * m..(i + 1) * m].copy_from_slice(&costs);
+            if self.found[i] {
+                continue;
+            }
+            self.fill(
+                i,
+                &mut nodes[i * m..(i + 1) * m],
+                &mut costs[i * m..(i + 1) * m],
+            );
             self.found[i] = true;
+            self.counters.nearest_queries += 1;
         }
-        self.counters.nearest_queries += todo.len() as u64;
+        self.nodes = nodes;
+        self.costs = costs;
     }
 
     /// Number of nodes.
