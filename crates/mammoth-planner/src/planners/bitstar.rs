@@ -59,6 +59,41 @@ struct Search<'p> {
 }
 
 impl<'p> Search<'p> {
+    /// The start as the tree's root and the goal as its first sample.
+    fn new(problem: &'p dyn Problem) -> Self {
+        let mut s = Self {
+            problem,
+            tree: GrowingTree::new(problem, problem.start()),
+            role: vec![Role::Vertex],
+            old: vec![false],
+            expanded: vec![false],
+            queued: vec![Vec::new()],
+            vertex_queue: BinaryHeap::new(),
+            edge_queue: BinaryHeap::new(),
+            failed: HashSet::new(),
+            goal: 0,
+            best: f64::INFINITY,
+        };
+        s.goal = s.add_sample(problem.goal());
+        s
+    }
+
+    /// Add the complete state `x` as a sample; its index.
+    fn add_sample(&mut self, x: &[f64]) -> usize {
+        let i = self.tree.add(x);
+        self.role.push(Role::Sample);
+        self.old.push(false);
+        self.expanded.push(false);
+        self.queued.push(Vec::new());
+        i
+    }
+
+    /// Queue vertex `v` at its key as it stands.
+    fn push_vertex(&mut self, v: usize) {
+        let key = self.vertex_key(v);
+        self.vertex_queue.push(Reverse(Ranked(key, v as u32)));
+    }
+
     /// h^(x): the metric to the goal.
     fn h(&self, i: usize) -> f64 {
         self.problem
@@ -161,8 +196,7 @@ impl<'p> Search<'p> {
                 }
                 self.queued[u] = targets;
             } else {
-                let key = self.vertex_key(u);
-                self.vertex_queue.push(Reverse(Ranked(key, u as u32)));
+                self.push_vertex(u);
             }
         }
     }
@@ -203,24 +237,7 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
     let space = problem.space();
     let d = space.dim();
     let stride = problem.state_len();
-    let mut s = Search {
-        problem,
-        tree: GrowingTree::new(problem, problem.start()),
-        role: vec![Role::Vertex],
-        old: vec![false],
-        expanded: vec![false],
-        queued: vec![Vec::new()],
-        vertex_queue: BinaryHeap::new(),
-        edge_queue: BinaryHeap::new(),
-        failed: HashSet::new(),
-        goal: 1,
-        best: f64::INFINITY,
-    };
-    s.goal = s.tree.add(problem.goal());
-    s.role.push(Role::Sample);
-    s.old.push(false);
-    s.expanded.push(false);
-    s.queued.push(Vec::new());
+    let mut s = Search::new(problem);
     let mut history = Vec::new();
     let mut drawn = 0usize;
     let mut x = vec![0.0; stride];
@@ -246,11 +263,7 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
                     break 'search; // out of time, or nothing can beat the path found
                 }
                 if problem.complete(&mut x, &mut counters) {
-                    s.tree.add(&x);
-                    s.role.push(Role::Sample);
-                    s.old.push(false);
-                    s.expanded.push(false);
-                    s.queued.push(Vec::new());
+                    s.add_sample(&x);
                     added += 1;
                 }
             }
@@ -261,8 +274,7 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
                 s.old[v] = s.role[v] == Role::Vertex;
                 live += usize::from(s.role[v] != Role::Pruned);
                 if s.role[v] == Role::Vertex {
-                    let key = s.vertex_key(v);
-                    s.vertex_queue.push(Reverse(Ranked(key, v as u32)));
+                    s.push_vertex(v);
                 }
             }
             k = k_rrt(d, live as f64);
@@ -315,8 +327,7 @@ pub fn bit_star(problem: &dyn Problem, c: &PlannerConfig) -> PlanOutcome {
         if rewire {
             s.requeue_branch(w);
         } else {
-            let key = s.vertex_key(w);
-            s.vertex_queue.push(Reverse(Ranked(key, w as u32)));
+            s.push_vertex(w);
         }
         if s.tree.cost[s.goal] < s.best {
             s.best = s.tree.cost[s.goal];
