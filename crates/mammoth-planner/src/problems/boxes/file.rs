@@ -192,11 +192,7 @@ impl BoxProblemFile {
             if !problem.space().contains(state) {
                 return Err(error(field, "outside the bounds"));
             }
-            if let Some(j) = self
-                .obstacles
-                .iter()
-                .position(|o| (0..n).all(|i| o.min[i] <= state[i] && state[i] <= o.max[i]))
-            {
+            if let Some(j) = problem.obstacle_at(state) {
                 return Err(error(field, format!("inside obstacles[{j}]")));
             }
         }

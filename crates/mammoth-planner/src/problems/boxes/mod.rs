@@ -118,17 +118,21 @@ impl BoxProblem {
     /// loop).
     pub fn free(&self, p: &[f64]) -> bool {
         let n = self.space.dim();
+        self.space.contains(&p[..n]) && self.obstacle_at(p).is_none()
+    }
+
+    /// The first obstacle (in the file's order) that holds `p`, if any.
+    pub fn obstacle_at(&self, p: &[f64]) -> Option<usize> {
+        let n = self.space.dim();
         let p = &p[..n];
-        self.space.contains(p)
-            && !self
-                .obstacle_min
-                .chunks_exact(n)
-                .zip(self.obstacle_max.chunks_exact(n))
-                .any(|(lo, hi)| {
-                    p.iter()
-                        .zip(lo.iter().zip(hi))
-                        .all(|(&v, (&l, &h))| l <= v && v <= h)
-                })
+        self.obstacle_min
+            .chunks_exact(n)
+            .zip(self.obstacle_max.chunks_exact(n))
+            .position(|(lo, hi)| {
+                p.iter()
+                    .zip(lo.iter().zip(hi))
+                    .all(|(&v, (&l, &h))| l <= v && v <= h)
+            })
     }
 }
 
