@@ -12,17 +12,8 @@ use mammoth_world::{MAX_SAMPLES, MAX_TIME_LIMIT_S, World};
 /// Arguments of `mammoth plan`. Every default comes from the world file's `[planning]`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlanArgs {
-    /// The world file, with a `[planning]` section.
-    #[arg(
-        long,
-        value_name = "FILE",
-        required_unless_present = "problem",
-        conflicts_with = "problem"
-    )]
-    pub world: Option<PathBuf>,
-    /// An abstract problem file (JSON, docs/planning-problems.md) instead of a world.
-    #[arg(long, value_name = "FILE")]
-    pub problem: Option<PathBuf>,
+    #[command(flatten)]
+    pub source: super::problem::Source,
     /// The planner: hbfmt, bfmt, fmt, rrtstar, informed-rrtstar or bitstar.
     #[arg(long, default_value = "hbfmt")]
     pub planner: PlannerKind,
@@ -186,12 +177,9 @@ pub fn request(args: &ProblemArgs) -> PlanRequest {
 
 /// Run `mammoth plan`: exit 0 with a path, 1 without, 2 on bad input.
 pub fn run(args: &PlanArgs) -> Result<ExitCode> {
-    let Some(world_path) = &args.world else {
-        let path = args
-            .problem
-            .as_deref()
-            .expect("clap requires --world or --problem");
-        return run_abstract(args, path);
+    let world_path = match args.source.subject() {
+        super::problem::Subject::World(path) => path,
+        super::problem::Subject::Problem(path) => return run_abstract(args, path),
     };
     let (world, problem, mut config) = problem_and_config(world_path, &args.problem_args)?;
     config.seed = args.seed;

@@ -18,6 +18,7 @@ use super::bench_progress::Progress;
 use super::ompl_log::ompl_log;
 use super::partial_csv::PartialCsv;
 use super::plan::{ProblemArgs, problem_and_config};
+use super::problem::Subject;
 
 /// `mammoth bench ...`.
 #[derive(Debug, clap::Args)]
@@ -40,17 +41,8 @@ pub enum BenchWhat {
 /// Arguments of `mammoth bench planners`.
 #[derive(Debug, clap::Args)]
 pub struct PlannersArgs {
-    /// The world file, with a `[planning]` section.
-    #[arg(
-        long,
-        value_name = "FILE",
-        required_unless_present = "problem",
-        conflicts_with = "problem"
-    )]
-    pub world: Option<PathBuf>,
-    /// An abstract problem file (JSON, docs/planning-problems.md) instead of a world.
-    #[arg(long, value_name = "FILE")]
-    pub problem: Option<PathBuf>,
+    #[command(flatten)]
+    pub source: super::problem::Source,
     /// Planners, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "hbfmt,bfmt,fmt")]
     pub planners: Vec<PlannerKind>,
@@ -172,19 +164,18 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
 fn planners(args: &PlannersArgs) -> Result<ExitCode> {
     // A world's rover problem or an abstract problem, and what its costs are.
     let (name, path, problem, base, unit): (String, _, Box<dyn Problem>, _, _) =
-        match (&args.world, &args.problem) {
-            (Some(world_path), _) => {
+        match args.source.subject() {
+            Subject::World(world_path) => {
                 let (world, problem, base) = problem_and_config(world_path, &args.problem_args)?;
                 let problem = Box::new(problem);
                 (world.name, world_path, problem, base, CostUnit::KiloJoule)
             }
-            (None, Some(path)) => {
+            Subject::Problem(path) => {
                 let problem = super::problem::load(path)?;
                 let base = super::problem::config(&args.problem_args)?;
                 let name = problem.name().to_string();
                 (name, path, Box::new(problem), base, CostUnit::Length)
             }
-            (None, None) => unreachable!("clap requires --world or --problem"),
         };
     let problem = &*problem;
     let mut runs = Vec::new();

@@ -10,6 +10,41 @@ use mammoth_planner::{BoxProblem, BoxProblemFile, PlannerConfig};
 
 use super::plan::ProblemArgs;
 
+/// What `mammoth plan` and `mammoth bench planners` plan in: `--world FILE` or `--problem FILE`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Source {
+    /// The world file, with a `[planning]` section.
+    #[arg(
+        long,
+        value_name = "FILE",
+        required_unless_present = "problem",
+        conflicts_with = "problem"
+    )]
+    pub world: Option<PathBuf>,
+    /// An abstract problem file (JSON, docs/planning-problems.md) instead of a world.
+    #[arg(long, value_name = "FILE")]
+    pub problem: Option<PathBuf>,
+}
+
+/// The file a [`Source`] names.
+pub enum Subject<'a> {
+    /// A world file, planned for the rover.
+    World(&'a Path),
+    /// An abstract problem file.
+    Problem(&'a Path),
+}
+
+impl Source {
+    /// The one file given (clap requires exactly one).
+    pub fn subject(&self) -> Subject<'_> {
+        match (&self.world, &self.problem) {
+            (Some(w), _) => Subject::World(w),
+            (None, Some(p)) => Subject::Problem(p),
+            (None, None) => unreachable!("clap requires --world or --problem"),
+        }
+    }
+}
+
 /// Arguments of `mammoth problem`.
 #[derive(Debug, clap::Args)]
 pub struct ProblemCmdArgs {
