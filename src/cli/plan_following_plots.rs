@@ -226,17 +226,15 @@ fn energy_bars(path: &Path, runs: &[TrialRun]) -> Result<()> {
 
 /// `--attempts`: each trial's share of attempts by outcome, the twin's overall, and the
 /// rover's over the attempts sec. 7.2 classifies.
-pub fn attempts(path: &Path, runs: &[TrialRun], rover: &[(&str, u32); 4]) -> Result<()> {
+pub fn attempts(path: &Path, runs: &[TrialRun]) -> Result<()> {
+    use super::plan_following_report::ROVER_ATTEMPTS as ROVER;
     super::planner_plots::register_font();
-    let names = ["success", "partial", "stopped", "tipped"];
+    let names = ROVER.map(|(o, _)| o.name());
     let share = |mine: &[&TrialRun]| -> Vec<f64> {
-        names
+        ROVER
             .iter()
-            .map(|n| {
-                let k = mine
-                    .iter()
-                    .filter(|r| r.plan().outcome.name() == *n)
-                    .count();
+            .map(|&(o, _)| {
+                let k = mine.iter().filter(|r| r.plan().outcome == o).count();
                 k as f64 / mine.len().max(1) as f64
             })
             .collect()
@@ -251,10 +249,10 @@ pub fn attempts(path: &Path, runs: &[TrialRun], rover: &[(&str, u32); 4]) -> Res
         })
         .collect();
     bars.push(("twin".into(), share(&runs.iter().collect::<Vec<_>>())));
-    let total: u32 = rover.iter().map(|r| r.1).sum();
+    let total: u32 = ROVER.iter().map(|r| r.1).sum();
     bars.push((
         "rover".into(),
-        rover
+        ROVER
             .iter()
             .map(|r| f64::from(r.1) / f64::from(total))
             .collect(),

@@ -190,20 +190,13 @@ pub fn table(runs: &[TrialRun], thesis: &[Option<[f64; 3]>]) -> String {
 
 /// Sec. 7.2's 66 attempts at the ten traverses: 10 succeeded, 7 partly (a corner hit, the
 /// traverse not impeded), 21 were stopped by a collision, 5 tipped over; 9 failed on software
-/// and 2 on the E-STOP remote's battery. The text accounts for 54 of the 66.
-const ROVER_ATTEMPTS: [(&str, u32); 4] = [
-    ("success", 10),
-    ("partial", 7),
-    ("stopped", 21),
-    ("tipped", 5),
-];
-
-/// The outcome classes in the order of the tables and the plot.
-const OUTCOMES: [Outcome; 4] = [
-    Outcome::Success,
-    Outcome::Partial,
-    Outcome::Stopped,
-    Outcome::Tipped,
+/// and 2 on the E-STOP remote's battery. The text accounts for 54 of the 66. The outcome
+/// classes in the order of the tables and the plot.
+pub const ROVER_ATTEMPTS: [(Outcome, u32); 4] = [
+    (Outcome::Success, 10),
+    (Outcome::Partial, 7),
+    (Outcome::Stopped, 21),
+    (Outcome::Tipped, 5),
 ];
 
 /// `--attempts N`: every trial N times, in parallel, and the outcomes' distribution.
@@ -244,7 +237,7 @@ fn attempts(args: &PlanFollowingArgs, scenarios: &[(u32, Scenario)], n: u64) -> 
         &args.out.join("attempts.json"),
         runs.iter().map(|r| &r.result),
     )?;
-    super::plan_following_plots::attempts(&args.out.join("attempts.png"), &runs, &ROVER_ATTEMPTS)?;
+    super::plan_following_plots::attempts(&args.out.join("attempts.png"), &runs)?;
     print!("{table}");
     println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)
@@ -275,7 +268,7 @@ pub fn attempts_table(runs: &[TrialRun], n: u64) -> String {
             (Some(lo), Some(hi)) => format!("{:.3} ({lo:.3}-{hi:.3})", ratios[ratios.len() / 2]),
             _ => "-".into(),
         };
-        let [a, b, c, d] = OUTCOMES.map(count);
+        let [a, b, c, d] = ROVER_ATTEMPTS.map(|(o, _)| count(o));
         format!(
             "| {label} | {a} | {b} | {c} | {d} | {:.0} % | {work} |\n",
             100.0 * a as f64 / mine.len().max(1) as f64
