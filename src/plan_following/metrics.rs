@@ -212,17 +212,11 @@ pub const TIP_CYCLES: u32 = 3;
 pub const TIP_ATTITUDE_DEG: f64 = 35.0;
 
 /// The body's true height above the plane of the wheels on the ground, as the estimator's
-/// clearance is from the joints: the body's height less the mean height of their contacts.
+/// clearance is from the joints: the body's height less the mean height of their contacts
+/// (the estimator's own [`clearance`](mammoth_control::estimator::clearance), on frames in I).
 fn true_clearance(view: &CycleView) -> f64 {
-    let frames = &view.evaluation.frames;
-    let n = view.contacts.len().max(1) as f64;
-    let mean = view
-        .contacts
-        .iter()
-        .map(|leg| frames.legs[leg].contact.position.z)
-        .sum::<f64>()
-        / n;
-    view.state.pose.position.z - mean
+    view.state.pose.position.z
+        + mammoth_control::estimator::clearance(&view.evaluation.frames, view.contacts)
 }
 
 /// A joint that has moved this far (rad), or the body this far (m), has started the traverse.
