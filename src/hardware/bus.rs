@@ -5,7 +5,8 @@
 //!   125 ms, positions and velocities come back every 125 ms, temperature, current and voltage
 //!   every 250 ms;
 //! - the linear actuator manager takes the thighs' goals and broadcasts their state at 10 Hz;
-//! - the IMU streams at 50 Hz and the localisation at 10 Hz;
+//! - the IMU streams at 50 Hz; the localisation solves a fix from an image at 10 Hz and sends it
+//!   [`LATENCY`] later, stamped with the image's time, unless too few markers were seen;
 //! - the RGB-D camera, when fitted, sends a depth frame at 30 Hz, in fragments.
 //!
 //! A watchdog in the managers stops the rover (wheels to zero, every joint held where it is)
@@ -13,7 +14,7 @@
 //! and `mammoth serve`.
 
 use mammoth_control::messages::{
-    LINEAR_COUNT, LinearActuatorCommand, LinearSensor, ROTARY_COUNT, RotaryCommand,
+    LINEAR_COUNT, LinearActuatorCommand, LinearSensor, PoseSample, ROTARY_COUNT, RotaryCommand,
 };
 use mammoth_control::protocol::{Body, DEPTH_PERIOD, Kind, Mobility, Status, fragments};
 use mammoth_kinematics::LEG_COUNT;
@@ -24,7 +25,7 @@ use crate::twin::actuators::dxl_pro::DxlCommand;
 use crate::twin::actuators::linear_actuator::LinearCommand;
 use crate::twin::depth_camera::TwinCamera;
 use crate::twin::physics_world::PHYSICS_DT;
-use crate::twin::sensors::{BodySensors, SensorNoise};
+use crate::twin::sensors::{BodySensors, LATENCY, SensorNoise};
 use crate::twin::{ActuatorId, Twin};
 
 pub use mammoth_control::protocol::{
@@ -72,6 +73,8 @@ pub struct HardwareBus {
     watchdog_tripped: bool,
     step: u64,
     dropouts: Vec<(Kind, f64)>,
+    /// Localisation fixes solved and not yet delivered, oldest first, with their due time (s).
+    fixes_in_flight: std::collections::VecDeque<(f64, PoseSample)>,
     camera: Option<TwinCamera>,
     depth_frames: u64,
 }
@@ -95,6 +98,7 @@ impl HardwareBus {
             watchdog_tripped: false,
             step,
             dropouts: Vec::new(),
+            fixes_in_flight: std::collections::VecDeque::new(),
             camera: None,
             depth_frames: 0,
         }
@@ -190,11 +194,14 @@ impl HardwareBus {
                 let p = self.reading(Body::Imu(s));
                 self.emit(out, p);
             }
-            if k.is_multiple_of(localisation) {
-                let s = self.sensors.localisation(&self.twin, &mut self.rng);
-                let p = self.reading(Body::Localisation(s));
-                self.emit(out, p);
+            // An image taken in a dropout gives no fix, even one that would arrive after it.
+            if k.is_multiple_of(localisation)
+                && !self.dropping(Kind::Localisation)
+                && let Some(s) = self.sensors.localisation(&self.twin, &mut self.rng)
+            {
+                self.fixes_in_flight.push_back((s.stamp + LATENCY, s));
             }
+            self.deliver_fixes(out);
             self.depth_frame(out);
             self.twin.step();
             self.step += 1;
@@ -220,15 +227,35 @@ impl HardwareBus {
     }
 
     /// Send `reading` unless its stream is dropped out.
-    fn emit(&self, out: &mut Vec<Reading>, reading: Reading) {
+    /// Whether messages of `kind` are in a dropout now.
+    fn dropping(&self, kind: Kind) -> bool {
         let t = self.twin.time();
-        let kind = reading.body.kind();
-        if !self
-            .dropouts
+        self.dropouts
             .iter()
             .any(|(k, until)| *k == kind && t < *until)
-        {
+    }
+
+    fn emit(&self, out: &mut Vec<Reading>, reading: Reading) {
+        if !self.dropping(reading.body.kind()) {
             out.push(reading);
+        }
+    }
+
+    /// Send the fixes due by now, each stamped with its image's time.
+    fn deliver_fixes(&mut self, out: &mut Vec<Reading>) {
+        let now = self.twin.time();
+        while let Some(&(due, fix)) = self.fixes_in_flight.front() {
+            if due > now + 0.5 * PHYSICS_DT {
+                break;
+            }
+            self.fixes_in_flight.pop_front();
+            self.emit(
+                out,
+                Reading {
+                    stamp: fix.stamp,
+                    body: Body::Localisation(fix),
+                },
+            );
         }
     }
 

@@ -18,6 +18,6 @@ pub mod plan_file;
 pub mod planning;
 pub mod work;
 
-pub use metrics::{FollowMeter, Outcome, PlanFollowingMetrics};
+pub use metrics::{FollowMeter, GOAL_TRUTH_MARGIN, Outcome, PlanFollowingMetrics};
 pub use plan_file::{CostSplit, PlanFile, PlanFileError, PlanWaypoint, path_matrix};
 pub use planning::{FIXABLE, PlanRequest, PlanningError, fixed_dimension};

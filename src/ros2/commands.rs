@@ -231,6 +231,7 @@ mod tests {
             clearance: 0.7,
             thigh_forces: [0.0; LEG_COUNT],
             position_sigma: 0.05,
+            yaw_sigma: 0.02,
             time: 0.0,
         }
     }

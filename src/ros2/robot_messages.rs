@@ -127,8 +127,9 @@ fn body_twist(r: &Matrix3<f64>, velocity: &Vector3<f64>, omega: &Vector3<f64>) -
     }
 }
 
-/// The estimator's odometry at `t` (s): the pose in [`ODOM_FRAME`] with its horizontal sigma,
-/// the twist in the body frame from its body rates (Euler rates to omega by eq. A.8).
+/// The estimator's odometry at `t` (s): the pose in [`ODOM_FRAME`] with its position and yaw
+/// sigmas and the IMU's tilt noise, the twist in the body frame from its body rates (Euler rates
+/// to omega by eq. A.8).
 pub fn estimated_odometry(estimate: &Estimate, noise: &SensorNoise, t: f64) -> Odometry {
     let pose = &estimate.state.pose;
     let iso = pose_isometry(pose);
@@ -137,7 +138,8 @@ pub fn estimated_odometry(estimate: &Estimate, noise: &SensorNoise, t: f64) -> O
     let omega =
         euler_rate_matrix(pose.roll, pose.pitch) * Vector3::new(rates[3], rates[4], rates[5]);
     let s2 = estimate.position_sigma.powi(2);
-    let a2 = noise.localisation_angle.powi(2);
+    let t2 = noise.imu_tilt.powi(2);
+    let y2 = estimate.yaw_sigma.powi(2);
     Odometry {
         header: Header::new(t, ODOM_FRAME),
         child_frame_id: BASE_FRAME.to_owned(),
@@ -146,7 +148,7 @@ pub fn estimated_odometry(estimate: &Estimate, noise: &SensorNoise, t: f64) -> O
                 position: iso.translation.vector.into(),
                 orientation: iso.rotation.into(),
             },
-            covariance: Covariance6::diagonal([s2, s2, s2, a2, a2, a2]),
+            covariance: Covariance6::diagonal([s2, s2, s2, t2, t2, y2]),
         },
         twist: TwistWithCovariance {
             twist: body_twist(&pose.rotation(), &v, &omega),
@@ -344,6 +346,7 @@ mod tests {
             clearance: 0.7,
             thigh_forces: [0.0; LEG_COUNT],
             position_sigma: 0.05,
+            yaw_sigma: 0.02,
             time: 3.0,
         };
         // Moving along +y of I at 0.1 m/s, turning at 0.2 rad/s.

@@ -2,6 +2,7 @@
 //! refused everywhere), every pose against the world and the joint limits, before anything runs.
 //! An error names the field (`task.timeline[2].hip_rate_dps`) and where it is in the file.
 
+use mammoth_control::estimator::{EstimatorConfig, Fusion};
 use mammoth_control::mobility_modes::{Extent, Inchworming, MobilityMode, Rowing, rowing};
 use mammoth_control::path_follower::{FollowerConfig, Waypoint};
 use mammoth_control::{ControllerConfig, DXL_NO_LOAD_SPEED};
@@ -149,8 +150,16 @@ pub(crate) fn duration(d: &Spanned<f64>) -> Checked<f64> {
 }
 
 /// The controller's settings over its defaults.
-pub(crate) fn controller(file: Option<&Spanned<ControllerFile>>) -> Checked<ControllerConfig> {
+/// The controller's configuration; a plan task's estimator fuses the localisation as the rover's
+/// did in ch. 7 unless the file says otherwise.
+pub(crate) fn controller(
+    file: Option<&Spanned<ControllerFile>>,
+    task: &TaskSpec,
+) -> Checked<ControllerConfig> {
     let mut c = ControllerConfig::default();
+    if matches!(task, TaskSpec::Plan(_)) {
+        c.estimator = EstimatorConfig::of(Fusion::RoverEkf);
+    }
     let Some(spanned) = file else {
         return Ok(c);
     };
@@ -196,6 +205,19 @@ pub(crate) fn controller(file: Option<&Spanned<ControllerFile>>) -> Checked<Cont
                 .get_ref()
                 .parse()
                 .map_err(|m: String| Bad::new("controller.thigh_control", m).at(name))?;
+        }
+        if let Some(name) = &f.localisation_fusion {
+            let fusion = Fusion::from_name(name.get_ref()).ok_or_else(|| {
+                Bad::new(
+                    "controller.localisation_fusion",
+                    format!(
+                        "no fusion `{}`: rover_ekf or odometry_weighted",
+                        name.get_ref()
+                    ),
+                )
+                .at(name)
+            })?;
+            c.estimator = EstimatorConfig::of(fusion);
         }
         Ok(())
     })())?;
@@ -624,8 +646,8 @@ pub(crate) fn sensors(
     (|| -> Checked<()> {
         if let Some(k) = f.localisation_noise_scale {
             let k = in_range("sensors.localisation_noise_scale", k, 0.0, 10.0, "x")?;
-            n.localisation *= k;
-            n.localisation_angle *= k;
+            n.localisation.marker *= k;
+            n.localisation.tilt *= k;
         }
         if let Some(k) = f.imu_noise_scale {
             let k = in_range("sensors.imu_noise_scale", k, 0.0, 10.0, "x")?;

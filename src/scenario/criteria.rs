@@ -109,6 +109,14 @@ pub const SUSPENSION_WHEEL_METRICS: &[&str] = &[
 /// The scalars a run on deformable soil adds ([`super::soil_metrics::SoilMetrics`]).
 pub const SOIL_METRICS: &[&str] = &["wheel_slip_mean", "sinkage_mean_m", "sinkage_max_m"];
 
+/// The scalars of the localisation in-process ([`super::localisation_metrics`]).
+pub const LOCALISATION_METRICS: &[&str] = &[
+    "localisation_error_rms_m",
+    "localisation_error_max_m",
+    "localisation_yaw_error_rms_deg",
+    "localisation_fix_gap_max_s",
+];
+
 /// Whether `metric` names one wheel of a per-wheel metric: `PREFIX.leg1` .. `PREFIX.leg4`.
 fn per_wheel(metric: &str, prefix: &str) -> bool {
     metric
@@ -141,6 +149,7 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
         || per_wheel(metric, "slip_m.")
         || SUSPENSION_METRICS.contains(&metric)
         || SOIL_METRICS.contains(&metric)
+        || LOCALISATION_METRICS.contains(&metric)
         || SUSPENSION_WHEEL_METRICS
             .iter()
             .any(|prefix| per_wheel(metric, prefix))
@@ -151,7 +160,8 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
             "unknown metric `{metric}`; known: {}, energy_j.leg1_hip .. energy_j.leg4_wheel; \
              for a plan task {}, nrmse.SUBSPACE and rmse_j.SUBSPACE (translation, z, yaw, \
              q_h1 .. q_u4); for rowing and inchworming {}, slip_m.leg1 .. slip_m.leg4; for \
-             the suspension {}, and per wheel .leg1 .. .leg4 of {}; on deformable soil {}",
+             the suspension {}, and per wheel .leg1 .. .leg4 of {}; on deformable soil {}; \
+             in-process {}",
             METRICS.join(", "),
             plan.join(", "),
             MODE_METRICS.join(", "),
@@ -161,7 +171,8 @@ pub fn parse_criterion(text: &str) -> Result<Criterion, String> {
                 .map(|p| p.trim_end_matches('.'))
                 .collect::<Vec<_>>()
                 .join(", "),
-            SOIL_METRICS.join(", ")
+            SOIL_METRICS.join(", "),
+            LOCALISATION_METRICS.join(", ")
         ));
     }
     let op = match op {

@@ -17,6 +17,10 @@ pub(crate) struct ScenarioFile {
     /// The soil, in place of the world's: a table like a world file's `[soil]`.
     #[serde(default)]
     pub soil: Option<Spanned<toml::Value>>,
+    /// The localisation's ceiling, in place of the world's: a table like a world file's
+    /// `[ceiling]`.
+    #[serde(default)]
+    pub ceiling: Option<Spanned<toml::Value>>,
     pub seed: Option<u64>,
     pub duration_s: Spanned<f64>,
     pub link: Option<Spanned<String>>,
@@ -87,6 +91,9 @@ pub(crate) struct ControllerFile {
     pub icp: Option<bool>,
     /// How the thighs are driven: `constant_speed`, `pwm_limited` or `synchronised`.
     pub thigh_control: Option<Spanned<String>>,
+    /// How the estimator fuses the localisation: `rover_ekf` (a plan task's default) or
+    /// `odometry_weighted` (every other task's).
+    pub localisation_fusion: Option<Spanned<String>>,
 }
 
 /// The RGB-D camera on the mast: fitted by a `[camera]` section or by a suspension task.

@@ -12,6 +12,7 @@ use mammoth_control::validation_trials::{Segment, Targets, expected_heading, seg
 use mammoth_kinematics::{BodyPose, LEG_COUNT};
 use serde::Serialize;
 
+use super::localisation_metrics::{LocalisationMeter, LocalisationMetrics};
 use super::mobility_metrics::{ModeMeter, ModeMetrics};
 use super::run_loop::CycleView;
 use super::soil_metrics::{SoilMeter, SoilMetrics};
@@ -99,6 +100,9 @@ pub struct Metrics {
     /// The soil's measurements, where a wheel met deformable soil in-process.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub soil: Option<SoilMetrics>,
+    /// The estimate against the truth and the fixes received, in-process.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub localisation: Option<LocalisationMetrics>,
 }
 
 impl Metrics {
@@ -115,6 +119,9 @@ impl Metrics {
         }
         if let Some(v) = self.soil.as_ref().and_then(|s| s.value(name)) {
             return v;
+        }
+        if name.starts_with("localisation_") {
+            return self.localisation.as_ref()?.value(name);
         }
         if let Some(leg) = name.strip_prefix("slip_m.") {
             return self.mobility.as_ref()?.slip_m.get(leg).copied();
@@ -170,6 +177,7 @@ pub struct Meter {
     mode: Option<ModeMeter>,
     suspension: Option<SuspensionMeter>,
     soil: SoilMeter,
+    localisation: LocalisationMeter,
 }
 
 impl Meter {
@@ -209,6 +217,7 @@ impl Meter {
                 _ => None,
             },
             soil: SoilMeter::default(),
+            localisation: LocalisationMeter::default(),
             targets,
             goal,
             start: None,
@@ -281,6 +290,7 @@ impl Meter {
             s.observe(view);
         }
         self.soil.observe(view);
+        self.localisation.observe(view);
     }
 
     /// Whether a plan task has ended: its goal reached or its follower stopped.
@@ -355,6 +365,7 @@ impl Meter {
             mobility,
             suspension: self.suspension.as_ref().map(SuspensionMeter::finish),
             soil: self.soil.finish(),
+            localisation: self.localisation.finish(),
             energy_per_distance_kj_m: (along > 0.01 && !energy_j.is_empty())
                 .then(|| energy_j_total / 1e3 / along),
             source,

@@ -14,6 +14,7 @@ mod check_plan;
 pub mod criteria;
 mod file;
 pub mod link_spec;
+pub mod localisation_metrics;
 pub mod metrics;
 pub mod mobility_metrics;
 pub mod run_loop;
@@ -232,6 +233,13 @@ impl Scenario {
                 mammoth_world::SoilMap::from_table(soil.get_ref().clone(), &world.extent())
                     .map_err(|(field, message)| fail(Some(soil.span().start), &field, message))?;
         }
+        if let Some(ceiling) = &file.ceiling {
+            world.ceiling =
+                mammoth_world::Ceiling::from_table(ceiling.get_ref().clone(), &world.extent())
+                    .map_err(|(field, message)| {
+                        fail(Some(ceiling.span().start), &field, message)
+                    })?;
+        }
         let duration = check::duration(&file.duration_s).map_err(bad)?;
         let link = match &file.link {
             None => LinkSpec::InProcess,
@@ -243,8 +251,8 @@ impl Scenario {
         let rover = check::rover(file.rover.as_ref()).map_err(bad)?;
         let g = &rover.geometry;
         let start = check::start(&file.start, &world, g).map_err(bad)?;
-        let controller = check::controller(file.controller.as_ref()).map_err(bad)?;
         let task = check::task(&file.task, &world, g, duration, path).map_err(bad)?;
+        let controller = check::controller(file.controller.as_ref(), &task).map_err(bad)?;
         let camera = check::camera(file.camera.as_ref(), &task).map_err(bad)?;
         let sensor_noise = check::sensors(file.sensors.as_ref()).map_err(bad)?;
         let mut faults = Vec::new();

@@ -6,12 +6,13 @@
 //!   limits); [`urdf_writer::urdf`] writes the URDF from it, [`RobotDescription`] reads one back.
 //! - [`physics_world`] and [`rapier_rover`]: the rapier world and the URDF as a multibody in it.
 //! - [`actuators`]: the DXL-Pro servos, the ballscrew thighs and the power bus.
-//! - [`sensors`]: the IMU and the localisation; [`depth_camera`]: the RGB-D camera on the mast.
+//! - [`sensors`]: the IMU and the localisation ([`fiducial_localisation`]); [`depth_camera`]: the RGB-D camera on the mast.
 //! - [`Twin`]: all of it stepped at 500 Hz from a [`StartState`].
 
 pub mod actuators;
 pub mod depth_camera;
 mod digital_twin;
+pub mod fiducial_localisation;
 pub mod physics_world;
 pub mod rapier_rover;
 pub mod robot_description;

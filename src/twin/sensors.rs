@@ -1,16 +1,18 @@
-//! The body sensors of sec. 3.2.4: the VN-200 IMU and the ceiling-fiducial localisation.
-//! Rates are not in the thesis: 50 Hz for the IMU and 10 Hz for the localisation are chosen.
+//! The body sensors of sec. 3.2.4: the VN-200 IMU and the ceiling-fiducial localisation
+//! ([`crate::twin::fiducial_localisation`]). Rates are not in the thesis: 50 Hz for the IMU and
+//! 10 Hz for the localisation are chosen.
 
 use mammoth_control::messages::{ImuSample, PoseSample};
-use mammoth_kinematics::BodyPose;
 use nalgebra::Vector3;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use crate::twin::Twin;
+use crate::twin::fiducial_localisation::{self, FixNoise};
 use crate::twin::physics_world::GRAVITY;
 
+pub use crate::twin::fiducial_localisation::LATENCY;
 pub use mammoth_control::protocol::{IMU_PERIOD, LOCALISATION_PERIOD};
 
 /// Noise of the sensors (standard deviations).
@@ -24,10 +26,8 @@ pub struct SensorNoise {
     pub gyro: f64,
     /// Accelerometer (m/s^2).
     pub accelerometer: f64,
-    /// Localisation translation per axis (m): +-10 cm is 2 sigma.
-    pub localisation: f64,
-    /// Localisation attitude (rad).
-    pub localisation_angle: f64,
+    /// The fiducial localisation's errors.
+    pub localisation: FixNoise,
 }
 
 impl Default for SensorNoise {
@@ -37,8 +37,7 @@ impl Default for SensorNoise {
             imu_yaw: 1.0f64.to_radians(),
             gyro: 0.003,
             accelerometer: 0.02,
-            localisation: mammoth_control::LOCALISATION_SIGMA,
-            localisation_angle: 1.0f64.to_radians(),
+            localisation: FixNoise::default(),
         }
     }
 }
@@ -76,8 +75,8 @@ impl BodySensors {
             &mut n.imu_yaw,
             &mut n.gyro,
             &mut n.accelerometer,
-            &mut n.localisation,
-            &mut n.localisation_angle,
+            &mut n.localisation.marker,
+            &mut n.localisation.tilt,
         ] {
             *v *= factor;
         }
@@ -114,22 +113,16 @@ impl BodySensors {
         s
     }
 
-    /// A localisation fix of the twin now.
-    pub fn localisation(&self, twin: &Twin, rng: &mut ChaCha8Rng) -> PoseSample {
-        let n = self.noise;
-        let BodyPose {
-            position,
-            roll,
-            pitch,
-            yaw,
-        } = twin.body_pose();
-        PoseSample {
-            position: [0, 1, 2].map(|k| {
-                let bias = self.localisation_bias.get(k).copied().unwrap_or(0.0);
-                position[k] + bias + n.localisation * normal(rng)
-            }),
-            attitude: [roll, pitch, yaw].map(|a| a + n.localisation_angle * normal(rng)),
-            stamp: twin.time(),
-        }
+    /// The localisation fix solved from an image of the ceiling taken now, if enough markers
+    /// are seen; it is to be delivered [`LATENCY`] later.
+    pub fn localisation(&self, twin: &Twin, rng: &mut ChaCha8Rng) -> Option<PoseSample> {
+        fiducial_localisation::fix(
+            &twin.world().ceiling,
+            &self.noise.localisation,
+            &twin.body_pose(),
+            self.localisation_bias,
+            twin.time(),
+            rng,
+        )
     }
 }

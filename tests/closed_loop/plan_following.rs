@@ -3,7 +3,7 @@
 //! the run's metrics come from the twin's truth: work by sub-space, eq. 7.1 against the plan,
 //! electrical energy, contacts and the outcome. A stuck hip spoils the same run.
 
-use mammoth::plan_following::Outcome;
+use mammoth::plan_following::{GOAL_TRUTH_MARGIN, Outcome};
 use mammoth::scenario::{CycleView, Observer, RunOptions, Scenario, prepare, run};
 use mammoth::scenario::{Fault, FaultKind};
 use mammoth::twin::{ActuatorId, ActuatorRole};
@@ -115,7 +115,7 @@ fn a_goal_reached_only_by_the_estimate_is_not_a_success() {
     };
     let (ok, ok_error, _, ok_passed, end) = outcome(&good);
     assert_eq!(ok, Outcome::Success);
-    assert!(ok_error.unwrap() <= 0.05);
+    assert!(ok_error.unwrap() <= 0.05 + GOAL_TRUTH_MARGIN);
     assert!(ok_passed);
     let mut biased = good.clone();
     biased.faults = vec![Fault {

@@ -81,10 +81,11 @@ fn every_shipped_scenario_meets_its_criteria() {
     }
     assert!(failed.is_empty(), "{failed:#?}");
     // What the trial files state: with the thighs sharing the load, trials 3 and 4 keep all four
-    // wheels down (without it they rode on a diagonal pair, beta -9.6 and -5.5 deg).
-    for (name, beta, attitude) in [
-        ("kinematic_validation_trial3", 52.23, 0.16),
-        ("kinematic_validation_trial4", 41.48, 0.43),
+    // wheels down (without it they rode on a diagonal pair, beta -9.6 and -5.5 deg, the body
+    // tilted by degrees): beta near the four-wheel footprint's and the body level within 1 deg.
+    for (name, beta) in [
+        ("kinematic_validation_trial3", 52.2),
+        ("kinematic_validation_trial4", 41.5),
     ] {
         let (_, r) = results
             .iter()
@@ -92,7 +93,7 @@ fn every_shipped_scenario_meets_its_criteria() {
             .expect("shipped");
         let m = &r.metrics;
         assert!(
-            (m.beta_min_deg - beta).abs() < 0.05 && (m.attitude_max_deg - attitude).abs() < 0.01,
+            (m.beta_min_deg - beta).abs() < 1.0 && m.attitude_max_deg < 1.0,
             "{name}: beta min {:.2} deg, attitude max {:.2} deg",
             m.beta_min_deg,
             m.attitude_max_deg

@@ -217,14 +217,14 @@ fn the_shipped_sweeps_load_with_every_point_checked() {
             ("trial56_localisation.toml".to_string(), 60)
         ]
     );
-    // The localisation sweep's field scales the twin's fixes: sigma 5 cm at 1.
+    // The localisation sweep's field scales the twin's fixes: 0.15 m a marker at 1.
     let s = mammoth::scenario::Scenario::from_toml(
         "name = \"n\"\nduration_s = 1.0\n[start]\nposition = [4.5, 4.0]\n[task]\nkind = \"hold\"\n\
          [sensors]\nlocalisation_noise_scale = 2.0\n",
         "n.toml",
     )
     .unwrap();
-    assert!((s.sensor_noise.localisation - 0.1).abs() < 1e-12);
+    assert!((s.sensor_noise.localisation.marker - 0.3).abs() < 1e-12);
 }
 
 #[test]
@@ -292,4 +292,48 @@ fn the_localisation_sweep_shortened_classifies_every_traverse() {
             "{r}"
         );
     }
+}
+
+/// Part of the localisation's model (docs/localisation.md): glare over a tight gate, where a
+/// marker is seen a quarter as often, leaves fewer and worse fixes and makes the same traverse
+/// fail more often than under a clean ceiling. `tests/data/gate_glare_sweep.toml`: eight seeds
+/// at each of the two.
+#[test]
+fn a_noisier_localisation_region_makes_a_tight_pass_fail_more_often() {
+    let dir = std::env::temp_dir().join(format!("mammoth-sweeps-{}-glare", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gate_glare_sweep.toml");
+    let o = mammoth(&["sweep", s(&file), "--out", s(&dir), "--jobs", "2"]);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", text(&o));
+    let m = mammoth(&["sweep", "merge", s(&dir)]);
+    assert!(m.status.success(), "{}", text(&m));
+    let csv = std::fs::read_to_string(dir.join("cases.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (detection, outcome, gap) = (
+        column("ceiling.glare.0.detection"),
+        column("plan_following.outcome"),
+        column("localisation_fix_gap_max_s"),
+    );
+    // (successes, longest gap between fixes) under the clean ceiling and under the glare.
+    let mut arms = [(0, 0.0f64); 2];
+    for line in lines {
+        let v: Vec<&str> = line.split(',').collect();
+        let arm = usize::from(v[detection] != "1.0");
+        arms[arm].0 += usize::from(v[outcome] == "success");
+        arms[arm].1 = arms[arm].1.max(v[gap].parse().unwrap());
+    }
+    println!("clean: {:?}, glare: {:?}", arms[0], arms[1]);
+    let ([clean, glare], [clean_gap, glare_gap]) = ([arms[0].0, arms[1].0], [arms[0].1, arms[1].1]);
+    assert!(
+        glare < clean,
+        "{glare} of 8 succeed under glare, {clean} clean"
+    );
+    assert!(clean >= 6, "the clean gate is passable: {clean} of 8");
+    // The mechanism: under the glare too few markers are seen for a fix at times.
+    assert!(
+        clean_gap < 0.3 && glare_gap > 0.5,
+        "{clean_gap} s, {glare_gap} s"
+    );
 }

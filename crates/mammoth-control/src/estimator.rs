@@ -1,7 +1,10 @@
 //! The rover state estimate (sec. 3.3.2): joints from the encoders and potentiometers, attitude
-//! from the IMU, and the body position from wheel odometry (eq. 4.20) fused with the ceiling
-//! localisation (+-10 cm) by a Kalman filter per axis; yaw from the gyro corrected towards the
-//! localisation's yaw.
+//! from the IMU, and the body position and yaw from wheel odometry (eq. 4.20) and the gyro fused
+//! with the ceiling localisation's fixes: a Kalman filter per axis, each fix weighted by the
+//! uncertainty it reports and a late fix corrected as if it were current (robot_localization's
+//! default, `smooth_lagged_data: false`). Its process noise is a [`Fusion`]: for plan following
+//! the rover's robot_localization EKF (sec. 3.3.2), which trusts a fix far more than the
+//! odometry, so that the estimate keeps the fixes' jitter (Fig. 7.7a's "jagged" path).
 
 use mammoth_kinematics::{
     BodyPose, ContactSet, LEG_COUNT, LegJoints, RoverFrames, RoverGeometry, RoverState,
@@ -12,29 +15,78 @@ use nalgebra::{Vector3, Vector4, Vector6};
 use crate::actuators::ActuatorRole;
 use crate::messages::{SensorFrame, rotary_index};
 
+/// Which tuning the filter has: how far it trusts a fix against the odometry and the gyro.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fusion {
+    /// The rover's plan-following fusion (ch. 7): robot_localization's EKF with its shipped
+    /// process noise, which follows each fix closely and keeps its jitter.
+    RoverEkf,
+    /// Odometry and gyro weighted heavily, fixes only pulling slowly: where the thesis had no
+    /// fused localisation in the loop (sec. 5.1-5.3: an operator judging the targets,
+    /// open-loop manoeuvres, the RGB-D sensor's odometry), this stands in for what they had.
+    OdometryWeighted,
+}
+
+impl Fusion {
+    /// Its name in scenario files: `rover_ekf` or `odometry_weighted`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::RoverEkf => "rover_ekf",
+            Self::OdometryWeighted => "odometry_weighted",
+        }
+    }
+
+    /// The fusion of that name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Self::RoverEkf, Self::OdometryWeighted]
+            .into_iter()
+            .find(|f| f.name() == name)
+    }
+}
+
 /// Noise figures the filter trusts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EstimatorConfig {
-    /// Standard deviation of a localisation fix per axis (m): +-10 cm at 2 sigma.
-    pub localisation_sigma: f64,
-    /// Random walk of odometry per axis (m/sqrt(s)).
-    pub odometry_sigma: f64,
-    /// Time constant of the yaw correction towards the localisation (s).
-    pub yaw_time_constant: f64,
+    /// Process noise of x and y (m^2/s).
+    pub position_process_noise: f64,
+    /// Process noise of z (m^2/s).
+    pub height_process_noise: f64,
+    /// Process noise of yaw (rad^2/s).
+    pub yaw_process_noise: f64,
     /// Time constant of the thigh-rate filter (s).
     pub thigh_rate_time_constant: f64,
 }
 
-impl Default for EstimatorConfig {
-    fn default() -> Self {
+impl EstimatorConfig {
+    /// The tuning of `fusion`:
+    ///
+    /// - [`Fusion::RoverEkf`]: robot_localization's `params/ekf.yaml` defaults, 0.05 m^2/s for x
+    ///   and y, 0.06 for z and 0.06 rad^2/s for yaw (the rover's own values are not in the
+    ///   thesis);
+    /// - [`Fusion::OdometryWeighted`]: odometry drifting 1 cm/sqrt(s) (assumed) and yaw as the
+    ///   VN-200's gyro drifts, its 0.003 rad/s noise at 50 Hz: 4.2e-4 rad/sqrt(s).
+    pub fn of(fusion: Fusion) -> Self {
+        let (position, height, yaw) = match fusion {
+            Fusion::RoverEkf => (0.05, 0.06, 0.06),
+            Fusion::OdometryWeighted => (1e-4, 1e-4, 0.003f64.powi(2) * 0.02),
+        };
         Self {
-            localisation_sigma: crate::LOCALISATION_SIGMA,
-            odometry_sigma: 0.01,
-            yaw_time_constant: 5.0,
+            position_process_noise: position,
+            height_process_noise: height,
+            yaw_process_noise: yaw,
             thigh_rate_time_constant: 0.3,
         }
     }
 }
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        Self::of(Fusion::OdometryWeighted)
+    }
+}
+
+/// The least uncertainty a fix may claim (m or rad), against a zero in a packet.
+const MIN_FIX_SIGMA: f64 = 1e-3;
 
 /// A one-dimensional Kalman filter: a position predicted by a velocity and corrected by fixes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,16 +96,23 @@ struct Axis {
 }
 
 impl Axis {
-    fn predict(&mut self, rate: f64, dt: f64, sigma: f64) {
+    /// Move by `rate` for `dt` s, the variance growing by `process_noise` (per s) times `dt`.
+    fn predict(&mut self, rate: f64, dt: f64, process_noise: f64) {
         self.value += rate * dt;
-        self.variance += sigma * sigma * dt;
+        self.variance += process_noise * dt;
+    }
+
+    /// Correct towards `measured`, of standard deviation `sigma`; `innovation` gives the
+    /// difference (for an angle, wrapped).
+    fn correct_with(&mut self, measured: f64, sigma: f64, innovation: impl Fn(f64, f64) -> f64) {
+        let r = sigma.max(MIN_FIX_SIGMA).powi(2);
+        let k = self.variance / (self.variance + r);
+        self.value += k * innovation(measured, self.value);
+        self.variance *= 1.0 - k;
     }
 
     fn correct(&mut self, measured: f64, sigma: f64) {
-        let r = sigma * sigma;
-        let k = self.variance / (self.variance + r);
-        self.value += k * (measured - self.value);
-        self.variance *= 1.0 - k;
+        self.correct_with(measured, sigma, |m, v| m - v);
     }
 }
 
@@ -74,6 +133,8 @@ pub struct Estimate {
     pub thigh_forces: [f64; LEG_COUNT],
     /// Standard deviation of the horizontal position estimate (m).
     pub position_sigma: f64,
+    /// Standard deviation of the yaw estimate (rad).
+    pub yaw_sigma: f64,
     /// Time of the estimate (s).
     pub time: f64,
 }
@@ -95,7 +156,7 @@ pub struct Estimator {
     geometry: RoverGeometry,
     config: EstimatorConfig,
     axes: Option<[Axis; 3]>,
-    yaw: f64,
+    yaw: Axis,
     last_time: f64,
     last_localisation: f64,
     last_imu: f64,
@@ -121,7 +182,10 @@ impl Estimator {
             geometry,
             config,
             axes: None,
-            yaw: 0.0,
+            yaw: Axis {
+                value: 0.0,
+                variance: 0.0,
+            },
             last_time: f64::NEG_INFINITY,
             last_localisation: f64::NEG_INFINITY,
             last_imu: f64::NEG_INFINITY,
@@ -193,39 +257,48 @@ impl Estimator {
         };
         let first = self.axes.is_none();
         if first {
-            self.yaw = loc.attitude[2];
+            self.yaw = Axis {
+                value: loc.attitude[2],
+                variance: loc.yaw_sigma.max(MIN_FIX_SIGMA).powi(2),
+            };
             self.axes = Some(loc.position.map(|v| Axis {
                 value: v,
-                variance: self.config.localisation_sigma.powi(2),
+                variance: loc.position_sigma.max(MIN_FIX_SIGMA).powi(2),
             }));
         }
+        let c = self.config;
         if imu.stamp > self.last_imu && !first {
             let w = Vector3::from(imu.angular_rate);
             // Body rates to Euler rates (inverse of A.8), the gyro being in the body frame.
-            let pose = BodyPose::new(0.0, 0.0, 0.0, roll, pitch, self.yaw);
+            let pose = BodyPose::new(0.0, 0.0, 0.0, roll, pitch, self.yaw.value);
             let omega = pose.rotation() * w;
             if let Some(rates) = euler_rates_from_angular_velocity(roll, pitch, &omega) {
-                self.yaw = wrap(self.yaw + rates[2] * dt);
+                self.yaw.predict(rates[2], dt, c.yaw_process_noise);
+                self.yaw.value = wrap(self.yaw.value);
             }
         }
         self.last_imu = imu.stamp;
-        let pose = BodyPose::new(0.0, 0.0, 0.0, roll, pitch, self.yaw);
+        let pose = BodyPose::new(0.0, 0.0, 0.0, roll, pitch, self.yaw.value);
         let mut state = RoverState { pose, legs };
         let frames = g.forward_kinematics(&state);
         let body_rates = self.odometry(&state, &frames, contacts, &wheel_rates, &leg_rates);
         let axes = self.axes.as_mut().expect("set above");
+        let noise = [
+            c.position_process_noise,
+            c.position_process_noise,
+            c.height_process_noise,
+        ];
         for (k, axis) in axes.iter_mut().enumerate() {
-            axis.predict(body_rates[k], dt, self.config.odometry_sigma);
+            axis.predict(body_rates[k], dt, noise[k]);
         }
         if loc.stamp > self.last_localisation {
-            for (k, axis) in axes.iter_mut().enumerate() {
-                axis.correct(loc.position[k], self.config.localisation_sigma);
-            }
-            let gain = (1.0 / self.config.yaw_time_constant
-                * (loc.stamp - self.last_localisation).min(1.0))
-            .min(1.0);
             if !first {
-                self.yaw = wrap(self.yaw + gain * wrap(loc.attitude[2] - self.yaw));
+                for (k, axis) in axes.iter_mut().enumerate() {
+                    axis.correct(loc.position[k], loc.position_sigma);
+                }
+                self.yaw
+                    .correct_with(loc.attitude[2], loc.yaw_sigma, |m, v| wrap(m - v));
+                self.yaw.value = wrap(self.yaw.value);
             }
             self.last_localisation = loc.stamp;
         }
@@ -235,7 +308,7 @@ impl Estimator {
             axes[2].value,
             roll,
             pitch,
-            self.yaw,
+            self.yaw.value,
         );
         let clearance = clearance(&frames, contacts);
         self.last_time = now;
@@ -247,6 +320,7 @@ impl Estimator {
             clearance,
             thigh_forces: std::array::from_fn(|leg| frame.linear[leg].force),
             position_sigma: axes[0].variance.sqrt(),
+            yaw_sigma: self.yaw.variance.sqrt(),
             time: now,
         });
         self.estimate.as_ref()
@@ -284,7 +358,7 @@ mod tests {
         };
         for k in 0..200 {
             let t = k as f64 * 0.1;
-            a.predict(0.1, 0.1, 0.01);
+            a.predict(0.1, 0.1, 1e-4);
             // Fixes alternate +-5 cm around the truth 0.1 t.
             let noise = if k % 2 == 0 { 0.05 } else { -0.05 };
             a.correct(0.1 * (t + 0.1) + noise, 0.05);

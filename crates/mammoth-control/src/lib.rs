@@ -61,6 +61,10 @@ pub const DXL_NO_LOAD_SPEED: f64 = 33.1 * std::f64::consts::TAU / 60.0;
 /// The ceiling-fiducial localisation's accuracy per axis (m): the thesis's +-10 cm as 2 sigma.
 pub const LOCALISATION_SIGMA: f64 = 0.05;
 
+/// A typical yaw uncertainty of a fiducial fix (rad): 1 deg, what a fix with the usual dozen
+/// markers in view reports (docs/localisation.md).
+pub const LOCALISATION_YAW_SIGMA: f64 = 1.0 * std::f64::consts::PI / 180.0;
+
 /// The thigh ballscrew's maximum speed (sec. 3.2.3), m/s.
 pub const BALLSCREW_MAX_SPEED: f64 = 0.0112;
 

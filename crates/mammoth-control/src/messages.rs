@@ -95,14 +95,19 @@ impl Default for ImuSample {
     }
 }
 
-/// The ceiling-fiducial localisation: a 6-DOF pose, +-10 cm in translation.
+/// The ceiling-fiducial localisation: a 6-DOF pose, about +-10 cm in translation, with the
+/// uncertainty its solver reports (as a ROS pose's covariance carries it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PoseSample {
     /// Position of frame B in I (m).
     pub position: [f64; 3],
     /// Roll, pitch, yaw (rad).
     pub attitude: [f64; 3],
-    /// Sample time (s).
+    /// Reported standard deviation of each coordinate of the position (m).
+    pub position_sigma: f64,
+    /// Reported standard deviation of the yaw (rad).
+    pub yaw_sigma: f64,
+    /// Sample time (s): when the camera took the image the fix was solved from.
     pub stamp: f64,
 }
 
@@ -111,6 +116,8 @@ impl Default for PoseSample {
         Self {
             position: [0.0; 3],
             attitude: [0.0; 3],
+            position_sigma: crate::LOCALISATION_SIGMA,
+            yaw_sigma: crate::LOCALISATION_YAW_SIGMA,
             stamp: NEVER,
         }
     }

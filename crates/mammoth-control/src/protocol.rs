@@ -17,7 +17,7 @@ pub use mammoth_perception::DepthCloud;
 /// First two bytes of every packet: "MT".
 pub const MAGIC: [u8; 2] = *b"MT";
 /// Protocol version.
-pub const VERSION: u8 = 3;
+pub const VERSION: u8 = 4;
 /// Bytes before the payload: magic (2), version (1), kind (1), epoch (4), sequence (4), stamp (8),
 /// length (2).
 pub const HEADER_LEN: usize = 22;
@@ -137,7 +137,7 @@ impl Kind {
             Self::LinearCommand => 2 * LINEAR_COUNT,
             Self::LinearState => 4 * LINEAR_COUNT,
             Self::Imu => 9,
-            Self::Localisation => 6,
+            Self::Localisation => 8,
             Self::Subscribe => 0,
         }
     }
@@ -275,7 +275,13 @@ impl Body {
                 .chain(&i.acceleration)
                 .copied()
                 .collect(),
-            Self::Localisation(p) => p.position.iter().chain(&p.attitude).copied().collect(),
+            Self::Localisation(p) => p
+                .position
+                .iter()
+                .chain(&p.attitude)
+                .chain(&[p.position_sigma, p.yaw_sigma])
+                .copied()
+                .collect(),
             Self::DepthFragment(_) | Self::Subscribe => Vec::new(),
         }
     }
@@ -337,6 +343,8 @@ impl Body {
             Kind::Localisation => Self::Localisation(PoseSample {
                 position: three(0),
                 attitude: three(3),
+                position_sigma: v[6],
+                yaw_sigma: v[7],
                 stamp: crate::messages::NEVER,
             }),
             // A depth fragment is not f64s: `decode_fragment` reads it.

@@ -17,6 +17,7 @@ fn estimate(x: f64, y: f64, yaw: f64, clearance: f64) -> Estimate {
         clearance,
         thigh_forces: [0.0; LEG_COUNT],
         position_sigma: 0.05,
+        yaw_sigma: 0.02,
         time: 0.0,
     }
 }

@@ -145,14 +145,14 @@ fn the_documented_example_is_what_is_sent() {
     assert_eq!(
         bytes[..22],
         [
-            0x4D, 0x54, 0x03, 0x01, 0x01, 0, 0, 0, 0x01, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xC0,
+            0x4D, 0x54, 0x04, 0x01, 0x01, 0, 0, 0, 0x01, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xC0,
             0x00
         ]
     );
     assert!(bytes[22..214].iter().all(|b| *b == 0));
     let crc = u32::from_le_bytes(bytes[214..].try_into().unwrap());
     assert_eq!(
-        crc, 0xB1D0_19E2,
+        crc, 0x331E_F992,
         "the CRC printed in docs/protocol.md (zlib.crc32)"
     );
 }

@@ -23,6 +23,8 @@ pub(crate) struct WorldFile {
     pub planning: Option<Spanned<crate::planning::PlanningFile>>,
     #[serde(default)]
     pub soil: Option<Spanned<crate::soil::SoilFile>>,
+    #[serde(default)]
+    pub ceiling: Option<Spanned<crate::ceiling::CeilingFile>>,
 }
 
 #[derive(Debug, Deserialize)]

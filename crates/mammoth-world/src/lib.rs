@@ -30,6 +30,7 @@
 //! # Ok::<(), mammoth_world::WorldError>(())
 //! ```
 
+mod ceiling;
 mod error;
 mod file;
 mod obstacle;
@@ -39,6 +40,9 @@ mod soil;
 mod terrain;
 mod world;
 
+pub use ceiling::{
+    Ceiling, Glare, MARS_LAB_CEILING_HEIGHT, MARS_LAB_GRID, MARS_LAB_MARKERS, MAX_MARKERS,
+};
 pub use error::WorldError;
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use planning::{MAX_SAMPLES, MAX_TIME_LIMIT_S, PlanningPose, PlanningSetup};

@@ -6,6 +6,7 @@ use parry3d_f64::math::{Pose, Rotation, Vector};
 use parry3d_f64::shape::SharedShape;
 use parry3d_f64::utils::Array2;
 
+use crate::ceiling::Ceiling;
 use crate::file::{ObstacleFile, WorldFile};
 use crate::soil::{SoilFile, SoilMap};
 use crate::{
@@ -79,6 +80,9 @@ pub struct World {
     pub planning: Option<PlanningSetup>,
     /// The soil under the wheels (rigid where the file has no `[soil]`).
     pub soil: SoilMap,
+    /// The localisation's fiducial markers (the Mars Lab's layout where the file has no
+    /// `[ceiling]`).
+    pub ceiling: Ceiling,
     /// The file it came from.
     pub source: PathBuf,
 }
@@ -416,8 +420,16 @@ impl World {
                 .map_err(|(field, msg)| err(field, Some(spanned.span().start), msg))?,
             None => SoilMap::default(),
         };
+        let ceiling = match &file.ceiling {
+            Some(spanned) => spanned
+                .get_ref()
+                .ceiling(&extent)
+                .map_err(|(field, msg)| err(field, Some(spanned.span().start), msg))?,
+            None => Ceiling::mars_lab(&extent),
+        };
         Ok(World {
             soil,
+            ceiling,
             planning,
             name: file.name,
             description: file.description,

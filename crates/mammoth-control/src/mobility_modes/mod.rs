@@ -338,6 +338,7 @@ pub(crate) fn standing_estimate(hips: [f64; LEG_COUNT], thigh: f64) -> Estimate 
         clearance: z,
         thigh_forces: [0.0; LEG_COUNT],
         position_sigma: 0.0,
+        yaw_sigma: 0.0,
         time: 0.0,
     }
 }
