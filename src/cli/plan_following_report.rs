@@ -42,6 +42,11 @@ pub struct PlanFollowingArgs {
     /// every attempt has run. 1 to 1,000.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1000))]
     pub attempts: Option<u64>,
+    /// With `--attempts`: every attempt recovers from a stop by planning again
+    /// (`replan_on_stop`), and the table gives the outcomes with and without recovery (a run
+    /// is the same as without until its first stop, where the run without recovery ends).
+    #[arg(long, requires = "attempts")]
+    pub replan_on_stop: bool,
     /// Where to write the table, the JSON and the plots.
     #[arg(long, value_name = "DIR", default_value = "reports/plan_following")]
     pub out: PathBuf,
@@ -208,10 +213,13 @@ fn attempts(args: &PlanFollowingArgs, scenarios: &[(u32, Scenario)], n: u64) -> 
             .with_context(|| format!("cannot read {}", path.display()))?;
         let doc: toml::Table = toml::from_str(&text).with_context(|| path.display().to_string())?;
         for a in 0..n {
-            let point = vec![(
+            let mut point = vec![(
                 "task.planner_seed".to_string(),
                 toml::Value::Integer(a as i64),
             )];
+            if args.replan_on_stop {
+                point.push(("task.replan_on_stop".into(), toml::Value::Boolean(true)));
+            }
             let s = mammoth::sweep::file::scenario_at(&doc, path, &point)
                 .map_err(anyhow::Error::msg)?;
             jobs.push((*trial, a, s));
@@ -231,7 +239,10 @@ fn attempts(args: &PlanFollowingArgs, scenarios: &[(u32, Scenario)], n: u64) -> 
         },
     );
     let runs = results.into_iter().collect::<Result<Vec<_>>>()?;
-    let table = attempts_table(&runs, n);
+    let mut table = attempts_table(&runs, n);
+    if args.replan_on_stop {
+        table += &recovery_table(&runs);
+    }
     super::write_file(&args.out.join("attempts.md"), &table)?;
     super::write_results(
         &args.out.join("attempts.json"),
@@ -241,6 +252,54 @@ fn attempts(args: &PlanFollowingArgs, scenarios: &[(u32, Scenario)], n: u64) -> 
     print!("{table}");
     println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// The outcome of `run` had it not recovered: a run that replanned is the same as one without
+/// recovery until its first stop, where that one ends stopped.
+pub fn outcome_without_recovery(run: &TrialRun) -> Outcome {
+    let p = run.plan();
+    if p.replans.is_empty() {
+        p.outcome
+    } else {
+        Outcome::Stopped
+    }
+}
+
+/// `--replan-on-stop`: the outcomes over every attempt without and with recovery, and how many
+/// replans it took.
+pub fn recovery_table(runs: &[TrialRun]) -> String {
+    let mut s = String::from(
+        "
+Recovery (`replan_on_stop`): the same attempts without and with planning again after a stop.
+
+         | | success | partial | stopped | tipped | success rate | reached (success or partial) | replans |
+         |---|---|---|---|---|---|---|---|
+",
+    );
+    let n = runs.len().max(1) as f64;
+    for (label, with) in [("without recovery", false), ("with recovery", true)] {
+        let outcome = |r: &TrialRun| {
+            if with {
+                r.plan().outcome
+            } else {
+                outcome_without_recovery(r)
+            }
+        };
+        let [a, b, c, d] =
+            ROVER_ATTEMPTS.map(|(o, _)| runs.iter().filter(|r| outcome(r) == o).count());
+        let replans: usize = if with {
+            runs.iter().map(|r| r.plan().replans.len()).sum()
+        } else {
+            0
+        };
+        s += &format!(
+            "| {label} | {a} | {b} | {c} | {d} | {:.0} % | {:.0} % | {replans} |
+",
+            100.0 * a as f64 / n,
+            100.0 * (a + b) as f64 / n
+        );
+    }
+    s
 }
 
 /// Each trial's outcome counts over its attempts and the work ratio over its successes, the

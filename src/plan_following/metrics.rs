@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use super::follow::{RateLimits, Step, accumulated_work, follower_path, nominal_times};
 use super::plan_file::PlanFile;
+use super::recovery::Replan;
 use super::work::{WorkMeter, rmse};
 use crate::scenario::CycleView;
 use crate::twin::touches::{Touch, TouchKind};
@@ -51,9 +52,10 @@ impl PreparedPlan {
 /// How much further than the follower's epsilon the true state may end from the goal and still
 /// have reached it (m, in the follower's summed difference): the fiducial localisation's +-10 cm
 /// (sec. 3.4), the accuracy with which the rover, and the thesis's judges, knew where it was.
-/// With that localisation in the loop the truth ends within epsilon alone by chance (a clean run
-/// through `a_noisier_localisation_region_makes_a_tight_pass_fail_more_often`'s gate: 0.03 to
-/// 0.14 m), so a bound at epsilon would class the rover's successes as failures.
+/// With that localisation in the loop the truth ends within epsilon alone by chance: eight clean
+/// runs through `a_noisier_localisation_region_makes_a_tight_pass_fail_more_often`'s gate end
+/// 0.02 to 0.11 m from the goal, six of them beyond epsilon, so a bound at epsilon would class
+/// the rover's successes as failures.
 pub const GOAL_TRUTH_MARGIN: f64 = 2.0 * mammoth_control::LOCALISATION_SIGMA;
 
 /// The outcome classes of sec. 7.2, decided from the twin's truth: the goal is reached when
@@ -154,6 +156,8 @@ pub struct PlanFollowingMetrics {
     pub path_against_tau: Vec<[f64; 6]>,
     /// The plan's, likewise.
     pub plan_path_against_tau: Vec<[f64; 6]>,
+    /// The replans after stops, with `replan_on_stop` (empty without it).
+    pub replans: Vec<Replan>,
 }
 
 impl PlanFollowingMetrics {
@@ -186,6 +190,7 @@ impl PlanFollowingMetrics {
             "hip_nrmse_max" => nrmse_max(3, 7),
             "thigh_nrmse_max" => nrmse_max(7, 11),
             "electrical_energy_kj" => Some(self.electrical_energy_kj),
+            "replans" => Some(self.replans.len() as f64),
             "energy_over_work" => (self.mechanical_work_kj > 0.0)
                 .then(|| self.electrical_energy_kj / self.mechanical_work_kj),
             _ => return None,
@@ -193,7 +198,7 @@ impl PlanFollowingMetrics {
     }
 
     /// The names [`PlanFollowingMetrics::value`] knows.
-    pub const SCALARS: [&'static str; 13] = [
+    pub const SCALARS: [&'static str; 14] = [
         "outcome_success",
         "stopped",
         "goal_error_true",
@@ -207,6 +212,7 @@ impl PlanFollowingMetrics {
         "thigh_nrmse_max",
         "electrical_energy_kj",
         "energy_over_work",
+        "replans",
     ];
 }
 
@@ -237,6 +243,8 @@ const PROGRESS: f64 = 0.01;
 /// Gathers a plan-following run's metrics.
 pub struct FollowMeter {
     plan: Arc<PreparedPlan>,
+    /// The plan being followed: the first, or the latest replan's.
+    current: Arc<PreparedPlan>,
     stall_s: f64,
     work: WorkMeter,
     first: Option<RoverState>,
@@ -261,6 +269,7 @@ impl FollowMeter {
     /// A meter for following `plan`; no progress for `stall_s` (s) is a stop.
     pub fn new(plan: Arc<PreparedPlan>, stall_s: f64) -> Self {
         Self {
+            current: plan.clone(),
             plan,
             stall_s,
             work: WorkMeter::default(),
@@ -285,6 +294,32 @@ impl FollowMeter {
     /// stopped.
     pub fn finished(&self) -> bool {
         self.claimed.is_some() || self.stopped.is_some()
+    }
+
+    /// Why the follower has stopped, if it has and the rover has neither tipped nor reached
+    /// the goal: what a replan recovers from.
+    pub fn stop_to_recover(&self) -> Option<&str> {
+        match (&self.stopped, self.tipped, self.claimed) {
+            (Some((_, why)), None, None) => Some(why),
+            _ => None,
+        }
+    }
+
+    /// The state of the plan being followed that the follower had last passed, its aim being
+    /// step `aim` of it.
+    pub fn passed(&self, aim: usize) -> mammoth_planner::Waypoint {
+        let steps = &self.current.steps;
+        steps[aim.saturating_sub(1).min(steps.len() - 1)].planned
+    }
+
+    /// Go on after a replan at `t` with `plan`: the stop is forgotten and progress is measured
+    /// along the new plan. Work, contacts and time still count from the traverse's start and
+    /// are compared with the first plan.
+    pub fn resume(&mut self, t: f64, plan: Arc<PreparedPlan>) {
+        self.current = plan;
+        self.stopped = None;
+        self.best = (0, f64::INFINITY);
+        self.last_progress = t;
     }
 
     /// Account for one cycle.
@@ -367,7 +402,7 @@ impl FollowMeter {
                     "the stability floor held the rover (beta {:.1} deg) at step {} of {}",
                     b.to_degrees(),
                     self.best.0 + 1,
-                    self.plan.steps.len()
+                    self.current.steps.len()
                 ),
                 Some(mammoth_control::StopReason::LinkTimeout { stream, .. }) => {
                     format!("the {} stream fell silent", stream.name())
@@ -376,7 +411,7 @@ impl FollowMeter {
                     "no progress for {:.0} s at step {} of {}",
                     self.stall_s,
                     self.best.0 + 1,
-                    self.plan.steps.len()
+                    self.current.steps.len()
                 ),
             };
             self.stopped = Some((t, why));
@@ -385,7 +420,11 @@ impl FollowMeter {
 
     /// The metrics, `run_energy` being the run's energy by actuator (J) where the twin's own
     /// accounting is not in hand.
-    pub fn finish(self, run_energy: &BTreeMap<String, f64>) -> PlanFollowingMetrics {
+    pub fn finish(
+        self,
+        run_energy: &BTreeMap<String, f64>,
+        replans: Vec<Replan>,
+    ) -> PlanFollowingMetrics {
         let start = self.start.unwrap_or(0.0);
         let end = self
             .reached
@@ -518,6 +557,7 @@ impl FollowMeter {
             plan_work_against_tau: against_tau(&self.plan.times, &self.plan.work, 0.0, plan_end),
             path_against_tau: along(&path_t, &path_v, start, end),
             plan_path_against_tau: along(&self.plan.times, &plan_path, 0.0, plan_end),
+            replans,
         }
     }
 }

@@ -16,8 +16,10 @@ pub mod follow;
 pub mod metrics;
 pub mod plan_file;
 pub mod planning;
+pub mod recovery;
 pub mod work;
 
 pub use metrics::{FollowMeter, GOAL_TRUTH_MARGIN, Outcome, PlanFollowingMetrics};
 pub use plan_file::{CostSplit, PlanFile, PlanFileError, PlanWaypoint, path_matrix};
 pub use planning::{FIXABLE, PlanRequest, PlanningError, fixed_dimension};
+pub use recovery::{DEFAULT_MAX_REPLANS, Recovery, Replan};

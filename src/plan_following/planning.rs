@@ -2,7 +2,7 @@
 //! of its settings replaced, as `mammoth plan` and a scenario's `plan` task both ask for it.
 
 use mammoth_planner::{PlannerConfig, PlannerKind, RoverOptions, RoverProblem, plan};
-use mammoth_world::World;
+use mammoth_world::{PlanningPose, World};
 
 use super::plan_file::PlanFile;
 
@@ -99,10 +99,20 @@ pub enum PlanningError {
 impl PlanRequest {
     /// The rover problem and the planner's configuration in `world`.
     pub fn problem(&self, world: &World) -> Result<(RoverProblem, PlannerConfig), PlanningError> {
+        self.problem_from(world, None)
+    }
+
+    /// The same from `start` in place of the world's start, where given.
+    fn problem_from(
+        &self,
+        world: &World,
+        start: Option<&PlanningPose>,
+    ) -> Result<(RoverProblem, PlannerConfig), PlanningError> {
         let setup = world
             .planning
             .clone()
             .ok_or_else(|| PlanningError::NoProblem(world.name.clone()))?;
+        let start = start.unwrap_or(&setup.start);
         let options = RoverOptions {
             beta_min: self.beta_min.unwrap_or(setup.beta_min),
             feedback_sampling: self.feedback_sampling.unwrap_or(setup.feedback_sampling),
@@ -114,7 +124,7 @@ impl PlanRequest {
             fixed: self.fixed.clone(),
             ..RoverOptions::default()
         };
-        let problem = RoverProblem::new(world, &setup.start, &setup.goal, options)?;
+        let problem = RoverProblem::new(world, start, &setup.goal, options)?;
         let config = PlannerConfig {
             samples: self.samples.unwrap_or(setup.samples),
             sub_samples: self.sub_samples.unwrap_or(setup.sub_samples),
@@ -130,7 +140,24 @@ impl PlanRequest {
 
     /// Plan in `world`: the plan file, or why there is none.
     pub fn plan(&self, world: &World) -> Result<PlanFile, PlanningError> {
-        let (problem, config) = self.problem(world)?;
+        self.plan_problem(world, None)
+    }
+
+    /// Plan in `world` from `start` to the world's goal (a replan).
+    pub fn plan_from(
+        &self,
+        world: &World,
+        start: &PlanningPose,
+    ) -> Result<PlanFile, PlanningError> {
+        self.plan_problem(world, Some(start))
+    }
+
+    fn plan_problem(
+        &self,
+        world: &World,
+        start: Option<&PlanningPose>,
+    ) -> Result<PlanFile, PlanningError> {
+        let (problem, config) = self.problem_from(world, start)?;
         let outcome = plan(&problem, self.planner, &config);
         if !outcome.success {
             return Err(PlanningError::NoPath {

@@ -17,7 +17,7 @@ use super::file::PlanTaskFile;
 use super::{PlanSource, PlanTask, TaskSpec};
 use crate::plan_following::follow::RateLimits;
 use crate::plan_following::metrics::PreparedPlan;
-use crate::plan_following::{PlanFile, PlanRequest, fixed_dimension};
+use crate::plan_following::{DEFAULT_MAX_REPLANS, PlanFile, PlanRequest, fixed_dimension};
 
 /// The longest a follower may make no progress before the run counts it stopped (s).
 pub const MAX_STALL_S: f64 = 3600.0;
@@ -71,7 +71,7 @@ pub(crate) fn plan_task(
         ("planner_seed", p.planner_seed.is_some()),
         ("time_limit_s", p.time_limit_s.is_some()),
     ];
-    let source = match (&p.plan_file, &p.planner) {
+    let source: PlanSource = match (&p.plan_file, &p.planner) {
         (Some(_), Some(_)) => {
             return Err(Bad::new(
                 "task.plan_file",
@@ -161,9 +161,42 @@ pub(crate) fn plan_task(
             })
         }
     };
+    let replan = match (p.replan_on_stop, p.max_replans) {
+        (Some(true), max) => {
+            if world.planning.is_none() {
+                return Err(Bad::new(
+                    "task.replan_on_stop",
+                    format!(
+                        "world `{}` has no [planning] section to plan again in",
+                        world.name
+                    ),
+                ));
+            }
+            let max = match max {
+                Some(m) if (1..=100).contains(&m) => m,
+                Some(m) => {
+                    return Err(Bad::new(
+                        "task.max_replans",
+                        format!("{m} is not in 1..=100"),
+                    ));
+                }
+                None => DEFAULT_MAX_REPLANS,
+            };
+            let request = match &source {
+                PlanSource::Planner(r) => r.clone(),
+                PlanSource::Ready(_) => PlanRequest::default(),
+            };
+            Some((request, max))
+        }
+        (_, Some(_)) => {
+            return Err(Bad::new("task.max_replans", "needs replan_on_stop = true"));
+        }
+        _ => None,
+    };
     Ok(TaskSpec::Plan(Box::new(PlanTask {
         source,
         follower,
         stall_s,
+        replan,
     })))
 }

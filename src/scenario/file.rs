@@ -187,6 +187,10 @@ pub(crate) struct PlanTaskFile {
     pub epsilon: Option<f64>,
     pub lookahead: Option<f64>,
     pub stall_s: Option<f64>,
+    /// Plan again from the estimate when the follower stops (off by default).
+    pub replan_on_stop: Option<bool>,
+    /// The most replans (3).
+    pub max_replans: Option<u32>,
 }
 
 #[derive(Debug, Deserialize)]

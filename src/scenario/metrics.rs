@@ -4,11 +4,12 @@
 
 use std::collections::BTreeMap;
 
-use mammoth_control::StopReason;
 use mammoth_control::estimator::wrap;
 use mammoth_control::link_stats::LinkStats;
 use mammoth_control::messages::SensorFrame;
+use mammoth_control::path_follower::PathFollower;
 use mammoth_control::validation_trials::{Segment, Targets, expected_heading, segment_of};
+use mammoth_control::{Controller, Overlay, StopReason, Task};
 use mammoth_kinematics::{BodyPose, LEG_COUNT};
 use serde::Serialize;
 
@@ -18,7 +19,7 @@ use super::run_loop::CycleView;
 use super::soil_metrics::{SoilMeter, SoilMetrics};
 use super::suspension_metrics::{SuspensionMeter, SuspensionMetrics};
 use super::{Scenario, TaskSpec};
-use crate::plan_following::{FollowMeter, PlanFollowingMetrics};
+use crate::plan_following::{FollowMeter, PlanFollowingMetrics, Recovery};
 use crate::twin::{ActuatorId, ActuatorRole};
 
 /// The final body pose, in the JSON's units.
@@ -174,6 +175,7 @@ pub struct Meter {
     last_status_stamp: f64,
     last_linear_stamp: f64,
     follow: Option<FollowMeter>,
+    recovery: Option<Recovery>,
     mode: Option<ModeMeter>,
     suspension: Option<SuspensionMeter>,
     soil: SoilMeter,
@@ -207,8 +209,20 @@ impl Meter {
             .task
             .prepared_plan()
             .map(|(task, plan)| FollowMeter::new(plan.clone(), task.stall_s));
+        let recovery = scenario.task.prepared_plan().and_then(|(task, _)| {
+            let (request, max) = task.replan.clone()?;
+            let g = &scenario.rover.geometry;
+            Some(Recovery::new(
+                request,
+                std::sync::Arc::new(scenario.world.clone()),
+                g.clone(),
+                crate::scenario::check_plan::limits(&task.follower, g),
+                max,
+            ))
+        });
         Self {
             follow,
+            recovery,
             mode: matches!(scenario.task, TaskSpec::Mode(_)).then(ModeMeter::default),
             suspension: match &scenario.task {
                 TaskSpec::Suspension(config) => {
@@ -293,6 +307,38 @@ impl Meter {
         self.localisation.observe(view);
     }
 
+    /// With `replan_on_stop`, plan again when the follower has stopped at `t` and give the
+    /// controller the new plan (see [`crate::plan_following::recovery`]).
+    pub fn recover(&mut self, controller: &mut Controller, t: f64) {
+        let (Some(follow), Some(recovery)) = (&mut self.follow, &mut self.recovery) else {
+            return;
+        };
+        let Some(because) = follow.stop_to_recover() else {
+            return;
+        };
+        let (Task::Follow(follower, _), Some(estimate)) =
+            (controller.task(), controller.status().estimate)
+        else {
+            return;
+        };
+        if !recovery.can_replan() {
+            return;
+        }
+        let config = follower.config;
+        let passed = follow.passed(follower.aim_index());
+        let because = because.to_string();
+        if let Some((plan, waypoints)) = recovery.replan(t, &because, &estimate, &passed) {
+            controller.set_task(
+                Task::Follow(
+                    Box::new(PathFollower::new(waypoints, config)),
+                    Overlay::default(),
+                ),
+                t,
+            );
+            follow.resume(t, plan);
+        }
+    }
+
     /// Whether a plan task has ended: its goal reached or its follower stopped.
     pub fn plan_finished(&self) -> bool {
         self.follow.as_ref().is_some_and(FollowMeter::finished)
@@ -350,7 +396,8 @@ impl Meter {
         let final_yaw_error_deg = self
             .goal
             .map(|(_, yaw)| wrap(end.yaw - yaw).abs().to_degrees());
-        let plan_following = self.follow.map(|f| f.finish(&energy_j));
+        let replans = self.recovery.map(|r| r.replans).unwrap_or_default();
+        let plan_following = self.follow.map(|f| f.finish(&energy_j, replans));
         let mobility = self
             .mode
             .as_ref()

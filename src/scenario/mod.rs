@@ -108,6 +108,9 @@ pub struct PlanTask {
     pub follower: mammoth_control::path_follower::FollowerConfig,
     /// No progress for this long is a stop (s).
     pub stall_s: f64,
+    /// Recovery: the planner and settings to plan again with when the follower stops, and the
+    /// most replans; `None` (the default) ends the run at a stop.
+    pub replan: Option<(crate::plan_following::PlanRequest, u32)>,
 }
 
 impl TaskSpec {

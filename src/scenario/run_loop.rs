@@ -214,6 +214,7 @@ pub fn run_loop<L: Link, C: CycleClock>(
             for o in observers.iter_mut() {
                 o.cycle(&view);
             }
+            meter.recover(controller, t);
         }
         end = t;
         if t + half_cycle >= scenario.duration {

@@ -312,7 +312,8 @@ fn the_report_runs_its_trials_and_writes_the_table_the_json_and_the_figures() {
         let len = std::fs::metadata(out_dir.join(file)).map_or(0, |m| m.len());
         assert!(len > 500, "{file}: {len} bytes");
     }
-    // Attempts: the stand-in twice, planned with seeds 0 and 1, and the outcomes' counts.
+    // Attempts: the stand-in twice, planned with seeds 0 and 1, and the outcomes' counts, with
+    // recovery on.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
         .args([
             "report",
@@ -321,6 +322,7 @@ fn the_report_runs_its_trials_and_writes_the_table_the_json_and_the_figures() {
             "56",
             "--attempts",
             "2",
+            "--replan-on-stop",
             "--scenarios",
         ])
         .arg(&scenarios)
@@ -350,6 +352,17 @@ fn the_report_runs_its_trials_and_writes_the_table_the_json_and_the_figures() {
         stdout.contains("| rover, 66 attempts (sec. 7.2) | 10 | 7 | 21 | 5 |"),
         "{stdout}"
     );
+    // With recovery asked for, the outcomes without and with it: neither attempt stopped.
+    let recovery: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("| without recovery |") || l.starts_with("| with recovery |"))
+        .collect();
+    assert_eq!(recovery.len(), 2, "{stdout}");
+    assert!(
+        recovery[1].ends_with("| 0 |"),
+        "no replans: {}",
+        recovery[1]
+    );
     let runs: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("attempts.json")).unwrap())
             .unwrap();
@@ -375,4 +388,127 @@ fn the_report_runs_its_trials_and_writes_the_table_the_json_and_the_figures() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--trials: 57"));
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A plan task's estimator fuses the fixes as the rover's robot_localization did in ch. 7, any
+/// other task's weights its odometry (docs/localisation.md); a scenario may choose, and a bad
+/// choice or a bad ceiling is refused naming the file and the field.
+#[test]
+fn a_plan_task_fuses_the_localisation_as_the_rover_did_and_bad_choices_are_named() {
+    use mammoth_control::estimator::{EstimatorConfig, Fusion};
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data");
+    let path = std::path::Path::new(data).join("fusion.toml");
+    let text = |controller: &str, task: &str| {
+        format!(
+            "name = \"f\"\nworld = \"one_step.toml\"\nduration_s = 1.0\n{controller}\
+             [start]\nposition = [1.2, 1.05]\nheight_m = 0.6\n[task]\n{task}\n"
+        )
+    };
+    let plan = "kind = \"plan\"\nplan_file = \"gate.path\"";
+    let fusion = |controller: &str, task: &str| {
+        Scenario::from_toml(&text(controller, task), &path)
+            .unwrap()
+            .controller
+            .estimator
+    };
+    assert_eq!(fusion("", plan), EstimatorConfig::of(Fusion::RoverEkf));
+    assert_eq!(
+        fusion("", "kind = \"hold\""),
+        EstimatorConfig::of(Fusion::OdometryWeighted)
+    );
+    assert_eq!(
+        fusion(
+            "[controller]\nlocalisation_fusion = \"odometry_weighted\"\n",
+            plan
+        ),
+        EstimatorConfig::of(Fusion::OdometryWeighted)
+    );
+    for (table, field) in [
+        (
+            "[controller]\nlocalisation_fusion = \"kalman\"\n",
+            "controller.localisation_fusion",
+        ),
+        ("[ceiling]\ngrid = [0, 3]\n", "ceiling.grid"),
+        (
+            "[ceiling]\nglare = [{ name = \"g\", center = [1.0, 1.0], radius_m = 1.0, detection = 2.0 }]\n",
+            "ceiling.glare[0].detection",
+        ),
+    ] {
+        let e = Scenario::from_toml(&text(table, "kind = \"hold\""), &path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("fusion.toml") && e.contains(field),
+            "{table}: {e}"
+        );
+    }
+    // Recovery's settings likewise.
+    for (task, field) in [
+        (
+            format!("{plan}\nreplan_on_stop = true\nmax_replans = 0"),
+            "task.max_replans",
+        ),
+        (format!("{plan}\nmax_replans = 2"), "task.max_replans"),
+    ] {
+        let e = Scenario::from_toml(&text("", &task), &path)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field), "{task}: {e}");
+    }
+    let gate =
+        text("", &format!("{plan}\nreplan_on_stop = true")).replace("one_step.toml", "gate.toml");
+    let e = Scenario::from_toml(&gate, &path).unwrap_err().to_string();
+    assert!(
+        e.contains("task.replan_on_stop") && e.contains("[planning]"),
+        "{e}"
+    );
+}
+
+/// Recovery (`replan_on_stop`): the fixes fall silent for 12 s mid-traverse, the controller
+/// holds the rover, and after `stall_s` of no progress the follower has stopped. Without
+/// recovery that ends the run, stopped. With it the rover plans again from its estimate and
+/// reaches the goal; until the stop the two runs are the same to the bit.
+#[test]
+fn a_replan_after_a_stop_reaches_the_goal_that_the_stop_alone_does_not() {
+    use mammoth::plan_following::PlanRequest;
+    use mammoth::scenario::SensorStream;
+    let mut without = scenario();
+    if let mammoth::scenario::TaskSpec::Plan(task) = &mut without.task {
+        task.stall_s = 8.0;
+    }
+    without.faults = vec![Fault {
+        at: 20.0,
+        kind: FaultKind::SensorDropout(SensorStream::Localisation, 12.0),
+    }];
+    let mut with = without.clone();
+    if let mammoth::scenario::TaskSpec::Plan(task) = &mut with.task {
+        task.replan = Some((
+            PlanRequest {
+                seed: 1,
+                ..PlanRequest::default()
+            },
+            3,
+        ));
+    }
+    let go = |s: &Scenario| {
+        let r = run(s, &RunOptions::default(), &mut []).unwrap();
+        (r.metrics.plan_following.unwrap(), r.pass)
+    };
+    let (stopped, stopped_pass) = go(&without);
+    let (recovered, recovered_pass) = go(&with);
+    println!(
+        "without: {:?} ({:?}); with: {:?} after {:?}",
+        stopped.outcome, stopped.stopped_because, recovered.outcome, recovered.replans
+    );
+    assert_eq!(stopped.outcome, Outcome::Stopped);
+    assert!(stopped.replans.is_empty() && !stopped_pass);
+    let why = stopped.stopped_because.unwrap();
+    assert!(why.contains("localisation stream fell silent"), "{why}");
+    assert_eq!(recovered.outcome, Outcome::Success);
+    assert!(recovered_pass);
+    assert_eq!(recovered.replans.len(), 1);
+    let replan = &recovered.replans[0];
+    assert!(replan.cost_kj.is_some() && replan.because == why);
+    // The same run until the stop: it is where the run without recovery ended.
+    assert!((replan.at_s - stopped.traverse_end_s).abs() < 1e-9);
 }
