@@ -1,6 +1,7 @@
 //! `mammoth`: the command line of the MAMMOTH digital twin.
 
 mod cli;
+mod report;
 
 use std::process::ExitCode;
 
@@ -54,9 +55,9 @@ fn dispatch(cli: cli::Cli) -> anyhow::Result<ExitCode> {
         cli::Command::Sweep(args) => cli::sweep::run(&args),
         cli::Command::Rig(args) => cli::rig::run(&args),
         cli::Command::Report(args) => match &args.what {
-            cli::ReportWhat::PlanFollowing(a) => cli::plan_following_report::run_report(a),
-            cli::ReportWhat::MobilityModes(a) => cli::mobility_report::run_report(a),
-            cli::ReportWhat::SoftSoil(a) => cli::soft_soil_report::run_report(a),
+            cli::ReportWhat::PlanFollowing(a) => report::plan_following::run_report(a),
+            cli::ReportWhat::MobilityModes(a) => report::mobility_modes::run_report(a),
+            cli::ReportWhat::SoftSoil(a) => report::soft_soil::run_report(a),
         },
     }
 }

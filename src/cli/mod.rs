@@ -2,29 +2,18 @@
 
 use clap::{Parser, Subcommand};
 
-pub mod bench_progress;
 pub mod kin;
 pub mod list_arg;
 pub mod map_out;
-pub mod mobility_plots;
-pub mod mobility_report;
-pub mod ompl_log;
-pub mod parallel;
-pub mod partial_csv;
 pub mod plan;
-pub mod plan_following_plots;
-pub mod plan_following_report;
 pub mod planner_bench;
-pub mod planner_plots;
 pub mod problem;
 pub mod rig;
 pub mod run;
 pub mod scenarios;
 pub mod serve;
 pub mod soak;
-pub mod soft_soil_report;
 pub mod sweep;
-pub mod sweep_plots;
 
 use kin::KinArgs;
 
@@ -86,13 +75,13 @@ pub struct ReportArgs {
 #[derive(Debug, Subcommand)]
 pub enum ReportWhat {
     /// Table 7.2's traverses planned with HBFMT* and followed in the twin (Figs 7.4-7.7).
-    PlanFollowing(plan_following_report::PlanFollowingArgs),
+    PlanFollowing(crate::report::plan_following::PlanFollowingArgs),
     /// Tables 5.1 and 5.2: rowing, inchworming and driving in the twin and in the kinematic
     /// model, beside the thesis (Figs 5.5, 5.7, 5.9).
-    MobilityModes(mobility_report::MobilityArgs),
+    MobilityModes(crate::report::mobility_modes::MobilityArgs),
     /// Beyond the thesis (sec. 5.2.4's open question): driving, rowing and inchworming up
     /// inclines of soft sand and of the Mars Lab's soil; a table and a mobility map.
-    SoftSoil(soft_soil_report::SoftSoilArgs),
+    SoftSoil(crate::report::soft_soil::SoftSoilArgs),
 }
 
 /// Arguments of `mammoth urdf`.
@@ -113,18 +102,4 @@ pub fn urdf(args: &UrdfArgs) -> anyhow::Result<std::process::ExitCode> {
     Ok(std::process::ExitCode::SUCCESS)
 }
 
-/// Write `text` to `path` (see [`mammoth::output_file::write`]).
-pub fn write_file(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
-    use anyhow::Context;
-    mammoth::output_file::write(path, text.as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))
-}
-
-/// Write the runs' results to `path` as one pretty JSON array (the reports' `*.json`).
-pub fn write_results<'a>(
-    path: &std::path::Path,
-    results: impl IntoIterator<Item = &'a mammoth::scenario::RunResult>,
-) -> anyhow::Result<()> {
-    let results: Vec<&mammoth::scenario::RunResult> = results.into_iter().collect();
-    write_file(path, &(serde_json::to_string_pretty(&results)? + "\n"))
-}
+pub use crate::report::output::{write_file, write_results};

@@ -6,7 +6,7 @@
 //! appended to `runs.partial.csv` as it finishes, so an interrupted sweep keeps what it ran; the
 //! file goes once the complete CSV is written.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -14,11 +14,11 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use anyhow::{Context, Result};
 use mammoth_planner::{PlanOutcome, PlannerConfig, PlannerKind, Problem, plan};
 
-use super::bench_progress::Progress;
-use super::ompl_log::ompl_log;
-use super::partial_csv::PartialCsv;
 use super::plan::{ProblemArgs, problem_and_config};
 use super::problem::Subject;
+use crate::report::partial_csv::PartialCsv;
+use crate::report::planner_bench::{CostUnit, Run, Written, csv_header, csv_row};
+use crate::report::progress::Progress;
 
 /// `mammoth bench ...`.
 #[derive(Debug, clap::Args)]
@@ -135,15 +135,6 @@ pub(crate) fn shard(text: &str) -> Result<(usize, usize), String> {
     Ok((k, n))
 }
 
-/// One run of the experiment.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Run {
-    pub(super) planner: PlannerKind,
-    /// Sample count of a batch planner; `None` for an anytime one.
-    pub(super) samples: Option<usize>,
-    pub(super) seed: u64,
-}
-
 /// The order in which to run `runs`: seed by seed, each seed through every batch. A machine's
 /// slow spell (a shared VM, thermal throttling) then falls on every planner and sample count
 /// alike, and the times of different batches can be compared.
@@ -254,217 +245,18 @@ fn planners(args: &PlannersArgs) -> Result<ExitCode> {
         .into_iter()
         .map(|m| m.into_inner().expect("no panic").expect("every run ran"))
         .collect();
-    let time_limit = base.time_limit_s.unwrap_or(f64::INFINITY);
-    let log = ompl_log(
-        &name,
-        path,
-        &runs,
-        &outcomes,
-        &base,
-        args.trials,
+    let written = Written {
+        name: &name,
+        source: path,
+        runs: &runs,
+        outcomes: &outcomes,
+        base: &base,
+        trials: args.trials,
         total_s,
-        time_limit,
-    );
-    write(&args.out.join(format!("benchmark{suffix}.log")), &log)?;
-    write(
-        &args.out.join(format!("runs{suffix}.csv")),
-        &csv(unit, &runs, &outcomes),
-    )?;
-    partial.remove()?;
-    let batches = summarise(&runs, &outcomes);
-    let by_planner = runs_by_planner(&runs, &outcomes);
-    super::planner_plots::cost_vs_time(
-        &args.out.join(format!("cost_vs_time{suffix}.png")),
-        &name,
-        unit.label(),
-        &by_planner,
-    )?;
-    super::planner_plots::success_vs_time(
-        &args.out.join(format!("success_vs_time{suffix}.png")),
-        &name,
-        &batches,
-        &by_planner,
-        time_limit,
-    )?;
-    print!("{}", table(&name, unit, &batches, total_s));
-    println!("wrote {}", args.out.display());
-    Ok(ExitCode::SUCCESS)
-}
-
-fn write(path: &Path, text: &str) -> Result<()> {
-    super::write_file(path, text)
-}
-
-/// The results of one batch: one planner at one sample count.
-#[derive(Clone, Debug)]
-pub struct Batch {
-    /// The planner.
-    pub planner: PlannerKind,
-    /// Its sample count (`None`: anytime).
-    pub samples: Option<usize>,
-    /// Trials.
-    pub trials: usize,
-    /// Successes.
-    pub successes: usize,
-    /// Median time of all trials (s).
-    pub median_time: f64,
-    /// Costs of the successful trials.
-    pub costs: Vec<f64>,
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    }
-}
-
-fn summarise(runs: &[Run], outcomes: &[PlanOutcome]) -> Vec<Batch> {
-    let mut out: Vec<Batch> = Vec::new();
-    // Each batch's run times, in the order of `out`.
-    let mut times: Vec<Vec<f64>> = Vec::new();
-    for (r, o) in runs.iter().zip(outcomes) {
-        let i = match out
-            .iter()
-            .position(|b| b.planner == r.planner && b.samples == r.samples)
-        {
-            Some(i) => i,
-            None => {
-                times.push(Vec::new());
-                out.push(Batch {
-                    planner: r.planner,
-                    samples: r.samples,
-                    trials: 0,
-                    successes: 0,
-                    median_time: 0.0,
-                    costs: Vec::new(),
-                });
-                out.len() - 1
-            }
-        };
-        times[i].push(o.time_s);
-        let b = &mut out[i];
-        b.trials += 1;
-        if o.success {
-            b.successes += 1;
-            b.costs.push(o.cost);
-        }
-    }
-    for (b, t) in out.iter_mut().zip(&mut times) {
-        b.median_time = median(t);
-    }
-    out
-}
-
-/// Each planner's outcomes, for the plots.
-pub type PlannerRuns<'a> = Vec<(PlannerKind, Vec<&'a PlanOutcome>)>;
-
-fn runs_by_planner<'a>(runs: &[Run], outcomes: &'a [PlanOutcome]) -> PlannerRuns<'a> {
-    let mut out: PlannerRuns<'a> = Vec::new();
-    for (r, o) in runs.iter().zip(outcomes) {
-        match out.iter_mut().find(|(p, _)| *p == r.planner) {
-            Some((_, v)) => v.push(o),
-            None => out.push((r.planner, vec![o])),
-        }
-    }
-    out
-}
-
-/// What a benchmark's costs are.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum CostUnit {
-    /// The rover's work (eq. 6.2).
-    KiloJoule,
-    /// An abstract problem's path length.
-    Length,
-}
-
-impl CostUnit {
-    /// The unit in a column heading or axis label.
-    fn label(self) -> &'static str {
-        match self {
-            CostUnit::KiloJoule => "kJ",
-            CostUnit::Length => "length",
-        }
-    }
-
-    /// The CSV's cost column.
-    fn column(self) -> &'static str {
-        match self {
-            CostUnit::KiloJoule => "cost_kj",
-            CostUnit::Length => "cost",
-        }
-    }
-}
-
-fn table(world: &str, unit: CostUnit, batches: &[Batch], total_s: f64) -> String {
-    let mut s = format!("{world}: planner benchmark ({total_s:.1} s)\n");
-    let cost = format!("median cost {}", unit.label());
-    s += &format!("planner          samples  trials  success  {cost:>14}  median time s\n");
-    for b in batches {
-        let mut costs = b.costs.clone();
-        let n = b.samples.map_or("-".to_string(), |n| n.to_string());
-        s += &format!(
-            "{:<16} {:>7}  {:>6}  {:>6.0} %  {:>14.3}  {:>13.3}\n",
-            b.planner.label(),
-            n,
-            b.trials,
-            100.0 * b.successes as f64 / b.trials.max(1) as f64,
-            median(&mut costs),
-            b.median_time
-        );
-    }
-    s
-}
-
-/// The CSV's header; [`csv_row`] gives its rows. `first_solution_s` is the time of the first
-/// path (the anytime planners improve it until `time_s`).
-fn csv_header(unit: CostUnit) -> String {
-    format!(
-        "planner,samples,seed,success,{},time_s,first_solution_s,graph_states,collision_checks,nearest_queries,subspace_paths\n",
-        unit.column()
-    )
-}
-
-/// One run as a row of the CSV.
-fn csv_row(r: &Run, o: &PlanOutcome) -> String {
-    let if_solved = |v: f64| {
-        if o.success {
-            v.to_string()
-        } else {
-            String::new()
-        }
+        unit,
     };
-    let first = o.cost_history.first().map_or(o.time_s, |&(t, _)| t);
-    format!(
-        "{},{},{},{},{},{},{},{},{},{},{}\n",
-        r.planner.name(),
-        r.samples.map_or(String::new(), |n| n.to_string()),
-        r.seed,
-        o.success,
-        if_solved(o.cost),
-        o.time_s,
-        if_solved(first),
-        o.samples,
-        o.counters.collision_checks,
-        o.counters.nearest_queries,
-        o.subspace_paths
-    )
-}
-
-/// Every run, in the order of `runs`.
-fn csv(unit: CostUnit, runs: &[Run], outcomes: &[PlanOutcome]) -> String {
-    let mut s = csv_header(unit);
-    for (r, o) in runs.iter().zip(outcomes) {
-        s += &csv_row(r, o);
-    }
-    s
+    written.write(&args.out, &suffix, || partial.remove())?;
+    Ok(ExitCode::SUCCESS)
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::list_arg::{each_within, within};
-use super::planner_plots::{colour, legend_and_present, plot_error, register_font};
+use crate::report::planner_plots::{colour, legend_and_present, plot_error, register_font};
 
 /// Arguments of `mammoth rig`.
 #[derive(Debug, clap::Args)]

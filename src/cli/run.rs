@@ -119,8 +119,8 @@ fn run_several(args: &RunArgs, options: &RunOptions) -> Result<ExitCode> {
             path.display()
         );
     }
-    let jobs = super::parallel::jobs_or_cores(args.jobs).min(scenarios.len());
-    let results = super::parallel::in_parallel(scenarios, jobs, |scenario| {
+    let jobs = crate::report::parallel::jobs_or_cores(args.jobs).min(scenarios.len());
+    let results = crate::report::parallel::in_parallel(scenarios, jobs, |scenario| {
         run(&scenario, options, &mut []).map_err(|e| format!("{}: {e:#}", scenario.name))
     });
     let mut done = Vec::with_capacity(results.len());

@@ -10,8 +10,8 @@ use clap::{Args, Subcommand};
 use mammoth::sweep::merge::{Manifest, manifest_file};
 use mammoth::sweep::{Case, Merged, Sweep, finished, merge, run_case, shard};
 
-use super::parallel::{in_parallel, jobs_or_cores};
-use super::sweep_plots;
+use crate::report::parallel::{in_parallel, jobs_or_cores};
+use crate::report::sweep_plots;
 
 /// Arguments of `mammoth sweep`.
 #[derive(Debug, Args)]

@@ -137,8 +137,8 @@ pub fn run_report(args: &PlanFollowingArgs) -> Result<ExitCode> {
     let runs = results.into_iter().collect::<Result<Vec<_>>>()?;
     let thesis: Vec<Option<[f64; 3]>> = wanted.iter().map(|w| w.1).collect();
     let table = table(&runs, &thesis);
-    super::write_file(&args.out.join("plan_following.md"), &table)?;
-    super::write_results(
+    super::output::write_file(&args.out.join("plan_following.md"), &table)?;
+    super::output::write_results(
         &args.out.join("plan_following.json"),
         runs.iter().map(|r| &r.result),
     )?;
@@ -243,8 +243,8 @@ fn attempts(args: &PlanFollowingArgs, scenarios: &[(u32, Scenario)], n: u64) -> 
     if args.replan_on_stop {
         table += &recovery_table(&runs);
     }
-    super::write_file(&args.out.join("attempts.md"), &table)?;
-    super::write_results(
+    super::output::write_file(&args.out.join("attempts.md"), &table)?;
+    super::output::write_results(
         &args.out.join("attempts.json"),
         runs.iter().map(|r| &r.result),
     )?;
@@ -269,12 +269,9 @@ pub fn outcome_without_recovery(run: &TrialRun) -> Outcome {
 /// replans it took.
 pub fn recovery_table(runs: &[TrialRun]) -> String {
     let mut s = String::from(
-        "
-Recovery (`replan_on_stop`): the same attempts without and with planning again after a stop.
-
-         | | success | partial | stopped | tipped | success rate | reached (success or partial) | replans |
-         |---|---|---|---|---|---|---|---|
-",
+        "\nRecovery (`replan_on_stop`): the same attempts without and with planning again after a stop.\n\n\
+         | | success | partial | stopped | tipped | success rate | reached (success or partial) | replans |\n\
+         |---|---|---|---|---|---|---|---|\n",
     );
     let n = runs.len().max(1) as f64;
     for (label, with) in [("without recovery", false), ("with recovery", true)] {
@@ -293,8 +290,7 @@ Recovery (`replan_on_stop`): the same attempts without and with planning again a
             0
         };
         s += &format!(
-            "| {label} | {a} | {b} | {c} | {d} | {:.0} % | {:.0} % | {replans} |
-",
+            "| {label} | {a} | {b} | {c} | {d} | {:.0} % | {:.0} % | {replans} |\n",
             100.0 * a as f64 / n,
             100.0 * (a + b) as f64 / n
         );

@@ -3,7 +3,7 @@
 
 use std::sync::Mutex;
 
-use super::bench_progress::Progress;
+use super::progress::Progress;
 
 /// `jobs` or, when absent, every core.
 pub fn jobs_or_cores(jobs: Option<u64>) -> usize {

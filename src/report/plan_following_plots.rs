@@ -10,7 +10,7 @@ use anyhow::Result;
 use mammoth_planner::SubspaceCost;
 use plotters::prelude::*;
 
-use super::plan_following_report::TrialRun;
+use super::plan_following::TrialRun;
 use super::planner_plots::{colour, legend_and_present, plot_error};
 
 /// Every plot into `dir`.
@@ -227,7 +227,7 @@ fn energy_bars(path: &Path, runs: &[TrialRun]) -> Result<()> {
 /// `--attempts`: each trial's share of attempts by outcome, the twin's overall, and the
 /// rover's over the attempts sec. 7.2 classifies.
 pub fn attempts(path: &Path, runs: &[TrialRun]) -> Result<()> {
-    use super::plan_following_report::ROVER_ATTEMPTS as ROVER;
+    use super::plan_following::ROVER_ATTEMPTS as ROVER;
     super::planner_plots::register_font();
     let names = ROVER.map(|(o, _)| o.name());
     let share = |mine: &[&TrialRun]| -> Vec<f64> {

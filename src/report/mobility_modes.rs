@@ -293,9 +293,9 @@ pub fn run_report(args: &MobilityArgs) -> Result<ExitCode> {
     let runs = results.into_iter().collect::<Result<Vec<_>>>()?;
     let (t51, ok51) = table_5_1(&runs);
     let (t52, ok52) = table_5_2(&runs);
-    super::write_file(&args.out.join("table_5_1.md"), &t51)?;
-    super::write_file(&args.out.join("table_5_2.md"), &t52)?;
-    super::write_results(
+    super::output::write_file(&args.out.join("table_5_1.md"), &t51)?;
+    super::output::write_file(&args.out.join("table_5_2.md"), &t52)?;
+    super::output::write_results(
         &args.out.join("mobility_modes.json"),
         runs.iter().map(|r| &r.result),
     )?;

@@ -9,7 +9,7 @@ use anyhow::Result;
 use mammoth_kinematics::LEG_COUNT;
 use plotters::prelude::*;
 
-use super::mobility_report::{ModeRun, Sample};
+use super::mobility_modes::{ModeRun, Sample};
 use super::planner_plots::{colour, legend_and_present, plot_error};
 
 /// One per-leg quantity of a sample.

@@ -14,9 +14,9 @@ use mammoth::scenario::{RunOptions, RunResult, Scenario, run};
 use plotters::prelude::*;
 use serde::Serialize;
 
-use super::list_arg::{each_within, within};
 use super::planner_plots::{plot_error, register_font};
-use super::rig::{SoilList, deformable_soils};
+use crate::cli::list_arg::{each_within, within};
+use crate::cli::rig::{SoilList, deformable_soils};
 
 /// The modes the report compares.
 pub const MODES: [&str; 3] = ["drive", "row", "inchworm"];
@@ -246,10 +246,10 @@ pub fn run_cases(args: &SoftSoilArgs) -> Result<Vec<Outcome>> {
     let mut work = Vec::new();
     for case in cases {
         let world_name = format!("incline_{:02.0}deg.toml", case.slope_deg);
-        super::write_file(&worlds.join(&world_name), &case.world_toml(args.distance))?;
+        super::output::write_file(&worlds.join(&world_name), &case.world_toml(args.distance))?;
         let text = case.scenario_toml(args.distance, &format!("../worlds/{world_name}"));
         let path = scenarios.join(format!("{}.toml", case.name()));
-        super::write_file(&path, &text)?;
+        super::output::write_file(&path, &text)?;
         let scenario = Scenario::from_toml(&text, &path)?;
         work.push((case, scenario));
     }
@@ -314,8 +314,8 @@ pub fn table(outcomes: &[Outcome], distance: f64) -> String {
 pub fn run_report(args: &SoftSoilArgs) -> Result<ExitCode> {
     let outcomes = run_cases(args)?;
     let md = table(&outcomes, args.distance);
-    super::write_file(&args.out.join("soft_soil.md"), &md)?;
-    super::write_file(
+    super::output::write_file(&args.out.join("soft_soil.md"), &md)?;
+    super::output::write_file(
         &args.out.join("soft_soil.json"),
         &(serde_json::to_string_pretty(&outcomes)? + "\n"),
     )?;
