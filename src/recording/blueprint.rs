@@ -1,8 +1,10 @@
 //! The viewer layout every recording carries (rerun's blueprint archetypes): a large 3D view of
-//! the world and the rover, its default eye following the body; beside it
-//! a grid of grouped time series — stability, hips, thighs, ankles and wheels (commanded against
-//! measured), currents and energy, the link — and under the 3D view the scenario and its result
-//! (two tabs). The side panels start folded and the time panel follows the run to its end.
+//! the world and the rover, its eye 5 m from the body's start and following it; beside it a grid
+//! of grouped time series — stability, hips, thighs, ankles and wheels (commanded against
+//! measured), currents and energy, the link, and only where the run has them the plan's work,
+//! the mobility mode, the suspension and the soil — and under the 3D view the scenario and its
+//! result (two tabs). The series' legends are hidden (they would cover the lines; hovering a line
+//! names it). The side panels start folded and the time panel follows the run to its end.
 //!
 //! The blueprint is written with rerun's blueprint archetypes (`ViewportBlueprint`,
 //! `ContainerBlueprint`, `ViewBlueprint`, `ViewContents`, `EyeControls3D`) rather than the SDK's
@@ -10,8 +12,8 @@
 //! these ids come from a counter, so the same run still gives the same file byte for byte.
 
 use rerun::external::re_sdk_types::blueprint::archetypes::{
-    ContainerBlueprint, EyeControls3D, PanelBlueprint, TimePanelBlueprint, ViewBlueprint,
-    ViewContents, ViewportBlueprint,
+    ContainerBlueprint, EyeControls3D, PanelBlueprint, PlotLegend, TimePanelBlueprint,
+    ViewBlueprint, ViewContents, ViewportBlueprint,
 };
 use rerun::external::re_sdk_types::blueprint::components::{
     AutoLayout, AutoViews, ColumnShare, ContainerKind, GridColumns, IncludedContent, PanelState,
@@ -32,8 +34,24 @@ struct ViewSpec {
     contents: Vec<String>,
 }
 
-/// The time series views, in the order of the grid.
-fn series_views() -> Vec<ViewSpec> {
+/// What a run has to show beyond the views every run has.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Panels {
+    /// A plan task: the plan's work against the twin's.
+    pub plan: bool,
+    /// A rowing or inchworming task: its primitives and cycles.
+    pub mode: bool,
+    /// A suspension task: the legs' commanded and measured rates.
+    pub suspension: bool,
+    /// Deformable soil: the wheels' sinkage and slip.
+    pub soil: bool,
+}
+
+/// Where the 3D view's eye starts: back and to the right of the body's start, above it.
+const EYE_OFFSET: [f32; 3] = [-3.5, -3.5, 2.5];
+
+/// The time series views a run with `panels` shows, in the order of the grid.
+fn series_views(panels: &Panels) -> Vec<ViewSpec> {
     let per_actuator = |role: ActuatorRole, quantities: &[&str]| -> Vec<String> {
         (0..4)
             .flat_map(|leg| {
@@ -55,7 +73,7 @@ fn series_views() -> Vec<ViewSpec> {
         .map(|a| format!("+ /plots/actuators/{}/current", a.name()))
         .chain(["+ /plots/energy/total".to_string()])
         .collect();
-    vec![
+    let mut views = vec![
         series(
             "Stability: beta and each edge's eta (deg)",
             vec!["+ /plots/stability/**".into()],
@@ -78,24 +96,40 @@ fn series_views() -> Vec<ViewSpec> {
         ),
         series("Currents (A) and total energy (J)", currents),
         series("Link: packets", vec!["+ /plots/link/**".into()]),
-        series(
-            "Plan following: accumulated work (kJ), plan and twin, on the tau_percent timeline",
-            vec!["+ /plots/plan_work/**".into()],
+    ];
+    let optional = [
+        (
+            panels.plan,
+            series(
+                "Plan following: accumulated work (kJ), plan and twin, on the tau_percent timeline",
+                vec!["+ /plots/plan_work/**".into()],
+            ),
         ),
-        series(
-            "Mobility mode: primitive (1 hip motion, 2 body motion, 3 raise, 4 lower, 0 posture) \
-             and completed cycles",
-            vec!["+ /plots/mode/**".into()],
+        (
+            panels.mode,
+            series(
+                "Mobility mode: primitive (1 hip motion, 2 body motion, 3 raise, 4 lower, 0 \
+                 posture) and completed cycles",
+                vec!["+ /plots/mode/**".into()],
+            ),
         ),
-        series(
-            "Suspension: v_Cz per leg (m/s), commanded (eq. 4.41) and measured",
-            vec!["+ /plots/suspension/**".into()],
+        (
+            panels.suspension,
+            series(
+                "Suspension: v_Cz per leg (m/s), commanded (eq. 4.41) and measured",
+                vec!["+ /plots/suspension/**".into()],
+            ),
         ),
-        series(
-            "Soil: each wheel's sinkage (mm) and slip ratio",
-            vec!["+ /plots/soil/**".into()],
+        (
+            panels.soil,
+            series(
+                "Soil: each wheel's sinkage (mm) and slip ratio",
+                vec!["+ /plots/soil/**".into()],
+            ),
         ),
-    ]
+    ];
+    views.extend(optional.into_iter().filter(|(on, _)| *on).map(|(_, v)| v));
+    views
 }
 
 /// The deterministic UUID of layout element `k`.
@@ -141,6 +175,12 @@ impl Rows {
         if let Some(eye) = eye {
             self.add(format!("{path}/EyeControls3D"), eye);
         }
+        if spec.class == "TimeSeries" {
+            self.add(
+                format!("{path}/PlotLegend"),
+                &PlotLegend::new().with_visible(false),
+            );
+        }
         path
     }
 
@@ -165,9 +205,13 @@ impl Rows {
     }
 }
 
-/// The blueprint's chunks, ids drawn from `next_id`. The 3D view's default eye frames the scene
-/// and follows the rover's body.
-pub(super) fn chunks(next_id: &mut u128) -> Result<Vec<Chunk>, RecordingError> {
+/// The blueprint's chunks for a run with `panels` whose body starts at `start` (m), ids drawn
+/// from `next_id`. The 3D view's eye looks at the body from [`EYE_OFFSET`] and follows it.
+pub(super) fn chunks(
+    next_id: &mut u128,
+    panels: &Panels,
+    start: [f64; 3],
+) -> Result<Vec<Chunk>, RecordingError> {
     let mut rows = Rows(Vec::new());
     let scene = ViewSpec {
         class: "3D",
@@ -175,8 +219,11 @@ pub(super) fn chunks(next_id: &mut u128) -> Result<Vec<Chunk>, RecordingError> {
         origin: "/",
         contents: vec!["+ /world/**".into(), "+ /rover/**".into()],
     };
+    let target = start.map(|v| v as f32);
     let eye = EyeControls3D::new()
         .with_eye_up([0.0f32, 0.0, 1.0])
+        .with_position(std::array::from_fn::<f32, 3, _>(|k| target[k] + EYE_OFFSET[k]))
+        .with_look_target(target)
         .with_tracking_entity("/rover/body");
     let text = |name: &str, entity: &str| ViewSpec {
         class: "TextDocument",
@@ -195,7 +242,7 @@ pub(super) fn chunks(next_id: &mut u128) -> Result<Vec<Chunk>, RecordingError> {
     let result = rows.view(3, &text("Result", "result"), None);
     let events = rows.view(4, &events, None);
     let (text_path, _) = rows.container(99, ContainerKind::Tabs, &[info, result, events]);
-    let series: Vec<String> = series_views()
+    let series: Vec<String> = series_views(panels)
         .iter()
         .enumerate()
         .map(|(i, v)| rows.view(10 + i as u128, v, None))

@@ -34,7 +34,7 @@ use rerun::{AsComponents, RecordingStream, TimeCell, TimePoint, Timeline};
 
 pub use rrd_file::{read_chunks, read_messages, read_store};
 
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, TaskSpec};
 use crate::scenario::{CycleView, Observer, RunResult};
 use crate::twin::robot_description::RobotDescription;
 
@@ -144,7 +144,14 @@ impl Recorder {
         };
         // Blueprint ids above the recording's counter, which starts at 1.
         let mut layout_ids = 1u128 << 96;
-        let blueprint = blueprint::chunks(&mut layout_ids)?;
+        let panels = blueprint::Panels {
+            plan: matches!(scenario.task, TaskSpec::Plan(_)),
+            mode: matches!(scenario.task, TaskSpec::Mode(_)),
+            suspension: matches!(scenario.task, TaskSpec::Suspension(_)),
+            soil: !scenario.world.soil.all_rigid(),
+        };
+        let p = scenario.start.pose.position;
+        let blueprint = blueprint::chunks(&mut layout_ids, &panels, [p.x, p.y, p.z])?;
         if let Some(live) = &live {
             let mut msgs = vec![rrd_file::store_info(&blueprint_id)];
             for chunk in &blueprint {

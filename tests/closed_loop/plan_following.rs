@@ -65,6 +65,14 @@ fn a_plan_with_a_leg_raise_is_followed_to_the_goal_and_measured_on_the_twin() {
         ] {
             assert!(entities.iter().any(|x| x == e), "no {e} in {entities:?}");
         }
+        // Its layout has the plan's panel, and none for the tasks the run does not have.
+        let layout: String = mammoth::recording::read_store(&rrd, StoreKind::Blueprint)
+            .unwrap()
+            .iter()
+            .map(|c| format!("{c}"))
+            .collect();
+        assert!(layout.contains("Plan following: accumulated work"));
+        assert!(!layout.contains("Mobility mode") && !layout.contains("Suspension:"));
         std::fs::remove_file(&rrd).ok();
     }
     let m = result.metrics.plan_following.as_ref().unwrap();

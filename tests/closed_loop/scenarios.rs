@@ -214,8 +214,12 @@ fn every_recording_carries_its_viewer_layout() {
     };
     assert!(entities.iter().any(|e| e == "/viewport"), "{entities:?}");
     assert_eq!(count("/container/", ""), 4, "{entities:?}");
-    assert_eq!(count("/view/", "/ViewContents"), 15, "{entities:?}");
+    // A hold on sand: the 3D view, three text views, the seven series every run has and the
+    // soil's; no panels for plan following, a mobility mode or the suspension.
+    assert_eq!(count("/view/", "/ViewContents"), 12, "{entities:?}");
     assert_eq!(count("/view/", "/EyeControls3D"), 1, "{entities:?}");
+    // Every time series' legend hidden, off the lines.
+    assert_eq!(count("/view/", "/PlotLegend"), 8, "{entities:?}");
     // The 3D view, its eye following the body, and the grouped time series by name.
     let text: String = layout.iter().map(|c| format!("{c}")).collect();
     for needle in [
@@ -230,6 +234,9 @@ fn every_recording_carries_its_viewer_layout() {
         "Result",
     ] {
         assert!(text.contains(needle), "no {needle:?} in the layout");
+    }
+    for absent in ["Plan following", "Mobility mode", "Suspension"] {
+        assert!(!text.contains(absent), "{absent:?} in a hold's layout");
     }
     // The layout is made the application's default and active one.
     let activation = read_messages(&rrd)
