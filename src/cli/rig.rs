@@ -13,7 +13,9 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::list_arg::{each_within, within};
-use crate::report::planner_plots::{colour, legend_and_present, plot_error, register_font};
+use crate::report::planner_plots::{
+    colour, legend_and_present, plot_error, register_font, top_with_legend_room,
+};
 
 /// Arguments of `mammoth rig`.
 #[derive(Debug, clap::Args)]
@@ -194,6 +196,9 @@ fn plot(path: &Path, soils: &[SoilRows]) -> Result<()> {
     let lo = rows().map(ratio).fold(0.0, f64::min) - 0.05;
     let hi = rows().map(ratio).fold(0.0, f64::max) + 0.05;
     let depth = rows().map(|r| r.sinkage_m * 1e3).fold(1.0, f64::max) * 1.1;
+    // Room above the curves for each panel's legend of the soils.
+    let hi = top_with_legend_room(lo, hi, soils.len(), 390.0);
+    let depth = top_with_legend_room(0.0, depth, soils.len(), 390.0);
     let mut pull = ChartBuilder::on(&left)
         .caption("Drawbar pull / load against slip", ("sans-serif", 20))
         .margin(12)
@@ -228,10 +233,10 @@ fn plot(path: &Path, soils: &[SoilRows]) -> Result<()> {
     pull.configure_series_labels()
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
+        .position(SeriesLabelPosition::UpperRight)
         .draw()
         .map_err(plot_error(path))?;
-    legend_and_present(&mut sink, &root, SeriesLabelPosition::LowerRight, path)
+    legend_and_present(&mut sink, &root, SeriesLabelPosition::UpperRight, path)
 }
 
 /// One soil's curve on a chart: the line, labelled, and a dot at each slip.

@@ -222,7 +222,9 @@ pub(super) fn chunks(
     let target = start.map(|v| v as f32);
     let eye = EyeControls3D::new()
         .with_eye_up([0.0f32, 0.0, 1.0])
-        .with_position(std::array::from_fn::<f32, 3, _>(|k| target[k] + EYE_OFFSET[k]))
+        .with_position(std::array::from_fn::<f32, 3, _>(|k| {
+            target[k] + EYE_OFFSET[k]
+        }))
         .with_look_target(target)
         .with_tracking_entity("/rover/body");
     let text = |name: &str, entity: &str| ViewSpec {

@@ -34,8 +34,8 @@ use rerun::{AsComponents, RecordingStream, TimeCell, TimePoint, Timeline};
 
 pub use rrd_file::{read_chunks, read_messages, read_store};
 
-use crate::scenario::{Scenario, TaskSpec};
 use crate::scenario::{CycleView, Observer, RunResult};
+use crate::scenario::{Scenario, TaskSpec};
 use crate::twin::robot_description::RobotDescription;
 
 /// Rows per chunk before it is sealed.

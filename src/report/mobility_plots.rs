@@ -10,7 +10,7 @@ use mammoth_kinematics::LEG_COUNT;
 use plotters::prelude::*;
 
 use super::mobility_modes::{ModeRun, Sample};
-use super::planner_plots::{colour, legend_and_present, plot_error};
+use super::planner_plots::{colour, legend_and_present, plot_error, top_with_legend_room};
 
 /// One per-leg quantity of a sample.
 type PerLeg = fn(&Sample) -> [f64; LEG_COUNT];
@@ -70,6 +70,7 @@ fn translation(path: &Path, runs: &[ModeRun]) -> Result<()> {
         .map(|s| s.t)
         .fold(1.0, f64::max);
     let (y0, y1) = range(rows.iter().flat_map(|r| r.series.iter().map(|s| s.along)));
+    let y1 = top_with_legend_room(y0, y1, 2 * rows.len(), 490.0);
     let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error(path))?;
     let mut chart = ChartBuilder::on(&root)
@@ -130,6 +131,12 @@ fn rowing_cycle(path: &Path, r: &ModeRun) -> Result<()> {
     ];
     for (k, (panel, (label, value))) in panels.iter().zip(series).enumerate() {
         let (y0, y1) = range(cycle.iter().flat_map(value));
+        // The legs' legend once, in the top panel, above its data.
+        let y1 = if k == 0 {
+            top_with_legend_room(y0, y1, LEG_COUNT, 220.0)
+        } else {
+            y1
+        };
         let mut chart = ChartBuilder::on(panel)
             .caption(
                 if k == 0 {
@@ -161,13 +168,15 @@ fn rowing_cycle(path: &Path, r: &ModeRun) -> Result<()> {
                 .label(format!("leg {}", leg + 1))
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(plot_error(path))?;
+        if k == 0 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(plot_error(path))?;
+        }
     }
     root.present().map_err(plot_error(path))?;
     Ok(())
@@ -195,7 +204,10 @@ fn inchworm_thighs(path: &Path, name: &str, twin: &ModeRun, kin: &ModeRun) -> Re
         .margin(12)
         .x_label_area_size(35)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..span, 0.0..60.0)
+        .build_cartesian_2d(
+            0.0..span,
+            0.0..top_with_legend_room(0.0, 60.0, LEG_COUNT, 410.0),
+        )
         .map_err(plot_error(path))?;
     chart
         .configure_mesh()
@@ -222,5 +234,5 @@ fn inchworm_thighs(path: &Path, name: &str, twin: &ModeRun, kin: &ModeRun) -> Re
             ))
             .map_err(plot_error(path))?;
     }
-    legend_and_present(&mut chart, &root, SeriesLabelPosition::LowerRight, path)
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::UpperRight, path)
 }

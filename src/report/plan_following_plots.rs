@@ -11,7 +11,7 @@ use mammoth_planner::SubspaceCost;
 use plotters::prelude::*;
 
 use super::plan_following::TrialRun;
-use super::planner_plots::{colour, legend_and_present, plot_error};
+use super::planner_plots::{colour, legend_and_present, plot_error, top_with_legend_room};
 
 /// Every plot into `dir`.
 pub fn draw_all(dir: &Path, runs: &[TrialRun]) -> Result<()> {
@@ -51,12 +51,6 @@ pub fn draw_all(dir: &Path, runs: &[TrialRun]) -> Result<()> {
     Ok(())
 }
 
-/// The share of a bar chart's height kept above the tallest bar for a top-right legend of
-/// `entries` rows (about 19 px each in a plotting area of about 420 px).
-fn legend_headroom(entries: usize) -> f64 {
-    1.0 / (1.0 - ((entries as f64 * 19.0 + 20.0) / 420.0).min(0.7) - 0.05)
-}
-
 /// Label category k (of `labels`) under its centre at x = k + 0.5: every one, where the mesh's
 /// own labels fall only where its ticks do.
 fn label_categories(
@@ -94,8 +88,8 @@ fn grouped(
     let y_max = (0..11)
         .flat_map(|i| runs.iter().map(move |r| (r, i)))
         .map(|(r, i)| value(r, i))
-        .fold(1e-6, f64::max)
-        * legend_headroom(runs.len());
+        .fold(1e-6, f64::max);
+    let y_max = top_with_legend_room(0.0, y_max, runs.len(), 420.0);
     let root = BitMapBackend::new(path, (1100, 500)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error(path))?;
     let mut chart = ChartBuilder::on(&root)
@@ -141,8 +135,8 @@ fn stacked(
     let y_max = bars
         .iter()
         .map(|(_, v)| v.iter().sum::<f64>())
-        .fold(1e-6, f64::max)
-        * legend_headroom(names.len());
+        .fold(1e-6, f64::max);
+    let y_max = top_with_legend_room(0.0, y_max, names.len(), 420.0);
     let n = bars.len().max(1) as f64;
     let root = BitMapBackend::new(path, (1100, 550)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error(path))?;

@@ -55,6 +55,14 @@ pub fn plot_error<E: std::fmt::Display>(path: &Path) -> impl FnOnce(E) -> anyhow
     move |e| anyhow!("cannot draw {}: {e}", path.display())
 }
 
+/// The top of a y range from `lo` to the data's `hi` that leaves room above the data for a
+/// top-corner legend of `entries` rows (about 19 px each) in a plotting area `height_px` tall,
+/// so that the legend never covers data.
+pub fn top_with_legend_room(lo: f64, hi: f64, entries: usize, height_px: f64) -> f64 {
+    let share = ((entries as f64 * 19.0 + 20.0) / height_px).min(0.7);
+    lo + (hi - lo) / (1.0 - share - 0.05)
+}
+
 /// Draw `chart`'s legend at `position` (white, black border) and write `root` to `path`: how
 /// every plot of the project ends.
 pub fn legend_and_present<'a, DB, CT>(
@@ -94,7 +102,12 @@ pub fn cost_vs_time(path: &Path, world: &str, unit: &str, runs: &PlannerRuns<'_>
         })
         .collect();
     let t_max = points.iter().map(|p| p.1).fold(1e-3, f64::max) * 1.05;
-    let c_max = points.iter().map(|p| p.2).fold(1e-3, f64::max) * 1.1;
+    let c_max = top_with_legend_room(
+        0.0,
+        points.iter().map(|p| p.2).fold(1e-3, f64::max),
+        runs.len(),
+        490.0,
+    );
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error(path))?;
     let mut chart = ChartBuilder::on(&root)
@@ -126,7 +139,7 @@ pub fn cost_vs_time(path: &Path, world: &str, unit: &str, runs: &PlannerRuns<'_>
             .label(kind.label())
             .legend(move |(x, y)| Circle::new((x, y), 4, c.filled()));
     }
-    legend_and_present(&mut chart, &root, SeriesLabelPosition::MiddleRight, path)
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::UpperRight, path)
 }
 
 /// Success rate against time: one point per batch (median time) for the FMT* family, the
@@ -153,7 +166,10 @@ pub fn success_vs_time(
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..t_max, 0.0..105.0)
+        .build_cartesian_2d(
+            0.0..t_max,
+            0.0..top_with_legend_room(0.0, 100.0, runs.len(), 490.0),
+        )
         .map_err(plot_error(path))?;
     chart
         .configure_mesh()
@@ -201,5 +217,5 @@ pub fn success_vs_time(
                 .map_err(plot_error(path))?;
         }
     }
-    legend_and_present(&mut chart, &root, SeriesLabelPosition::LowerRight, path)
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::UpperRight, path)
 }

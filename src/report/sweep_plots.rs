@@ -9,7 +9,9 @@ use mammoth::sweep::Merged;
 use mammoth::sweep::merge::PointSummary;
 use plotters::prelude::*;
 
-use super::planner_plots::{colour, legend_and_present, plot_error, register_font};
+use super::planner_plots::{
+    colour, legend_and_present, plot_error, register_font, top_with_legend_room,
+};
 
 /// Draw every plot of `merged` into `dir`; the files written.
 pub fn draw(dir: &Path, merged: &Merged) -> Result<Vec<PathBuf>> {
@@ -87,6 +89,7 @@ fn plot(
     };
     let (x0, x1) = pad(x0, x1);
     let (y0, y1) = pad(y0, y1);
+    let y1 = top_with_legend_room(y0, y1, scenarios.len(), 490.0);
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error(path))?;
     let mut chart = ChartBuilder::on(&root)
