@@ -198,12 +198,35 @@ fn sigterm_stops_the_ros2_face_with_its_report_and_exit_0() {
 /// start to the goal, while the true body moves along the corridor with no command sent.
 #[test]
 fn the_plan_being_followed_is_on_plan_and_followed_until_a_command() {
+    let domain = 150 + 2 * (std::process::id() % 25);
+    let seen = watch_plan(&repo("tests/data/plan_one_step.toml"), 30.0, domain);
+    let plan = &seen["plan"];
+    assert_eq!(plan[0], "odom", "{seen}");
+    assert!(plan[1].as_u64().unwrap() >= 3, "{plan}");
+    // From the scenario's start to the world's goal (tests/data/one_step.toml).
+    let xy = |v: &serde_json::Value| [v[0].as_f64().unwrap(), v[1].as_f64().unwrap()];
+    let (first, last) = (xy(&plan[2]), xy(&plan[3]));
+    assert!(
+        (first[0] - 1.2).abs() < 0.01 && (first[1] - 1.05).abs() < 0.01,
+        "{plan}"
+    );
+    assert!(
+        (last[0] - 3.8).abs() < 0.01 && (last[1] - 1.05).abs() < 0.01,
+        "{plan}"
+    );
+    let moved = seen["moved_x_m"].as_f64().unwrap();
+    assert!(moved > 0.05, "the rover followed the plan: {moved} m");
+}
+
+/// Serve `scenario` on the ROS 2 face at 8x in DDS `domain` and watch, with the Cyclone DDS
+/// client, `/plan` (waiting up to `plan_wait_s`) and the true body's travel over 6 s: the
+/// client's JSON.
+fn watch_plan(scenario: &std::path::Path, plan_wait_s: f64, domain: u32) -> serde_json::Value {
     let python_path = common::python_path_for("cyclonedds.domain", "cyclonedds==11.0.1");
-    let domain = 150 + std::process::id() % 50;
     let mut serve = Command::new(env!("CARGO_BIN_EXE_mammoth"))
         .args(["serve", "--ros2", "--domain-id", &domain.to_string()])
         .arg("--scenario")
-        .arg(repo("tests/data/plan_one_step.toml"))
+        .arg(scenario)
         .args(["--speed", "8", "--duration", "200"])
         .stderr(Stdio::piped())
         .spawn()
@@ -211,7 +234,7 @@ fn the_plan_being_followed_is_on_plan_and_followed_until_a_command() {
     let mut client = Command::new("python3");
     client
         .arg(repo("tests/ros2/cyclone_client.py"))
-        .args([&domain.to_string(), "plan", "6"])
+        .args([&domain.to_string(), "plan", "6", &plan_wait_s.to_string()])
         .current_dir(repo("tests/ros2"))
         .env("CYCLONEDDS_URI", LOOPBACK);
     if let Some(p) = &python_path {
@@ -232,26 +255,40 @@ fn the_plan_being_followed_is_on_plan_and_followed_until_a_command() {
         "client: {}\nserve: {log}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let seen: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
         panic!(
             "{e}: {}\nserve: {log}",
             String::from_utf8_lossy(&out.stdout)
         )
-    });
-    let plan = &seen["plan"];
-    assert_eq!(plan[0], "odom", "{seen}\nserve: {log}");
-    assert!(plan[1].as_u64().unwrap() >= 3, "{plan}");
-    // From the scenario's start to the world's goal (tests/data/one_step.toml).
-    let xy = |v: &serde_json::Value| [v[0].as_f64().unwrap(), v[1].as_f64().unwrap()];
-    let (first, last) = (xy(&plan[2]), xy(&plan[3]));
-    assert!(
-        (first[0] - 1.2).abs() < 0.01 && (first[1] - 1.05).abs() < 0.01,
-        "{plan}"
-    );
-    assert!(
-        (last[0] - 3.8).abs() < 0.01 && (last[1] - 1.05).abs() < 0.01,
-        "{plan}"
-    );
+    })
+}
+
+/// The ablation of the plan following on the ROS 2 face: the same scenario holding instead of
+/// following its plan publishes no `/plan`, and the rover does not move along the corridor (it
+/// settles by a centimetre or two).
+#[test]
+fn a_scenario_that_holds_publishes_no_plan_and_does_not_move() {
+    let dir = common::temp_dir("ros2", "hold");
+    let data = repo("tests/data");
+    let text = std::fs::read_to_string(data.join("plan_one_step.toml"))
+        .unwrap()
+        .replace(
+            "world = \"one_step.toml\"",
+            &format!("world = {:?}", data.join("one_step.toml")),
+        )
+        .replace(
+            "kind = \"plan\"\nplanner = \"hbfmt\"\nplanner_seed = 1\nstall_s = 20.0",
+            "kind = \"hold\"",
+        );
+    assert!(text.contains("kind = \"hold\""), "{text}");
+    let scenario = dir.join("hold.toml");
+    std::fs::write(&scenario, text).unwrap();
+    // A domain of its own: the plan-following test may be serving beside it.
+    let domain = 151 + 2 * (std::process::id() % 25);
+    let seen = watch_plan(&scenario, 3.0, domain);
+    assert!(seen.get("plan").is_none(), "{seen}");
     let moved = seen["moved_x_m"].as_f64().unwrap();
-    assert!(moved > 0.05, "the rover followed the plan: {moved} m");
+    // The following test's criterion (more than 5 cm along the corridor) fails.
+    assert!(moved < 0.05, "the rover held: {moved} m");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -10,7 +10,8 @@ them, for the managers' watchdog to stop the rover. It reads /imu, /odom, /actua
 /battery_state and (when the twin has its camera) /camera/depth/points once each.
 
 Usage: cyclone_client.py DOMAIN_ID SPEED_M_S DRIVE_S
-       cyclone_client.py DOMAIN_ID plan WATCH_S: read the plan being followed (/plan, latched)
+       cyclone_client.py DOMAIN_ID plan WATCH_S [PLAN_WAIT_S]: read the plan being followed
+       (/plan, latched; waiting PLAN_WAIT_S for it, 30 by default)
        and how far the true body moves along it in WATCH_S of wall time, sending no command.
 """
 
@@ -64,12 +65,12 @@ def latest(reader, seconds):
     return found
 
 
-def watch_plan(dp, reader, watch_s):
+def watch_plan(dp, reader, watch_s, plan_wait_s):
     """The /plan sample and the true body's travel while the twin follows it."""
     plan = reader("/plan", m.Path, LATCHED)
     truth = reader("/ground_truth/odom", m.Odometry)
     out = {}
-    p = wait_for(plan, 30.0)
+    p = wait_for(plan, plan_wait_s)
     if p is not None:
         first, last = p.poses[0].pose.position, p.poses[-1].pose.position
         out["plan"] = [p.header.frame_id, len(p.poses), [first.x, first.y], [last.x, last.y]]
@@ -90,7 +91,8 @@ def main():
         return DataReader(dp, Topic(dp, "rt" + name, kind), qos=qos)
 
     if sys.argv[2] == "plan":
-        watch_plan(dp, reader, float(sys.argv[3]))
+        wait = float(sys.argv[4]) if len(sys.argv) > 4 else 30.0
+        watch_plan(dp, reader, float(sys.argv[3]), wait)
         return
     speed, drive_s = float(sys.argv[2]), float(sys.argv[3])
 
