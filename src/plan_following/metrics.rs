@@ -54,7 +54,7 @@ impl PreparedPlan {
 /// (sec. 3.4), the accuracy with which the rover, and the thesis's judges, knew where it was.
 /// With that localisation in the loop the truth ends within epsilon alone by chance: eight clean
 /// runs through `a_noisier_localisation_region_makes_a_tight_pass_fail_more_often`'s gate end
-/// 0.02 to 0.11 m from the goal, six of them beyond epsilon, so a bound at epsilon would class
+/// 0.02 to 0.12 m from the goal, four of them beyond epsilon, so a bound at epsilon would class
 /// the rover's successes as failures.
 pub const GOAL_TRUTH_MARGIN: f64 = 2.0 * mammoth_control::LOCALISATION_SIGMA;
 

@@ -22,6 +22,12 @@ use crate::plan_following::{DEFAULT_MAX_REPLANS, PlanFile, PlanRequest, fixed_di
 /// The longest a follower may make no progress before the run counts it stopped (s).
 pub const MAX_STALL_S: f64 = 3600.0;
 
+/// A plan task's follower speed limit unless the scenario sets `max_speed_mps` (m/s): **fitted**
+/// to trial 56's traverse, 313 s on the rover (Fig. 7.2), which it makes 324 s; held out, trial
+/// 61's 318 s (Fig. 7.3) becomes 329 s. The thesis does not give the follower's speed in ch. 7;
+/// the 0.03 m/s of sec. 5.1's trials made them 430 s and 381 s.
+pub const PLAN_MAX_SPEED_MPS: f64 = 0.04;
+
 /// The follower's rate limits for a plan `follower` follows.
 pub fn limits(follower: &FollowerConfig, g: &RoverGeometry) -> RateLimits {
     RateLimits::of(follower, TeleopConfig::default().max_height_rate, g)
@@ -37,7 +43,7 @@ pub(crate) fn plan_task(
     let follower = FollowerConfig {
         max_speed: match p.max_speed_mps {
             Some(v) => positive("task.max_speed_mps", v, MAX_WHEEL_SPEED_MPS, "m/s")?,
-            None => defaults.max_speed,
+            None => PLAN_MAX_SPEED_MPS,
         },
         max_yaw_rate: match p.max_yaw_rate_dps {
             Some(v) => {
