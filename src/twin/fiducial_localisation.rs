@@ -238,31 +238,23 @@ mod tests {
     }
 
     #[test]
-    fn no_fix_under_a_bare_ceiling_or_above_it() {
+    fn no_fix_from_below_the_camera() {
         let mut c = lab();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        assert!(
+        let mut fixed = |c: &Ceiling| {
             fix(
-                &c,
+                c,
                 &FixNoise::default(),
                 &at(8.9, 3.5),
                 [0.0; 2],
                 0.0,
-                &mut rng
+                &mut rng,
             )
             .is_some()
-        );
+        };
+        assert!(fixed(&c));
+        // Markers below the camera are not in view.
         c.height = 0.5;
-        assert!(
-            fix(
-                &c,
-                &FixNoise::default(),
-                &at(8.9, 3.5),
-                [0.0; 2],
-                0.0,
-                &mut rng
-            )
-            .is_none()
-        );
+        assert!(!fixed(&c));
     }
 }
