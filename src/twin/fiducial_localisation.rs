@@ -232,7 +232,8 @@ mod tests {
                 )
             })
             .collect();
-        assert!((100..900).contains(&fixes.len()), "{} fixes", fixes.len());
+        // About three markers detected of the dozen in view: two images in five give no fix.
+        assert!((520..650).contains(&fixes.len()), "{} fixes", fixes.len());
         let reported = fixes.iter().map(|f| f.position_sigma).sum::<f64>() / fixes.len() as f64;
         assert!(reported > 0.07, "{reported}");
     }
