@@ -14,7 +14,7 @@ use plotters::prelude::*;
 
 use super::list_arg::{each_within, within};
 use crate::report::planner_plots::{
-    colour, legend_and_present, plot_error, register_font, top_with_legend_room,
+    colour, draw_legend, legend_and_present, plot_error, register_font, top_with_legend_room,
 };
 
 /// Arguments of `mammoth rig`.
@@ -230,12 +230,7 @@ fn plot(path: &Path, soils: &[SoilRows]) -> Result<()> {
         let sinkages = s.rows.iter().map(|r| (r.slip, r.sinkage_m * 1e3)).collect();
         curve(&mut sink, sinkages, c, s.soil, path)?;
     }
-    pull.configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(plot_error(path))?;
+    draw_legend(&mut pull, SeriesLabelPosition::UpperRight, path)?;
     legend_and_present(&mut sink, &root, SeriesLabelPosition::UpperRight, path)
 }
 

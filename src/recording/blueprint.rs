@@ -1,5 +1,5 @@
 //! The viewer layout every recording carries (rerun's blueprint archetypes): a large 3D view of
-//! the world and the rover, its eye 5 m from the body's start and following it; beside it a grid
+//! the world and the rover, its eye 5.5 m from the body's start and following it; beside it a grid
 //! of grouped time series — stability, hips, thighs, ankles and wheels (commanded against
 //! measured), currents and energy, the link, and only where the run has them the plan's work,
 //! the mobility mode, the suspension and the soil — and under the 3D view the scenario and its

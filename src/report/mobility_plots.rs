@@ -10,7 +10,9 @@ use mammoth_kinematics::LEG_COUNT;
 use plotters::prelude::*;
 
 use super::mobility_modes::{ModeRun, Sample};
-use super::planner_plots::{colour, legend_and_present, plot_error, top_with_legend_room};
+use super::planner_plots::{
+    colour, draw_legend, legend_and_present, plot_error, top_with_legend_room,
+};
 
 /// One per-leg quantity of a sample.
 type PerLeg = fn(&Sample) -> [f64; LEG_COUNT];
@@ -169,13 +171,7 @@ fn rowing_cycle(path: &Path, r: &ModeRun) -> Result<()> {
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
         }
         if k == 0 {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(plot_error(path))?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight, path)?;
         }
     }
     root.present().map_err(plot_error(path))?;

@@ -254,6 +254,17 @@ fn attempts(args: &PlanFollowingArgs, scenarios: &[(u32, Scenario)], n: u64) -> 
     Ok(ExitCode::SUCCESS)
 }
 
+/// How many of `outcomes` fall in each class, in the order of [`ROVER_ATTEMPTS`].
+pub fn outcome_counts(outcomes: impl IntoIterator<Item = Outcome>) -> [usize; 4] {
+    let mut counts = [0; 4];
+    for o in outcomes {
+        if let Some(k) = ROVER_ATTEMPTS.iter().position(|(class, _)| *class == o) {
+            counts[k] += 1;
+        }
+    }
+    counts
+}
+
 /// The outcome of `run` had it not recovered: a run that replanned is the same as one without
 /// recovery until its first stop, where that one ends stopped.
 pub fn outcome_without_recovery(run: &TrialRun) -> Outcome {
@@ -282,8 +293,7 @@ pub fn recovery_table(runs: &[TrialRun]) -> String {
                 outcome_without_recovery(r)
             }
         };
-        let [a, b, c, d] =
-            ROVER_ATTEMPTS.map(|(o, _)| runs.iter().filter(|r| outcome(r) == o).count());
+        let [a, b, c, d] = outcome_counts(runs.iter().map(outcome));
         let replans: usize = if with {
             runs.iter().map(|r| r.plan().replans.len()).sum()
         } else {
@@ -311,7 +321,6 @@ pub fn attempts_table(runs: &[TrialRun], n: u64) -> String {
     let mut trials: Vec<u32> = runs.iter().map(|r| r.trial).collect();
     trials.dedup();
     let row = |label: String, mine: &[&TrialRun]| {
-        let count = |o: Outcome| mine.iter().filter(|r| r.plan().outcome == o).count();
         let mut ratios: Vec<f64> = mine
             .iter()
             .map(|r| r.plan())
@@ -323,7 +332,7 @@ pub fn attempts_table(runs: &[TrialRun], n: u64) -> String {
             (Some(lo), Some(hi)) => format!("{:.3} ({lo:.3}-{hi:.3})", ratios[ratios.len() / 2]),
             _ => "-".into(),
         };
-        let [a, b, c, d] = ROVER_ATTEMPTS.map(|(o, _)| count(o));
+        let [a, b, c, d] = outcome_counts(mine.iter().map(|r| r.plan().outcome));
         format!(
             "| {label} | {a} | {b} | {c} | {d} | {:.0} % | {work} |\n",
             100.0 * a as f64 / mine.len().max(1) as f64

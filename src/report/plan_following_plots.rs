@@ -225,12 +225,9 @@ pub fn attempts(path: &Path, runs: &[TrialRun]) -> Result<()> {
     super::planner_plots::register_font();
     let names = ROVER.map(|(o, _)| o.name());
     let share = |mine: &[&TrialRun]| -> Vec<f64> {
-        ROVER
+        super::plan_following::outcome_counts(mine.iter().map(|r| r.plan().outcome))
             .iter()
-            .map(|&(o, _)| {
-                let k = mine.iter().filter(|r| r.plan().outcome == o).count();
-                k as f64 / mine.len().max(1) as f64
-            })
+            .map(|&k| k as f64 / mine.len().max(1) as f64)
             .collect()
     };
     let mut trials: Vec<u32> = runs.iter().map(|r| r.trial).collect();

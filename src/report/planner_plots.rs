@@ -63,11 +63,9 @@ pub fn top_with_legend_room(lo: f64, hi: f64, entries: usize, height_px: f64) ->
     lo + (hi - lo) / (1.0 - share - 0.05)
 }
 
-/// Draw `chart`'s legend at `position` (white, black border) and write `root` to `path`: how
-/// every plot of the project ends.
-pub fn legend_and_present<'a, DB, CT>(
+/// Draw `chart`'s legend at `position`: white, with a black border.
+pub fn draw_legend<'a, DB, CT>(
     chart: &mut ChartContext<'a, DB, CT>,
-    root: &DrawingArea<DB, plotters::coord::Shift>,
     position: SeriesLabelPosition,
     path: &Path,
 ) -> Result<()>
@@ -82,6 +80,22 @@ where
         .position(position)
         .draw()
         .map_err(plot_error(path))?;
+    Ok(())
+}
+
+/// Draw `chart`'s legend at `position` ([`draw_legend`]) and write `root` to `path`: how every
+/// plot of the project ends.
+pub fn legend_and_present<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    position: SeriesLabelPosition,
+    path: &Path,
+) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    draw_legend(chart, position, path)?;
     root.present().map_err(plot_error(path))?;
     Ok(())
 }

@@ -63,7 +63,8 @@ impl LocalisationMeter {
         let start = *self.first_time.get_or_insert(view.time);
         self.last_time = view.time;
         let fix = &view.frame.localisation;
-        if fix.stamp > self.last_fix.unwrap_or(f64::NEG_INFINITY) && fix.stamp.is_finite() {
+        // A frame holds no fix until the first (its stamp `NEVER`, minus infinity).
+        if fix.stamp > self.last_fix.unwrap_or(f64::NEG_INFINITY) {
             let gap = fix.stamp - self.last_fix.unwrap_or(start);
             self.gap_max = self.gap_max.max(gap);
             self.last_fix = Some(fix.stamp);

@@ -294,13 +294,19 @@ fn the_report_runs_its_trials_and_writes_the_table_the_json_and_the_figures() {
         );
     std::fs::write(scenarios.join("plan_following_trial56.toml"), text).unwrap();
     let out_dir = dir.join("out");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
-        .args(["report", "plan-following", "--trials", "56", "--scenarios"])
-        .arg(&scenarios)
-        .arg("--out")
-        .arg(&out_dir)
-        .output()
-        .unwrap();
+    // `mammoth report plan-following --trials 56 EXTRA... --scenarios DIR --out DIR`.
+    let report = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
+            .args(["report", "plan-following", "--trials", "56"])
+            .args(extra)
+            .arg("--scenarios")
+            .arg(&scenarios)
+            .arg("--out")
+            .arg(&out_dir)
+            .output()
+            .unwrap()
+    };
+    let out = report(&[]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     println!("{stdout}{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(out.status.code(), Some(0));
@@ -322,22 +328,7 @@ fn the_report_runs_its_trials_and_writes_the_table_the_json_and_the_figures() {
     }
     // Attempts: the stand-in twice, planned with seeds 0 and 1, and the outcomes' counts, with
     // recovery on.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mammoth"))
-        .args([
-            "report",
-            "plan-following",
-            "--trials",
-            "56",
-            "--attempts",
-            "2",
-            "--replan-on-stop",
-            "--scenarios",
-        ])
-        .arg(&scenarios)
-        .arg("--out")
-        .arg(&out_dir)
-        .output()
-        .unwrap();
+    let out = report(&["--attempts", "2", "--replan-on-stop"]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(
         out.status.code(),

@@ -18,6 +18,22 @@ const LOOPBACK: &str = "<CycloneDDS><Domain id=\"any\"><General><Interfaces>\
     <ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>\
     </Discovery></Domain></CycloneDDS>";
 
+/// The Cyclone DDS client (tests/ros2/cyclone_client.py) with `args`, on the loopback interface
+/// only, by unicast discovery (no multicast needed on the machine), importing cyclonedds from
+/// `python_path` where python3 lacks it.
+fn cyclone_client(python_path: &Option<std::path::PathBuf>, args: &[&str]) -> Command {
+    let mut client = Command::new("python3");
+    client
+        .arg(repo("tests/ros2/cyclone_client.py"))
+        .args(args)
+        .current_dir(repo("tests/ros2"))
+        .env("CYCLONEDDS_URI", LOOPBACK);
+    if let Some(p) = python_path {
+        client.env("PYTHONPATH", p);
+    }
+    client
+}
+
 /// The number before `what` in `line` ("... 20 refused, ...").
 fn count_before(line: &str, what: &str) -> u64 {
     let at = line
@@ -53,17 +69,12 @@ fn a_cyclone_dds_client_reads_the_twin_and_drives_it_at_the_commanded_speed() {
         .spawn()
         .unwrap();
     let speed = 0.1;
-    let mut client = Command::new("python3");
-    client
-        .arg(repo("tests/ros2/cyclone_client.py"))
-        .args([&domain.to_string(), &speed.to_string(), "8"])
-        .current_dir(repo("tests/ros2"));
-    if let Some(p) = &python_path {
-        client.env("PYTHONPATH", p);
-    }
-    // Loopback only, unicast discovery: no multicast needed on the machine.
-    client.env("CYCLONEDDS_URI", LOOPBACK);
-    let out = client.output().unwrap();
+    let out = cyclone_client(
+        &python_path,
+        &[&domain.to_string(), &speed.to_string(), "8"],
+    )
+    .output()
+    .unwrap();
     let mut log = String::new();
     let status = serve.wait().unwrap();
     serve
@@ -231,16 +242,12 @@ fn watch_plan(scenario: &std::path::Path, plan_wait_s: f64, domain: u32) -> serd
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let mut client = Command::new("python3");
-    client
-        .arg(repo("tests/ros2/cyclone_client.py"))
-        .args([&domain.to_string(), "plan", "6", &plan_wait_s.to_string()])
-        .current_dir(repo("tests/ros2"))
-        .env("CYCLONEDDS_URI", LOOPBACK);
-    if let Some(p) = &python_path {
-        client.env("PYTHONPATH", p);
-    }
-    let out = client.output().unwrap();
+    let out = cyclone_client(
+        &python_path,
+        &[&domain.to_string(), "plan", "6", &plan_wait_s.to_string()],
+    )
+    .output()
+    .unwrap();
     common::send_signal(serve.id(), "TERM");
     let mut log = String::new();
     serve
