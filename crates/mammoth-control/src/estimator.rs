@@ -367,6 +367,32 @@ mod tests {
         assert!(a.variance.sqrt() < 0.02);
     }
 
+    /// The rover's fusion keeps much of the fixes' scatter (Fig. 7.7a's jagged path); with the
+    /// odometry weighted, the ablation, the same fixes barely move the estimate. Fixes alternate
+    /// +-5 cm about a standing rover at 10 Hz.
+    #[test]
+    fn the_rovers_fusion_keeps_the_fixes_jitter_and_the_odometry_weighted_one_does_not() {
+        let swing = |fusion: Fusion| {
+            let q = EstimatorConfig::of(fusion).position_process_noise;
+            let mut a = Axis {
+                value: 0.0,
+                variance: 0.0025,
+            };
+            let mut largest = 0.0f64;
+            for k in 0..3000 {
+                a.predict(0.0, 0.1, q);
+                a.correct(if k % 2 == 0 { 0.05 } else { -0.05 }, 0.05);
+                if k >= 1000 {
+                    largest = largest.max(a.value.abs());
+                }
+            }
+            largest
+        };
+        let (rover, weighted) = (swing(Fusion::RoverEkf), swing(Fusion::OdometryWeighted));
+        assert!(rover > 0.02, "{rover}");
+        assert!(weighted < 0.005, "{weighted}");
+    }
+
     #[test]
     fn wrap_keeps_angles_in_the_half_open_circle() {
         assert!((wrap(3.5 * std::f64::consts::PI) + 0.5 * std::f64::consts::PI).abs() < 1e-12);
