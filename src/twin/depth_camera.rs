@@ -1,7 +1,8 @@
 //! The RGB-D camera in the twin (sec. 3.2.4): the Xtion's pixel rays cast from the mast against
 //! every collider of the world and of the rover (its own links occlude like anything else),
-//! with the structured-light depth noise of [`DepthCamera::depth_sigma`], nothing returned
-//! outside 0.8-3.5 m or at grazing incidence.
+//! with the structured-light sensor's effects (`mammoth_perception::camera`): axial depth noise,
+//! depth quantisation, lateral noise and missing returns at depth edges, nothing returned outside
+//! 0.8-3.5 m or at grazing incidence.
 
 use mammoth_perception::{DepthCamera, DepthCloud, MastMount};
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -95,28 +96,58 @@ impl TwinCamera {
                 }
             }
         }
-        let mut hits: Vec<(usize, f64, f64)> = Vec::new();
-        for (i, n) in normals.iter().enumerate() {
-            let Some(n) = n else {
+        // Each pixel's depth and incidence, where its ray hit something.
+        let hits: Vec<Option<(f64, f64)>> = normals
+            .iter()
+            .enumerate()
+            .map(|(i, n)| {
+                let n = (*n)?;
+                let depth = best[i] / self.rays[i].norm();
+                let incidence = from_vector(n)
+                    .dot(&from_vector(rays[i].dir))
+                    .abs()
+                    .clamp(0.0, 1.0)
+                    .acos();
+                Some((depth, incidence))
+            })
+            .collect();
+        let structured = c.noise_scale > 0.0;
+        let edge_dropout = c.edge_dropout();
+        let mut points = Vec::with_capacity(hits.len());
+        for (i, hit) in hits.iter().enumerate() {
+            let Some((depth, incidence)) = *hit else {
                 continue;
             };
-            let r = &self.rays[i];
-            let depth = best[i] / r.norm();
-            let incidence = from_vector(*n)
-                .dot(&from_vector(rays[i].dir))
-                .abs()
-                .clamp(0.0, 1.0)
-                .acos();
-            hits.push((i, depth, incidence));
-        }
-        let mut points = Vec::with_capacity(hits.len());
-        for (i, depth, incidence) in hits {
             if !c.returns(depth, incidence) {
                 continue;
             }
             let n: f64 = rng.sample(StandardNormal);
+            if structured {
+                // Beside a depth edge (a neighbour along the baseline nearer or farther by the
+                // edge's jump; one that hit nothing within range is no surface to shadow) the
+                // pattern is shadowed.
+                let (u, v) = (i % w, i / w);
+                let edge = [u.checked_sub(1), (u + 1 < w).then_some(u + 1)]
+                    .into_iter()
+                    .flatten()
+                    .any(|un| {
+                        hits[v * w + un]
+                            .is_some_and(|(d, _)| (d - depth).abs() > c.edge_jump * d.min(depth))
+                    });
+                if edge && rng.random::<f64>() < edge_dropout {
+                    continue;
+                }
+            }
             let z = depth + c.depth_sigma(depth, incidence) * n;
-            let p = self.rays[i] * z;
+            let p = if structured {
+                let z = c.quantise(z);
+                let s = c.lateral_sigma(z, incidence);
+                let (dx, dy): (f64, f64) = (rng.sample(StandardNormal), rng.sample(StandardNormal));
+                let r = &self.rays[i];
+                Vector3::new(r.x * z + s * dx, r.y * z + s * dy, z)
+            } else {
+                self.rays[i] * z
+            };
             points.push([p.x as f32, p.y as f32, p.z as f32]);
         }
         DepthCloud {

@@ -102,20 +102,36 @@ fn nothing_beyond_range_and_noise_as_modelled() {
             .points
             .is_empty()
     );
-    // With the published noise, the floor's depth errors have the modelled spread.
+    // With the published noise, the floor's points have the modelled spread: each point's
+    // height above the floor is its depth error along its ray (axial noise, then the disparity
+    // step's rounding, uniform over the step) plus its lateral shift across the image, each seen
+    // through that direction's world z.
     let twin = standing(0.7);
     let camera = DepthCamera::default();
     let mount = MastMount::default();
     let mut cam = TwinCamera::new(camera, mount);
     let cloud = cam.capture(&twin, &mut ChaCha8Rng::seed_from_u64(2));
     let sensor = mount.world_from_sensor(&twin.body_pose());
+    let fb = camera.vga_focal_length() * camera.baseline;
     let (mut sum, mut n) = (0.0, 0.0);
     for p in cloud.points_m() {
         let ray = p.coords / p.z;
         let dir = sensor.rotation * ray;
         let truth = -sensor.translation.z / dir.z;
-        let sigma = camera.depth_sigma(truth, dir.normalize().z.abs().acos());
-        sum += ((p.z - truth) / sigma).powi(2);
+        let incidence = dir.normalize().z.abs().acos();
+        // Depths lie on the disparity lattice: f b / z in steps of 1/8 pixel (f32 storage).
+        let steps = fb / p.z / camera.disparity_step;
+        assert!(
+            (steps - steps.round()).abs() < 1e-3,
+            "{} m: {steps} steps",
+            p.z
+        );
+        let step = truth * truth * camera.disparity_step / fb;
+        let axial = camera.depth_sigma(truth, incidence).powi(2) + step * step / 12.0;
+        let across = (sensor.rotation * nalgebra::Vector3::x()).z.powi(2)
+            + (sensor.rotation * nalgebra::Vector3::y()).z.powi(2);
+        let var = dir.z.powi(2) * axial + across * camera.lateral_sigma(truth, incidence).powi(2);
+        sum += (sensor * p).z.powi(2) / var;
         n += 1.0;
     }
     let chi = (sum / n).sqrt();
@@ -123,6 +139,46 @@ fn nothing_beyond_range_and_noise_as_modelled() {
         (chi - 1.0).abs() < 0.05,
         "normalised spread {chi} over {n} points"
     );
+}
+
+/// Structured light returns nothing in a band along depth edges (the projector's shadow): the
+/// pixels of a box's outline go missing with the band's share of a twin pixel's width, and the
+/// same camera without its noise model keeps them.
+#[test]
+fn a_depth_edge_loses_its_returns() {
+    let world = World::from_toml(
+        "name = \"box\"\nsize = [12.0, 8.0]\n[terrain]\nresolution = 0.05\nfriction = 0.8\n\
+         [[obstacles]]\nname = \"block\"\nshape = \"box\"\ncenter = [5.0, 4.0, 0.15]\nsize = [0.4, 0.4, 0.3]\n",
+        "box.toml",
+    )
+    .expect("a valid world");
+    let start = StartState {
+        pose: BodyPose::new(3.0, 4.0, 0.7, 0.0, 0.0, 0.0),
+        ..StartState::table_7_1()
+    };
+    let mut twin = Twin::new(
+        world,
+        &mammoth::default_robot(),
+        RoverBuild::default(),
+        &start,
+        1,
+    )
+    .unwrap();
+    twin.advance(0.1);
+    let mount = MastMount::default();
+    let count = |camera: DepthCamera| {
+        let mut cam = TwinCamera::new(camera, mount);
+        cam.capture(&twin, &mut ChaCha8Rng::seed_from_u64(3))
+            .points
+            .len()
+    };
+    let exact = count(exact(Resolution::DEFAULT));
+    let structured = count(DepthCamera::default());
+    // The box's two vertical edges and the floor behind them, about 2 x 2 x 12 pixels seen
+    // by 80 x 60 twin pixels; a quarter of them go (the 2-pixel band of 8 VGA pixels).
+    let lost = exact - structured;
+    println!("{exact} returns exact, {structured} with the structured-light model");
+    assert!((4..=40).contains(&lost), "{lost} lost");
 }
 
 #[test]
