@@ -51,12 +51,21 @@ pub struct SuspensionMetrics {
     pub map_height_rmse_m: Option<f64>,
     /// The share of the 5 cm columns the wheels touched the world in that the map held.
     pub map_coverage: f64,
+    /// The map's track (the pose its clouds are placed at: odometry pulled to the fixes, refined
+    /// by ICP when on) against the truth: the horizontal drift of its offset from the start's,
+    /// at the end, per metre the body drove (m/m); absent without a map.
+    pub track_drift_per_m: Option<f64>,
+    /// The same drift's largest value over the run (m).
+    pub track_drift_max_m: Option<f64>,
+    /// The track's heading drift against the truth at the end (deg).
+    pub track_yaw_drift_deg: Option<f64>,
 }
 
 impl SuspensionMetrics {
     /// A scalar by criterion name: `wheel_airborne_s.legN` / `.total`, `pitch_max_deg`,
     /// `roll_max_deg`, `contact_height_max_m.legN`, `wheel_on_top_s.legN`, `wheel_crossed.legN`,
-    /// `line_offset_max_m`, `heading_change_max_deg`.
+    /// `line_offset_max_m`, `heading_change_max_deg`, `map_height_rmse_m`, `map_height_offset_m`,
+    /// `map_coverage`, `track_drift_per_m`, `track_drift_max_m`, `track_yaw_drift_deg`.
     pub fn value(&self, name: &str) -> Option<Option<f64>> {
         for (prefix, map) in [
             ("wheel_airborne_s.", &self.wheel_airborne_s),
@@ -77,6 +86,9 @@ impl SuspensionMetrics {
             "map_coverage" => Some(Some(self.map_coverage)),
             "heading_change_max_deg" => Some(Some(self.heading_change_max_deg)),
             "wheel_airborne_s" => Some(self.wheel_airborne_s.get("total").copied()),
+            "track_drift_per_m" => Some(self.track_drift_per_m),
+            "track_drift_max_m" => Some(self.track_drift_max_m),
+            "track_yaw_drift_deg" => Some(self.track_yaw_drift_deg),
             _ => None,
         }
     }
@@ -164,6 +176,19 @@ pub struct SuspensionMeter {
     map_checked_at: Option<f64>,
     map_errors: HashMap<Column, f64>,
     wheel_columns: HashSet<Column>,
+    /// The track's offset from the truth at its start (x, y, yaw), the latest drift from it
+    /// (x, y, yaw), its largest horizontal size, and the truth's path length since.
+    track: Option<TrackDrift>,
+}
+
+/// The map's track against the truth.
+#[derive(Clone, Copy, Debug)]
+struct TrackDrift {
+    start: (f64, f64, f64),
+    latest: (f64, f64, f64),
+    max: f64,
+    distance: f64,
+    last_truth: (f64, f64),
 }
 
 /// A 5 cm column of the ground, by its integer coordinates.
@@ -233,6 +258,29 @@ impl SuspensionMeter {
             && s.phase == mammoth_control::suspension::SuspensionPhase::Active
         {
             self.unmapped += 1;
+        }
+        if let Some(body) = view.controller.mapper().and_then(|m| m.body()) {
+            let offset = (
+                body.position.x - pose.position.x,
+                body.position.y - pose.position.y,
+                body.yaw - pose.yaw,
+            );
+            let truth = (pose.position.x, pose.position.y);
+            let d = self.track.get_or_insert(TrackDrift {
+                start: offset,
+                latest: (0.0, 0.0, 0.0),
+                max: 0.0,
+                distance: 0.0,
+                last_truth: truth,
+            });
+            d.distance += (truth.0 - d.last_truth.0).hypot(truth.1 - d.last_truth.1);
+            d.last_truth = truth;
+            d.latest = (
+                offset.0 - d.start.0,
+                offset.1 - d.start.1,
+                mammoth_control::estimator::wrap(offset.2 - d.start.2),
+            );
+            d.max = d.max.max(d.latest.0.hypot(d.latest.1));
         }
         if self
             .map_checked_at
@@ -308,6 +356,11 @@ impl SuspensionMeter {
                     .count();
                 mapped as f64 / self.wheel_columns.len() as f64
             },
+            track_drift_per_m: self
+                .track
+                .map(|d| d.latest.0.hypot(d.latest.1) / d.distance.max(1e-9)),
+            track_drift_max_m: self.track.map(|d| d.max),
+            track_yaw_drift_deg: self.track.map(|d| d.latest.2.to_degrees()),
         }
     }
 }

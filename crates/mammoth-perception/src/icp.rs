@@ -166,4 +166,34 @@ mod tests {
         assert!(err.translation.vector.norm() < 2e-3, "{err:?}");
         assert!(err.rotation.angle() < 2e-3);
     }
+
+    #[test]
+    fn on_flat_ground_it_finds_the_height_and_not_the_motion_along_it() {
+        // The Mars Lab's sand seen by depth alone: a plane with millimetres of relief. Point to
+        // point ICP pins z (and roll and pitch); along the plane its nearest neighbours are as
+        // near wherever it stops, so of a 2 cm move along x it recovers a fraction: what the
+        // rover's RGB-D odometry took from the colour image's FAST features (sec. 4.5.2), the
+        // twin's depth-only clouds do not have (issue 40's measured track drift).
+        let previous: Vec<Vector3<f64>> = (0..3600)
+            .map(|k| {
+                let (x, y) = (0.03 * f64::from(k % 60), 0.03 * f64::from(k / 60));
+                Vector3::new(x, y, 0.002 * (40.0 * x).sin() * (35.0 * y).cos())
+            })
+            .collect();
+        let truth = Isometry3::translation(0.02, 0.0, 0.01);
+        let current: Vec<Vector3<f64>> = previous
+            .iter()
+            .map(|p| (truth * Point3::from(*p)).coords)
+            .collect();
+        let r = register(
+            &previous,
+            &current,
+            Isometry3::identity(),
+            &IcpConfig::default(),
+        )
+        .expect("registers");
+        let t = r.transform.translation.vector;
+        assert!((t.z - 0.01).abs() < 1e-3, "height {t:?}");
+        assert!(t.x < 0.01, "along the plane {t:?}");
+    }
 }
