@@ -96,6 +96,9 @@ pub struct Twin {
     wheels: [DxlPro; LEG_COUNT],
     thighs: [LinearActuator; LEG_COUNT],
     thigh_load: [f64; LEG_COUNT],
+    /// The axial loads summed over the physics steps since each cell's last reading, and the
+    /// steps: a cell reads their mean.
+    thigh_load_sum: [(f64, u32); LEG_COUNT],
     soil: [WheelShear; LEG_COUNT],
     terrain_soil: [WheelSoil; LEG_COUNT],
     soil_readings: [WheelSoilForce; LEG_COUNT],
@@ -260,6 +263,7 @@ impl Twin {
             wheels,
             thighs: thigh_actuators,
             thigh_load: [0.0; LEG_COUNT],
+            thigh_load_sum: [(0.0, 0); LEG_COUNT],
             soil: [WheelShear::default(); LEG_COUNT],
             terrain_soil: std::array::from_fn(|leg| WheelSoil::new(leg as u8)),
             soil_readings: [WheelSoilForce::default(); LEG_COUNT],
@@ -440,6 +444,9 @@ impl Twin {
                 }
             };
             self.thigh_load[leg] = push;
+            let (sum, steps) = &mut self.thigh_load_sum[leg];
+            *sum += push;
+            *steps += 1;
             let noise: f64 = self.rng.sample(StandardNormal);
             let measured = actuator.measured_stroke(actuator.stroke(), noise);
             let nut = actuator.update(measured, push, dt, volts_of(id, &self.unpowered));
@@ -643,10 +650,20 @@ impl Twin {
     }
 
     /// What leg `leg`'s thigh actuator reports now (potentiometer and load-cell noise drawn).
+    /// The load cell reads the mean axial force since its last reading, as a load cell's
+    /// integrating converter does: the instantaneous force chatters by up to 1 kN from step to
+    /// step as a lightly loaded drive crosses its backlash, and a point sample of it at the
+    /// bus's rate says "no load" of a wheel carrying half its share.
     pub fn thigh_reading(&mut self, leg: usize) -> LinearReading {
         let pot: f64 = self.rng.sample(StandardNormal);
         let cell: f64 = self.rng.sample(StandardNormal);
-        self.thighs[leg].reading(pot, self.thigh_load[leg], cell)
+        let (sum, steps) = std::mem::take(&mut self.thigh_load_sum[leg]);
+        let load = if steps > 0 {
+            sum / f64::from(steps)
+        } else {
+            self.thigh_load[leg]
+        };
+        self.thighs[leg].reading(pot, load, cell)
     }
 
     /// Electrical energy of each actuator so far (J), named `leg1_hip` ... `leg4_wheel`.

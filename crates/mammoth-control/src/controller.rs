@@ -12,6 +12,7 @@ use mammoth_perception::{Mapper, MapperConfig};
 
 use crate::actuators::ActuatorRole;
 use crate::estimator::{Estimate, Estimator, EstimatorConfig};
+use crate::load_contact::LoadContacts;
 use crate::messages::{ActuatorCommands, SensorFrame, rotary_index};
 use crate::mobility_modes::{MobilityMode, ModeStatus, aligned_first, goals_to_actuators};
 use crate::path_follower::PathFollower;
@@ -251,6 +252,7 @@ pub struct Controller {
     last_cycle: f64,
     status: ControllerStatus,
     mapper: Option<Mapper>,
+    loads: LoadContacts,
 }
 
 impl Controller {
@@ -274,6 +276,7 @@ impl Controller {
                 done: false,
             },
             mapper: None,
+            loads: LoadContacts::default(),
         }
     }
 
@@ -308,16 +311,23 @@ impl Controller {
         &self.status
     }
 
-    /// The legs the task keeps on the ground.
+    /// The wheels down by the thigh load cells.
+    pub fn load_contacts(&self) -> &LoadContacts {
+        &self.loads
+    }
+
+    /// The legs on the ground as the controller takes them: those the task keeps there, or for
+    /// the suspension, which lets any wheel leave it, those the load cells say are down.
     pub fn contacts(&self) -> ContactSet {
         match &self.task {
+            Task::Suspension(_) => self.loads.contacts(),
             Task::Teleop(i) => i.contacts(),
             Task::Follow(f, _) => f
                 .waypoints
                 .get(f.next_index().min(f.waypoints.len().saturating_sub(1)))
                 .and_then(|w| w.raised)
                 .map_or(ContactSet::ALL, |(leg, _)| ContactSet::all_but(leg)),
-            Task::Hold | Task::Mode(_) | Task::Suspension(_) => ContactSet::ALL,
+            Task::Hold | Task::Mode(_) => ContactSet::ALL,
         }
     }
 
@@ -330,6 +340,10 @@ impl Controller {
             self.config.cycle
         };
         self.last_cycle = now;
+        if frame.complete() {
+            self.loads
+                .update(&std::array::from_fn(|leg| frame.linear[leg].force), dt);
+        }
         let contacts = self.contacts();
         let fresh = self.estimator.update(now, frame, contacts).copied();
         let estimate = fresh.or_else(|| self.estimator.estimate().copied())?;
@@ -368,8 +382,13 @@ impl Controller {
                 Some(rates)
             }
             Task::Suspension(suspension) => {
-                let rates =
-                    suspension.step(g, &estimate, self.mapper.as_mut(), &self.config.teleop);
+                let rates = suspension.step(
+                    g,
+                    &estimate,
+                    self.mapper.as_mut(),
+                    &self.config.teleop,
+                    &self.loads,
+                );
                 self.status.suspension = Some(*suspension.status());
                 Some(rates)
             }
@@ -380,8 +399,13 @@ impl Controller {
                 self.status.done = true;
                 return Some(self.clamp(hold_commands(g, &estimate)));
             };
+            // The suspension's beta is on the wheels the load cells say are down: with one
+            // lifted to climb, three are down, and at hips 0 the centre of mass is on their
+            // diagonal (beta 0, as it was on the rover, which lifted its wheels so); it does not
+            // hold on it. A mobility mode holds.
             if let Some(b) = beta
                 && b < self.config.beta_min
+                && !matches!(self.task, Task::Suspension(_))
             {
                 self.status.stop = Some(StopReason::Stability(b));
                 return Some(self.clamp(hold_commands(g, &estimate)));

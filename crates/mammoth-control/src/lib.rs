@@ -35,6 +35,7 @@ pub mod assembler;
 pub mod controller;
 pub mod estimator;
 pub mod link_stats;
+pub mod load_contact;
 pub mod messages;
 pub mod mobility_modes;
 pub mod path_follower;

@@ -25,6 +25,13 @@
 //! - The legs' median height error against the map is the track's height drift; it is removed
 //!   from the track, so the map stays consistent with itself.
 //!
+//! The wheels' contact status comes from the thigh load cells ([`LoadContacts`], what sec.
+//! 5.3.2 leaves as future work); it is reported per leg, and the controller's stability beta is
+//! computed on it.
+//!
+//! A thigh at its stroke limit cannot give its v_Cz: the body's height moves by what it lacks,
+//! so that the other legs, and not the stuck one, make it up.
+//!
 //! A leg whose contact or lookahead point the map does not know yet is held at v_Cz = 0 rather
 //! than guessed. Before `start_after` metres (the operator switched the mode on once every
 //! wheel was on mapped ground) and with `articulated` off, the thighs are held: rigid legs.
@@ -36,6 +43,7 @@ use mammoth_perception::Mapper;
 use nalgebra::{Vector2, Vector3, Vector4, Vector6};
 
 use crate::estimator::{Estimate, wrap};
+use crate::load_contact::LoadContacts;
 use crate::mobility_modes::{HEADING_GAIN, HEADING_RATE_MAX, ModeRates};
 use crate::teleop::{TeleopConfig, max_thigh_rate};
 
@@ -83,6 +91,8 @@ pub struct LegTerrain {
     pub v_cz: f64,
     /// Whether the leg is held (rigid, or the map does not know its terrain).
     pub held: bool,
+    /// Whether the load cell says the wheel is down.
+    pub loaded: bool,
 }
 
 impl Default for LegTerrain {
@@ -94,6 +104,7 @@ impl Default for LegTerrain {
             look: None,
             v_cz: 0.0,
             held: true,
+            loaded: true,
         }
     }
 }
@@ -117,8 +128,13 @@ pub struct Suspension {
     config: SuspensionConfig,
     /// x, yaw and clearance at the start.
     origin: Option<(f64, f64, f64)>,
+    /// The legs' first height error against the map: the wheels' sinkage below its surface.
+    datum: Option<f64>,
     status: SuspensionStatus,
 }
+
+/// A thigh within this of its limit (rad; assumed: 1 deg) is not driven further towards it.
+pub const STROKE_MARGIN: f64 = 1.0 * std::f64::consts::PI / 180.0;
 
 impl Suspension {
     /// The task.
@@ -126,6 +142,7 @@ impl Suspension {
         Self {
             config,
             origin: None,
+            datum: None,
             status: SuspensionStatus {
                 phase: SuspensionPhase::Approach,
                 travelled: 0.0,
@@ -145,13 +162,15 @@ impl Suspension {
         &self.status
     }
 
-    /// One cycle: the rates to command, or `None` once the distance is driven.
+    /// One cycle: the rates to command, or `None` once the distance is driven. `loads` are the
+    /// wheels' contacts by the load cells.
     pub fn step(
         &mut self,
         geometry: &RoverGeometry,
         estimate: &Estimate,
         map: Option<&mut Mapper>,
         teleop: &TeleopConfig,
+        loads: &LoadContacts,
     ) -> Option<ModeRates> {
         let pose = estimate.state.pose;
         let (x0, yaw0, clearance0) =
@@ -198,16 +217,20 @@ impl Suspension {
                 terrain: support(contact.xy()),
                 look_at,
                 look: support(look_at),
-                v_cz: 0.0,
-                held: true,
+                loaded: loads.is_down(leg),
+                ..LegTerrain::default()
             };
         }
         // The map's track takes its height from odometry, which drifts (a wheel pressed up a
         // face or lifted by its thigh is not where eq. 4.20 assumes it). With every wheel on
-        // the ground the legs measure that drift: their median height error against the map is
-        // the track's, and is removed from the contacts now and from the track for the clouds
-        // to come, so that the map stays consistent with itself (the median, so that one leg on
-        // badly mapped ground, such as the occluded back of a block, does not move the others).
+        // the ground the legs measure that drift: their median height error against the map
+        // (the median, so that one leg on badly mapped ground, such as the occluded back of a
+        // block, does not move the others) is the track's drift plus the wheels' sinkage below
+        // the surface the camera sees, which the first such measurement takes as the datum.
+        // The contacts are put on the map's surface by the whole error; the track, for the
+        // clouds to come, by the drift alone. Moving the track by the sinkage too raised every
+        // new cloud by it as the wheels reached the ground the last ones showed: on the Mars
+        // Lab's sand (3 cm) a 2 cm/m ramp that tilted the map by 1-2 deg and twisted the legs.
         let mut known: Vec<f64> = views
             .iter()
             .filter_map(|t| t.terrain.map(|z| z - t.contact.z))
@@ -218,8 +241,13 @@ impl Suspension {
             4 => 0.5 * (known[1] + known[2]),
             _ => 0.0,
         };
+        let datum = if known.len() >= 3 {
+            *self.datum.get_or_insert(offset)
+        } else {
+            self.datum.unwrap_or(0.0)
+        };
         if let Some(m) = map {
-            m.shift_height(offset);
+            m.shift_height(offset - datum);
         }
         let active = self.status.phase == SuspensionPhase::Active;
         // The body no faster than the legs can follow: eq. 4.42 asks a contact for the height
@@ -240,6 +268,13 @@ impl Suspension {
         }
         for t in views.iter_mut() {
             if let (true, Some(terrain), Some(look)) = (active, t.terrain, t.look) {
+                // A wheel the load cell says bears is on the terrain, whatever the map says: the
+                // feedback does not press it further down (which only lifts the others).
+                let terrain = if t.loaded {
+                    terrain.max(t.contact.z)
+                } else {
+                    terrain
+                };
                 t.v_cz = articulation_rate(c.gain, terrain, look, t.contact.z, speed, c.lookahead);
                 t.held = false;
             }
@@ -248,7 +283,7 @@ impl Suspension {
         self.status.speed = speed;
         // "Zero rotational motion for roll and pitch" (sec. 5.3.1) held against the legs'
         // pushes by the teleoperation's levelling.
-        let body = Vector6::new(
+        let mut body = Vector6::new(
             speed * c.velocity.signum(),
             0.0,
             z_rate,
@@ -259,10 +294,16 @@ impl Suspension {
         let mut legs = [Vector4::zeros(); LEG_COUNT];
         if active {
             let v_cz = views.map(|t| t.v_cz);
-            let rates = thigh_rates(geometry, &estimate.state, &frames, &body, &legs, &v_cz);
+            let rates = thigh_rates_within_strokes(
+                geometry,
+                &estimate.state,
+                &frames,
+                &mut body,
+                &v_cz,
+                teleop.max_height_rate,
+            );
             for leg in 0..LEG_COUNT {
-                let limit = max_thigh_rate(geometry, estimate.state.legs[leg].thigh);
-                legs[leg][1] = rates[leg].clamp(-limit, limit);
+                legs[leg][1] = rates[leg];
             }
         }
         Some(ModeRates {
@@ -272,6 +313,51 @@ impl Suspension {
             hip_goals: None,
         })
     }
+}
+
+/// Eq. 4.45's thigh rates (legs otherwise still), within each screw's rate and its stroke: a
+/// thigh at its stroke limit that eq. 4.45 drives further cannot give its v_Cz, so the body's
+/// height rate `body[2]` takes what that leg lacks (the largest such share, within
+/// `max_height_rate`: all the legs' contacts move with it) and the rates are solved again; the
+/// stuck thigh is then held.
+pub fn thigh_rates_within_strokes(
+    geometry: &RoverGeometry,
+    state: &RoverState,
+    frames: &RoverFrames,
+    body: &mut Vector6<f64>,
+    v_cz: &[f64; LEG_COUNT],
+    max_height_rate: f64,
+) -> [f64; LEG_COUNT] {
+    let still = [Vector4::zeros(); LEG_COUNT];
+    let mut rates = thigh_rates(geometry, state, frames, body, &still, v_cz);
+    let lack = (0..LEG_COUNT)
+        .filter(|&leg| at_stroke_limit(geometry, state.legs[leg].thigh, rates[leg]))
+        .map(|leg| {
+            let j = geometry.leg_jacobian(state, frames, leg, LegPoint::Contact);
+            v_cz[leg] - point_velocity(&j, body, &still[leg])[2]
+        })
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()));
+    if let Some(lack) = lack {
+        body[2] = (body[2] + lack).clamp(-max_height_rate, max_height_rate);
+        rates = thigh_rates(geometry, state, frames, body, &still, v_cz);
+    }
+    std::array::from_fn(|leg| {
+        let q = state.legs[leg].thigh;
+        if at_stroke_limit(geometry, q, rates[leg]) {
+            0.0
+        } else {
+            let limit = max_thigh_rate(geometry, q);
+            rates[leg].clamp(-limit, limit)
+        }
+    })
+}
+
+/// Whether a thigh at `q` (rad) is within [`STROKE_MARGIN`] of the limit that `rate` drives it
+/// towards.
+fn at_stroke_limit(geometry: &RoverGeometry, q: f64, rate: f64) -> bool {
+    let l = &geometry.limits;
+    (rate > 0.0 && q > l.thigh_max - STROKE_MARGIN)
+        || (rate < 0.0 && q < l.thigh_min + STROKE_MARGIN)
 }
 
 /// Eq. 4.41 with eq. 4.42 as meant: the contact's commanded vertical rate (m/s) from the terrain
@@ -376,7 +462,13 @@ mod tests {
             articulated: true,
         });
         let r = s
-            .step(&g, &e, None, &TeleopConfig::default())
+            .step(
+                &g,
+                &e,
+                None,
+                &TeleopConfig::default(),
+                &LoadContacts::default(),
+            )
             .expect("driving");
         assert_eq!(s.status().phase, SuspensionPhase::Active);
         assert!(
@@ -394,7 +486,49 @@ mod tests {
         }
         let mut far = e;
         far.state.pose.position.x += 1.0;
-        assert!(s.step(&g, &far, None, &TeleopConfig::default()).is_none());
+        let loads = LoadContacts::default();
+        assert!(
+            s.step(&g, &far, None, &TeleopConfig::default(), &loads)
+                .is_none()
+        );
         assert_eq!(s.status().phase, SuspensionPhase::Done);
+    }
+
+    #[test]
+    fn a_thigh_at_its_stroke_limit_is_held_and_the_body_takes_its_share() {
+        let g = RoverGeometry::default();
+        let mut e = standing_estimate([0.0; 4], 0.6);
+        // Leg 1's thigh at its upper limit, asked to lower its wheel further (q_U rising lowers
+        // it): it cannot, so the body comes down by the 5 mm/s it lacks (within the 20 mm/s
+        // height rate) and the other three legs, asked to stay, rise their thighs against it.
+        e.state.legs[0].thigh = g.limits.thigh_max - 0.001;
+        let frames = g.forward_kinematics(&e.state);
+        let v_cz = [-0.005, 0.0, 0.0, 0.0];
+        let mut body = Vector6::zeros();
+        let rates = thigh_rates_within_strokes(&g, &e.state, &frames, &mut body, &v_cz, 0.02);
+        assert_eq!(rates[0], 0.0);
+        assert!((body[2] + 0.005).abs() < 1e-9, "{body:?}");
+        let legs: [Vector4<f64>; LEG_COUNT] =
+            std::array::from_fn(|leg| Vector4::new(0.0, rates[leg], 0.0, 0.0));
+        for leg in 0..LEG_COUNT {
+            let j = g.leg_jacobian(&e.state, &frames, leg, LegPoint::Contact);
+            let v = point_velocity(&j, &body, &legs[leg])[2];
+            assert!((v - v_cz[leg]).abs() < 1e-9, "leg {leg}: {v}");
+        }
+        // Away from the limits nothing changes: eq. 4.45 alone.
+        let free = standing_estimate([0.0; 4], 0.6);
+        let frames = g.forward_kinematics(&free.state);
+        let mut body = Vector6::zeros();
+        let rates = thigh_rates_within_strokes(&g, &free.state, &frames, &mut body, &v_cz, 0.02);
+        let plain = thigh_rates(
+            &g,
+            &free.state,
+            &frames,
+            &Vector6::zeros(),
+            &[Vector4::zeros(); 4],
+            &v_cz,
+        );
+        assert_eq!(body[2], 0.0);
+        assert_eq!(rates, plain);
     }
 }
