@@ -56,7 +56,7 @@ fn a_shortened_trial_2_crosses_the_block_with_wheel_1_and_meets_it_with_wheel_2(
     assert!(m.task_done, "the distance was driven");
     assert!(m.final_pose.x > 7.2, "ends at x {}", m.final_pose.x);
     // Wheel 1 went up the block and wheel 2 met its face (the block's top is at 0.15 m; here
-    // wheel 2 reaches 0.162 m, and over trial 2's seeds 1-6 it crosses in 4); the right ones
+    // wheel 2 reaches 0.160 m, and over trial 2's seeds 1-6 it crosses in 2); the right ones
     // met only the rocks (their tops stand up to 4 cm above the floor).
     let h = |leg: &str| s.contact_height_max_m[leg];
     assert!(h("leg1") > 0.14 && h("leg2") > 0.06, "{s:?}");
@@ -65,7 +65,7 @@ fn a_shortened_trial_2_crosses_the_block_with_wheel_1_and_meets_it_with_wheel_2(
     assert_eq!(s.wheel_crossed["leg1"], 1.0, "{s:?}");
     assert!(s.wheel_on_top_s["leg1"] > 8.0, "{s:?}");
     // The map against the world's true surface: most of what the wheels rolled over was mapped;
-    // its datum is the world's within 1 cm here (0.5 cm; up to 6.6 cm over the suspension
+    // its datum is the world's within 5 cm here (4.5 cm; up to 6.4 cm over the suspension
     // sweep's 24 mapped runs; 10 cm while the legs' height fix also moved the track by the
     // wheels' sinkage), its heights scatter 10 cm about it (the block's and rocks' faces, and
     // the far field, in the tail).
@@ -78,13 +78,13 @@ fn a_shortened_trial_2_crosses_the_block_with_wheel_1_and_meets_it_with_wheel_2(
     assert!(offset.abs() < 0.08 && rmse < 0.15, "{s:?}");
     assert!(h("leg3") < 0.04 && h("leg4") < 0.04, "{s:?}");
     // No tip-over: pitch within 20 deg, roll within 20 deg. The peaks depend on how the wheels
-    // land on the rocks, which rounding alone changes: here 7.0 and 6.8 deg; over seeds 1-6 of
-    // trials 1-3, 2.7-13.9 deg of pitch and 3.1-17.8 deg of roll, within sec. 5.3.2's 7 deg in 9
+    // land on the rocks, which rounding alone changes: here 9.0 and 6.1 deg; over seeds 1-6 of
+    // trials 1-3, 2.7-13.9 deg of pitch and 3.4-16.0 deg of roll, within sec. 5.3.2's 7 deg in 6
     // of the 18 runs (README, "Suspension").
     assert!(s.pitch_max_deg < 20.0 && s.roll_max_deg < 20.0, "{s:?}");
     assert_eq!(s.unmapped_cycles, 0);
     // The map's track (odometry and IMU, pulled to the ceiling fixes over 5 s; ICP off) against
-    // the truth: 0.3 cm per metre at the end of this run, 11 cm at worst while the wheels slip
+    // the truth: 0.3 cm per metre at the end of this run, 16 cm at worst while the wheels slip
     // at the block's face. Frame-to-frame ICP on the depth clouds alone drifts metres (trial 2:
     // 0.67 m/m): on the near-flat sand it pins height, roll and pitch but not the motion along
     // the ground (`icp::tests::on_flat_ground_it_finds_the_height_and_not_the_motion_along_it`).
