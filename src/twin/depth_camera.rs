@@ -113,6 +113,7 @@ impl TwinCamera {
             .collect();
         let structured = c.noise_scale > 0.0;
         let edge_dropout = c.edge_dropout();
+        let optics = c.optics();
         let mut points = Vec::with_capacity(hits.len());
         for (i, hit) in hits.iter().enumerate() {
             let Some((depth, incidence)) = *hit else {
@@ -140,8 +141,8 @@ impl TwinCamera {
             }
             let z = depth + c.depth_sigma(depth, incidence) * n;
             let p = if structured {
-                let z = c.quantise(z);
-                let s = c.lateral_sigma(z, incidence);
+                let z = optics.quantise(z);
+                let s = optics.lateral_sigma(z, incidence);
                 let (dx, dy): (f64, f64) = (rng.sample(StandardNormal), rng.sample(StandardNormal));
                 let r = &self.rays[i];
                 Vector3::new(r.x * z + s * dx, r.y * z + s * dy, z)

@@ -125,21 +125,26 @@ impl DepthCamera {
     /// Depth `z` (m) as the sensor reports it: triangulated from the disparity f b / z rounded to
     /// its step (Khoshelham and Elberink 2012, eq. 5 and sec. 3).
     pub fn quantise(&self, z: f64) -> f64 {
-        let fb = self.vga_focal_length() * self.baseline;
-        if self.disparity_step <= 0.0 || z <= 0.0 || fb <= 0.0 {
-            return z;
-        }
-        let d = (fb / z / self.disparity_step).round().max(1.0) * self.disparity_step;
-        fb / d
+        self.optics().quantise(z)
     }
 
     /// The standard deviation of a point's position across the image (m) at depth `z` (m) and
     /// incidence `theta` (rad): Nguyen et al. (2012), eq. 3, in VGA pixels at that depth, times
     /// [`DepthCamera::noise_scale`].
     pub fn lateral_sigma(&self, z: f64, theta: f64) -> f64 {
-        let t = theta.clamp(0.0, 1.5);
-        let pixels = 0.8 + 0.035 * t / (std::f64::consts::FRAC_PI_2 - t);
-        self.noise_scale * pixels * z / self.vga_focal_length()
+        self.optics().lateral_sigma(z, theta)
+    }
+
+    /// The quantisation and the lateral noise with the VGA focal length worked out once (a
+    /// frame's thousands of points each need both).
+    pub fn optics(&self) -> StructuredLight {
+        let focal = self.vga_focal_length();
+        StructuredLight {
+            focal,
+            focal_baseline: focal * self.baseline,
+            disparity_step: self.disparity_step,
+            noise_scale: self.noise_scale,
+        }
     }
 
     /// The chance that a pixel of this camera beside a depth edge returns nothing: the edge
@@ -195,6 +200,34 @@ impl DepthCamera {
     /// Whether a return at depth `z` (m) and incidence `theta` (rad) is reported at all.
     pub fn returns(&self, z: f64, theta: f64) -> bool {
         (self.min_depth..=self.max_depth).contains(&z) && theta <= self.max_incidence
+    }
+}
+
+/// [`DepthCamera::quantise`] and [`DepthCamera::lateral_sigma`] for one camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StructuredLight {
+    focal: f64,
+    focal_baseline: f64,
+    disparity_step: f64,
+    noise_scale: f64,
+}
+
+impl StructuredLight {
+    /// See [`DepthCamera::quantise`].
+    pub fn quantise(&self, z: f64) -> f64 {
+        let fb = self.focal_baseline;
+        if self.disparity_step <= 0.0 || z <= 0.0 || fb <= 0.0 {
+            return z;
+        }
+        let d = (fb / z / self.disparity_step).round().max(1.0) * self.disparity_step;
+        fb / d
+    }
+
+    /// See [`DepthCamera::lateral_sigma`].
+    pub fn lateral_sigma(&self, z: f64, theta: f64) -> f64 {
+        let t = theta.clamp(0.0, 1.5);
+        let pixels = 0.8 + 0.035 * t / (std::f64::consts::FRAC_PI_2 - t);
+        self.noise_scale * pixels * z / self.focal
     }
 }
 

@@ -36,7 +36,7 @@ pub mod map;
 pub mod mapper;
 pub mod mount;
 
-pub use camera::{DepthCamera, Resolution};
+pub use camera::{DepthCamera, Resolution, StructuredLight};
 pub use cloud::DepthCloud;
 pub use icp::{IcpConfig, Registration, register};
 pub use map::{Height, MapConfig, TerrainMap, WHEEL_SAMPLES};
