@@ -141,27 +141,30 @@ mod tests {
         out
     }
 
+    /// `points` moved by `truth`, registered from the identity with `config`.
+    fn registered(
+        points: &[Vector3<f64>],
+        truth: &Isometry3<f64>,
+        config: &IcpConfig,
+    ) -> Registration {
+        let current: Vec<Vector3<f64>> = points
+            .iter()
+            .map(|p| (truth * Point3::from(*p)).coords)
+            .collect();
+        register(points, &current, Isometry3::identity(), config).expect("registers")
+    }
+
     #[test]
     fn a_small_motion_is_recovered() {
         let truth = Isometry3::new(
             Vector3::new(0.02, -0.01, 0.005),
             Vector3::new(0.0, 0.01, 0.02),
         );
-        let previous = ground();
-        let current: Vec<Vector3<f64>> = previous
-            .iter()
-            .map(|p| (truth * Point3::from(*p)).coords)
-            .collect();
-        let r = register(
-            &previous,
-            &current,
-            Isometry3::identity(),
-            &IcpConfig {
-                iterations: 50,
-                ..IcpConfig::default()
-            },
-        )
-        .expect("registers");
+        let config = IcpConfig {
+            iterations: 50,
+            ..IcpConfig::default()
+        };
+        let r = registered(&ground(), &truth, &config);
         let err = truth.inverse() * r.transform;
         assert!(err.translation.vector.norm() < 2e-3, "{err:?}");
         assert!(err.rotation.angle() < 2e-3);
@@ -181,17 +184,7 @@ mod tests {
             })
             .collect();
         let truth = Isometry3::translation(0.02, 0.0, 0.01);
-        let current: Vec<Vector3<f64>> = previous
-            .iter()
-            .map(|p| (truth * Point3::from(*p)).coords)
-            .collect();
-        let r = register(
-            &previous,
-            &current,
-            Isometry3::identity(),
-            &IcpConfig::default(),
-        )
-        .expect("registers");
+        let r = registered(&previous, &truth, &IcpConfig::default());
         let t = r.transform.translation.vector;
         assert!((t.z - 0.01).abs() < 1e-3, "height {t:?}");
         assert!(t.x < 0.01, "along the plane {t:?}");
