@@ -6,6 +6,11 @@
 //! `twin_with_camera` is the cost of the RGB-D camera (issue 21: within 25 % of the twin's
 //! speed without it): one simulated second standing on the sec. 5.3 block-on-rocks world, with
 //! no camera, and with the camera's 30 frames at the default and at full resolution.
+//!
+//! `suspension_closed_loop` is the whole closed loop of sec. 5.3's suspension (issue 40: the
+//! camera and the mapper within 1.5x of the same drive without them): 20 simulated seconds of
+//! the shortened trial 2 from 3 m before the block, the controller, its terrain map and the twin,
+//! with the camera and without it (the legs then held for want of a map).
 
 use std::f64::consts::TAU;
 
@@ -121,5 +126,31 @@ fn with_camera(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, one_simulated_second, with_camera);
+fn suspension_closed_loop(c: &mut Criterion) {
+    use mammoth::scenario::{RunOptions, Scenario, run};
+    let world = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/block_on_rocks.toml");
+    let mut group = c.benchmark_group("suspension_closed_loop");
+    group.sample_size(10);
+    for (name, camera) in [("no_camera", false), ("camera_and_map", true)] {
+        let text = format!(
+            "name = \"bench\"\nworld = {world:?}\nduration_s = 20.0\n\
+             [controller]\nthigh_control = \"pwm_limited\"\n\
+             [start]\nposition = [3.0, 1.5]\nheight_m = 0.7\n[camera]\nenabled = {camera}\n\
+             [task]\nkind = \"suspension\"\nvelocity_mps = 0.05\ndistance_m = 4.3\n\
+             lookahead_m = 0.1\nstart_after_m = 0.5\n"
+        );
+        let scenario = Scenario::from_toml(&text, "bench.toml").expect("the bench's scenario");
+        group.bench_function(name, |b| {
+            b.iter(|| run(&scenario, &RunOptions::default(), &mut []).expect("runs"))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    one_simulated_second,
+    with_camera,
+    suspension_closed_loop
+);
 criterion_main!(benches);
