@@ -22,8 +22,9 @@
 //!   right below, a wheel pressed against a step's face stands 0.1 m short of it and the map
 //!   there says flat ground, so the thigh never lifts it.
 //! - The body slows where the screws cannot give the feed-forward's rate.
-//! - The legs' median height error against the map is the track's height drift; it is removed
-//!   from the track, so the map stays consistent with itself.
+//! - The legs' median height error against the map, less its first value (the wheels' sinkage
+//!   below the surface the camera sees), is the track's height drift; it is removed from the
+//!   track, so the map stays consistent with itself.
 //!
 //! The wheels' contact status comes from the thigh load cells ([`LoadContacts`], what sec.
 //! 5.3.2 leaves as future work); it is reported per leg, and the controller's stability beta is
