@@ -41,7 +41,7 @@ pub struct Panels {
     pub plan: bool,
     /// A rowing or inchworming task: its primitives and cycles.
     pub mode: bool,
-    /// A suspension task: the legs' commanded and measured rates.
+    /// A suspension task: the legs' commanded and measured rates, the load cells' contacts.
     pub suspension: bool,
     /// Deformable soil: the wheels' sinkage and slip.
     pub soil: bool,
@@ -118,6 +118,14 @@ fn series_views(panels: &Panels) -> Vec<ViewSpec> {
             series(
                 "Suspension: v_Cz per leg (m/s), commanded (eq. 4.41) and measured",
                 vec!["+ /plots/suspension/**".into()],
+            ),
+        ),
+        (
+            panels.suspension,
+            series(
+                "Suspension: wheels down by the thigh load cells (1 down, 0 up) and their filtered \
+                 force (kN)",
+                vec!["+ /plots/wheel_load/**".into()],
             ),
         ),
         (

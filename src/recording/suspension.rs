@@ -1,6 +1,7 @@
 //! A suspension run in the recording (sec. 4.5): the latest depth cloud and the terrain map where
-//! the controller placed them, each wheel's r_terrain and r_look points, and v_Cz commanded
-//! against the contact's measured vertical rate.
+//! the controller placed them, each wheel's r_terrain and r_look points, v_Cz commanded against
+//! the contact's measured vertical rate, and each wheel's contact by the thigh load cells with
+//! their filtered force.
 
 use mammoth_kinematics::LEG_COUNT;
 
@@ -78,7 +79,20 @@ impl Recorder {
                 std::array::from_fn::<f64, LEG_COUNT, _>(|l| (contacts[l] - z0[l]) / (t - t0))
             });
         self.last_contacts = Some((t, contacts));
+        let loads = view.controller.load_contacts().filtered();
         for (leg, l) in s.legs.iter().enumerate() {
+            self.scalar(
+                &format!("plots/wheel_load/down/leg{}", leg + 1),
+                t,
+                if l.loaded { 1.0 } else { 0.0 },
+            )?;
+            if let Some(force) = loads {
+                self.scalar(
+                    &format!("plots/wheel_load/force_kn/leg{}", leg + 1),
+                    t,
+                    force[leg] / 1000.0,
+                )?;
+            }
             self.scalar(
                 &format!("plots/suspension/v_cz_commanded/leg{}", leg + 1),
                 t,

@@ -256,3 +256,47 @@ fn the_terrain_map_is_written_as_ply_and_pcd_that_read_back() {
         "the block stands {step} m out of the floor"
     );
 }
+
+/// A suspension run's recording carries each wheel's contact by the thigh load cells and their
+/// filtered force, in a panel of its own beside the v_Cz one.
+#[test]
+fn a_suspension_recording_shows_the_wheels_the_load_cells_say_are_down() {
+    use mammoth::recording::read_store;
+    use rerun::external::re_log_types::StoreKind;
+    let scenario = write(
+        "recorded.toml",
+        &format!(
+            "name = \"recorded\"\nworld = {:?}\nduration_s = 6.0\n\
+             [start]\nposition = [3.5, 1.5]\nheight_m = 0.7\n\
+             [task]\nkind = \"suspension\"\nvelocity_mps = 0.05\ndistance_m = 1.5\n\
+             lookahead_m = 0.1\nstart_after_m = 0.0\n",
+            world()
+        ),
+    );
+    let rrd = scenario.with_extension("rrd");
+    let run = common::mammoth(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(run.status.code().is_some_and(|c| c < 2), "{run:?}");
+    let data: Vec<String> = read_store(&rrd, StoreKind::Recording)
+        .unwrap()
+        .iter()
+        .map(|c| c.entity_path().to_string())
+        .collect();
+    for leg in 1..=4 {
+        for series in ["down", "force_kn"] {
+            let entity = format!("/plots/wheel_load/{series}/leg{leg}");
+            assert!(data.contains(&entity), "no {entity}");
+        }
+    }
+    let layout: String = read_store(&rrd, StoreKind::Blueprint)
+        .unwrap()
+        .iter()
+        .map(|c| format!("{c}"))
+        .collect();
+    assert!(layout.contains("wheels down by the thigh load cells"));
+}
