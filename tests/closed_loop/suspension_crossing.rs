@@ -259,6 +259,7 @@ fn the_terrain_map_is_written_as_ply_and_pcd_that_read_back() {
 
 /// A suspension run's recording carries each wheel's contact by the thigh load cells and their
 /// filtered force, in a panel of its own beside the v_Cz one.
+#[cfg(feature = "rerun")]
 #[test]
 fn a_suspension_recording_shows_the_wheels_the_load_cells_say_are_down() {
     use mammoth::recording::read_store;
