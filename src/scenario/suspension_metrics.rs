@@ -174,7 +174,9 @@ pub struct SuspensionMeter {
     heading_change_max: f64,
     world: Option<mammoth_world::World>,
     map_checked_at: Option<f64>,
-    map_errors: HashMap<Column, f64>,
+    /// Ordered, so that the RMSE sums in the same order in every process (a `HashMap`'s order is
+    /// seeded per process, and moved the RMSE's last bits between runs of the same seed).
+    map_errors: BTreeMap<Column, f64>,
     wheel_columns: HashSet<Column>,
     /// The track's offset from the truth at its start (x, y, yaw), the latest drift from it
     /// (x, y, yaw), its largest horizontal size, and the truth's path length since.

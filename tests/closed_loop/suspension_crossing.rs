@@ -301,3 +301,35 @@ fn a_suspension_recording_shows_the_wheels_the_load_cells_say_are_down() {
         .collect();
     assert!(layout.contains("wheels down by the thigh load cells"));
 }
+
+/// Two processes running the same suspension scenario and seed write the same metrics, the
+/// map's height RMSE to its last bit (it summed over a hash map, whose order each process seeds).
+#[test]
+fn the_same_suspension_run_in_two_processes_gives_the_same_metrics() {
+    let scenario = write(
+        "twice.toml",
+        &format!(
+            "name = \"twice\"\nworld = {:?}\nduration_s = 12.0\n\
+             [start]\nposition = [3.5, 1.5]\nheight_m = 0.7\n\
+             [task]\nkind = \"suspension\"\nvelocity_mps = 0.05\ndistance_m = 1.5\n\
+             lookahead_m = 0.1\nstart_after_m = 0.0\n",
+            world()
+        ),
+    );
+    let metrics = |k: u32| {
+        let json = scenario.with_extension(format!("{k}.json"));
+        let run = common::mammoth(&[
+            "run",
+            scenario.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(run.status.code().is_some_and(|c| c < 2), "{run:?}");
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert!(v["metrics"]["suspension"]["map_height_rmse_m"].is_number());
+        v["metrics"].to_string()
+    };
+    assert_eq!(metrics(1), metrics(2));
+}
