@@ -22,6 +22,33 @@ fn write(name: &str, text: &str) -> PathBuf {
     path
 }
 
+/// A 1.5 m suspension drive at 0.05 m/s from x = 3.5 m, switched on at once, `duration_s` long;
+/// `articulated` off gives rigid legs.
+fn short_drive(name: &str, duration_s: f64, articulated: bool) -> PathBuf {
+    write(
+        &format!("{name}.toml"),
+        &format!(
+            "name = {name:?}\nworld = {:?}\nduration_s = {duration_s}\n\
+             [start]\nposition = [3.5, 1.5]\nheight_m = 0.7\n\
+             [task]\nkind = \"suspension\"\nvelocity_mps = 0.05\ndistance_m = 1.5\n\
+             lookahead_m = 0.1\nstart_after_m = 0.0\narticulated = {articulated}\n",
+            world()
+        ),
+    )
+}
+
+/// `mammoth run SCENARIO FLAG OUT --quiet`, which must end with a verdict (exit 0 or 1).
+fn run_writing(scenario: &Path, flag: &str, out: &Path) {
+    let run = common::mammoth(&[
+        "run",
+        scenario.to_str().unwrap(),
+        flag,
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(run.status.code().is_some_and(|c| c < 2), "{run:?}");
+}
+
 /// Trial 2 of `scenarios/suspension_trial2.toml` (0.05 m/s, d_look 0.1 m, the thighs PWM-limited
 /// as in sec. 5.3) from 1.5 m nearer the block, switched on once the rear wheels are on mapped ground (1.5 m, the camera's near edge
 /// 0.87 m ahead of the body plus the legs' 0.61 m behind it).
@@ -184,26 +211,10 @@ fn depth_clouds_cross_udp_from_mammoth_serve_and_build_the_map() {
 /// a reader of each format's header and body, the block stands out of the floor by its 0.15 m.
 #[test]
 fn the_terrain_map_is_written_as_ply_and_pcd_that_read_back() {
-    let scenario = write(
-        "map_out.toml",
-        &format!(
-            "name = \"map_out\"\nworld = {:?}\nduration_s = 40.0\n\
-             [start]\nposition = [3.5, 1.5]\nheight_m = 0.7\n\
-             [task]\nkind = \"suspension\"\nvelocity_mps = 0.05\ndistance_m = 1.5\n\
-             lookahead_m = 0.1\nstart_after_m = 0.0\narticulated = false\n",
-            world()
-        ),
-    );
+    let scenario = short_drive("map_out", 40.0, false);
     let read_back = |ext: &str| -> Vec<[f64; 3]> {
         let out = scenario.with_extension(ext);
-        let run = common::mammoth(&[
-            "run",
-            scenario.to_str().unwrap(),
-            "--map-out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(run.status.code().is_some_and(|c| c < 2), "{run:?}");
+        run_writing(&scenario, "--map-out", &out);
         let text = std::fs::read_to_string(&out).unwrap();
         let (header, body) = match ext {
             "ply" => text.split_once("end_header\n").unwrap(),
@@ -264,25 +275,9 @@ fn the_terrain_map_is_written_as_ply_and_pcd_that_read_back() {
 fn a_suspension_recording_shows_the_wheels_the_load_cells_say_are_down() {
     use mammoth::recording::read_store;
     use rerun::external::re_log_types::StoreKind;
-    let scenario = write(
-        "recorded.toml",
-        &format!(
-            "name = \"recorded\"\nworld = {:?}\nduration_s = 6.0\n\
-             [start]\nposition = [3.5, 1.5]\nheight_m = 0.7\n\
-             [task]\nkind = \"suspension\"\nvelocity_mps = 0.05\ndistance_m = 1.5\n\
-             lookahead_m = 0.1\nstart_after_m = 0.0\n",
-            world()
-        ),
-    );
+    let scenario = short_drive("recorded", 6.0, true);
     let rrd = scenario.with_extension("rrd");
-    let run = common::mammoth(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--rrd",
-        rrd.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(run.status.code().is_some_and(|c| c < 2), "{run:?}");
+    run_writing(&scenario, "--rrd", &rrd);
     let data: Vec<String> = read_store(&rrd, StoreKind::Recording)
         .unwrap()
         .iter()
@@ -306,26 +301,10 @@ fn a_suspension_recording_shows_the_wheels_the_load_cells_say_are_down() {
 /// map's height RMSE to its last bit (it summed over a hash map, whose order each process seeds).
 #[test]
 fn the_same_suspension_run_in_two_processes_gives_the_same_metrics() {
-    let scenario = write(
-        "twice.toml",
-        &format!(
-            "name = \"twice\"\nworld = {:?}\nduration_s = 12.0\n\
-             [start]\nposition = [3.5, 1.5]\nheight_m = 0.7\n\
-             [task]\nkind = \"suspension\"\nvelocity_mps = 0.05\ndistance_m = 1.5\n\
-             lookahead_m = 0.1\nstart_after_m = 0.0\n",
-            world()
-        ),
-    );
+    let scenario = short_drive("twice", 12.0, true);
     let metrics = |k: u32| {
         let json = scenario.with_extension(format!("{k}.json"));
-        let run = common::mammoth(&[
-            "run",
-            scenario.to_str().unwrap(),
-            "--json",
-            json.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(run.status.code().is_some_and(|c| c < 2), "{run:?}");
+        run_writing(&scenario, "--json", &json);
         let v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
         assert!(v["metrics"]["suspension"]["map_height_rmse_m"].is_number());
